@@ -1,0 +1,56 @@
+//! Truncated Gaussian kernel (paper eq. 5 and Section 2.3, σ = 4).
+
+use super::SmoothingKernel;
+use std::f64::consts::PI;
+
+/// Gaussian `K(R) = exp(−R²)`, treated as zero for R ≥ σ (paper: σ = 4), with
+/// `α_d = 1/(√π b), 1/(π b²), 1/(π^{3/2} b³)` for d = 1, 2, 3.
+///
+/// The normalisation is the untruncated one, as in the paper; at σ = 4 the missing
+/// mass is below 2·10⁻⁷ in every dimension.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gaussian {
+    /// Truncation radius in units of b.
+    pub sigma: f64,
+}
+
+impl Default for Gaussian {
+    fn default() -> Self {
+        Gaussian { sigma: 4.0 }
+    }
+}
+
+impl SmoothingKernel for Gaussian {
+    fn name(&self) -> &'static str {
+        "gaussian"
+    }
+
+    fn support(&self) -> f64 {
+        self.sigma
+    }
+
+    fn shape(&self, r: f64) -> f64 {
+        if r < self.sigma {
+            (-r * r).exp()
+        } else {
+            0.0
+        }
+    }
+
+    fn shape_derivative(&self, r: f64) -> f64 {
+        if r < self.sigma {
+            -2.0 * r * (-r * r).exp()
+        } else {
+            0.0
+        }
+    }
+
+    fn unit_normalisation(&self, dim: usize) -> f64 {
+        match dim {
+            1 => 1.0 / PI.sqrt(),
+            2 => 1.0 / PI,
+            3 => 1.0 / PI.powf(1.5),
+            _ => panic!("gaussian: dimension {dim} not in 1..=3"),
+        }
+    }
+}

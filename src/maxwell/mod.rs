@@ -1,0 +1,6 @@
+//! Maxwell's curl equations in SPH form: the curl terms of each polarization and the
+//! assembled update operators.
+
+mod curl_terms;
+
+pub use curl_terms::{e_terms, h_terms, CurlTerm};

@@ -1,0 +1,194 @@
+//! The particle sets of a scene and which field component lives on which set.
+
+use super::{Component, Layout, ParticleSet, Polarization};
+use crate::error::{Error, Result};
+
+/// Offset of a lattice site in units of Δx (TMz naming; see [`Layout`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Site {
+    /// (i, j)
+    Node,
+    /// (i+½, j+½), or (i+½) in 1-D
+    Centre,
+    /// (i, j+½)
+    EdgeY,
+    /// (i+½, j)
+    EdgeX,
+}
+
+/// The particle sets of a scene with the component → set map.
+///
+/// # Invariants
+/// - every component of `polarization` maps to exactly one set;
+/// - all sets have the dimension of the polarization.
+#[derive(Debug, Clone)]
+pub struct Arrangement {
+    /// Components carried.
+    pub polarization: Polarization,
+    /// The layout it was generated from (`None` for particles read from a file).
+    pub layout: Option<Layout>,
+    /// Nominal spacing Δx (used to express b as b/Δx).
+    pub dx: f64,
+    /// Distinct particle sets.
+    pub sets: Vec<ParticleSet>,
+    /// Component → index into `sets`.
+    pub component_set: Vec<(Component, usize)>,
+}
+
+impl Arrangement {
+    /// A lattice arrangement with `cells[a]` cells of size `dx` along each axis, starting
+    /// at `origin`. The domain is `[origin, origin + cells·dx]`; node sites include both
+    /// ends, half-offset sites lie strictly inside.
+    pub fn lattice(
+        layout: Layout,
+        polarization: Polarization,
+        cells: &[usize],
+        dx: f64,
+        origin: &[f64],
+    ) -> Result<Self> {
+        let dim = polarization.dim();
+        layout.check_dim(dim, "layout")?;
+        if cells.len() != dim || origin.len() != dim {
+            return Err(Error::arg(
+                "cells",
+                format!("expected {dim} cell counts and origin coordinates"),
+            ));
+        }
+        if cells.iter().any(|&n| n == 0) {
+            return Err(Error::arg("cells", "every axis needs at least one cell"));
+        }
+        if !(dx.is_finite() && dx > 0.0) {
+            return Err(Error::arg(
+                "dx",
+                format!("spacing must be positive, got {dx}"),
+            ));
+        }
+        let site_of = |c: Component| -> Site {
+            // TMz roles; the dual swaps E and H.
+            let tmz = match c {
+                Component::Ez | Component::Hz => 0,
+                Component::Hx | Component::Ex => 1,
+                Component::Hy | Component::Ey => 2,
+            };
+            match (layout, dim) {
+                (Layout::Same, _) => Site::Node,
+                (Layout::Staggered, _) => {
+                    if c.is_electric() {
+                        Site::Node
+                    } else {
+                        Site::Centre
+                    }
+                }
+                (Layout::Collocated, _) => {
+                    if tmz == 0 {
+                        Site::Node
+                    } else {
+                        Site::Centre
+                    }
+                }
+                (Layout::Yee, _) => match tmz {
+                    0 => Site::Node,
+                    1 => Site::EdgeY,
+                    _ => Site::EdgeX,
+                },
+            }
+        };
+        let mut sites: Vec<Site> = Vec::new();
+        let mut component_set = Vec::new();
+        let components = polarization
+            .e_components()
+            .iter()
+            .chain(polarization.h_components());
+        for &c in components {
+            let s = site_of(c);
+            let idx = match sites.iter().position(|&t| t == s) {
+                Some(k) => k,
+                None => {
+                    sites.push(s);
+                    sites.len() - 1
+                }
+            };
+            component_set.push((c, idx));
+        }
+        let sets = sites
+            .iter()
+            .map(|&s| lattice_set(s, cells, dx, origin))
+            .collect();
+        Ok(Arrangement {
+            polarization,
+            layout: Some(layout),
+            dx,
+            sets,
+            component_set,
+        })
+    }
+
+    /// The set index of component `c`.
+    ///
+    /// # Panics
+    /// If the polarization does not carry `c`.
+    pub fn set_of(&self, c: Component) -> usize {
+        self.component_set
+            .iter()
+            .find(|(k, _)| *k == c)
+            .map(|(_, s)| *s)
+            .unwrap_or_else(|| panic!("component {} not in this arrangement", c.name()))
+    }
+
+    /// The particle set of component `c`.
+    pub fn set(&self, c: Component) -> &ParticleSet {
+        &self.sets[self.set_of(c)]
+    }
+
+    /// Total number of particles over the distinct sets.
+    pub fn particle_count(&self) -> usize {
+        self.sets.iter().map(|s| s.len()).sum()
+    }
+
+    /// Total number of field unknowns (one per component per particle).
+    pub fn unknowns(&self) -> usize {
+        self.component_set
+            .iter()
+            .map(|(_, s)| self.sets[*s].len())
+            .sum()
+    }
+}
+
+/// Generates the lattice sites of one kind, row-major (x fastest), which is cell order.
+fn lattice_set(site: Site, cells: &[usize], dx: f64, origin: &[f64]) -> ParticleSet {
+    let dim = cells.len();
+    // Per-axis: (number of points, offset in units of dx).
+    let axis_spec = |a: usize| -> (usize, f64) {
+        let half = match (site, a) {
+            (Site::Node, _) => false,
+            (Site::Centre, _) => true,
+            (Site::EdgeY, 0) => false,
+            (Site::EdgeY, _) => true,
+            (Site::EdgeX, 0) => true,
+            (Site::EdgeX, _) => false,
+        };
+        if half {
+            (cells[a], 0.5)
+        } else {
+            (cells[a] + 1, 0.0)
+        }
+    };
+    let specs: Vec<(usize, f64)> = (0..dim).map(axis_spec).collect();
+    let total: usize = specs.iter().map(|s| s.0).product();
+    let mut coords = vec![Vec::with_capacity(total); dim];
+    let mut idx = vec![0usize; dim];
+    for _ in 0..total {
+        for a in 0..dim {
+            coords[a].push(origin[a] + (idx[a] as f64 + specs[a].1) * dx);
+        }
+        for a in 0..dim {
+            idx[a] += 1;
+            if idx[a] < specs[a].0 {
+                break;
+            }
+            idx[a] = 0;
+        }
+    }
+    let volumes = vec![dx.powi(dim as i32); total];
+    ParticleSet::new(coords, volumes)
+}

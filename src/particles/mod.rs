@@ -1,0 +1,13 @@
+//! Particle sets (structure of arrays) and the generators of the standard arrangements.
+
+mod arrangement;
+mod component;
+mod jitter;
+mod layout;
+mod particle_set;
+
+pub use arrangement::Arrangement;
+pub use component::{Component, Polarization};
+pub use jitter::jitter;
+pub use layout::Layout;
+pub use particle_set::ParticleSet;
