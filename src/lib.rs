@@ -29,6 +29,9 @@ pub mod maxwell;
 pub mod neighbours;
 pub mod operator;
 pub mod particles;
+pub mod plot;
+pub mod reference;
 pub mod scan;
+pub mod source;
 
 pub use error::{Error, Result};

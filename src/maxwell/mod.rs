@@ -1,6 +1,8 @@
 //! Maxwell's curl equations in SPH form: the curl terms of each polarization and the
 //! assembled update operators.
 
+mod curl_operators;
 mod curl_terms;
 
+pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};

@@ -1,0 +1,1 @@
+//! PNG figures (plotters, bitmap backend, embedded DejaVu Sans font).

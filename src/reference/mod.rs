@@ -1,0 +1,1 @@
+//! Exact solutions used to validate the solver.
