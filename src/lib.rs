@@ -26,12 +26,17 @@ pub mod error;
 pub mod io;
 pub mod kernel;
 pub mod maxwell;
+pub mod metrics;
 pub mod neighbours;
 pub mod operator;
 pub mod particles;
 pub mod plot;
 pub mod reference;
 pub mod scan;
+pub mod scene;
+pub mod simulation;
 pub mod source;
+pub mod stepper;
+pub mod units;
 
 pub use error::{Error, Result};

@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch; every subcommand lives in its own file.
 
 mod scan;
+mod step;
 
 use clap::{Parser, Subcommand};
 use sph_op::Result;
@@ -18,11 +19,14 @@ enum Command {
     /// Sweep b/Δx against the consistency conditions (7)–(9) and report the
     /// admissible smoothing lengths.
     Scan(scan::ScanArgs),
+    /// Run a scene (or the embedded default): assemble, step, observe, compare.
+    Step(step::StepArgs),
 }
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Scan(a) => scan::run(a),
+        Command::Step(a) => step::run(a),
     }
 }

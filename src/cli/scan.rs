@@ -40,6 +40,10 @@ pub struct ScanArgs {
     /// Also write every sample (interior and boundary residuals) to this CSV file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Also draw the residuals against b/Δx (log scale), the admissible (9) intervals
+    /// and the roots to this PNG file.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
 }
 
 pub fn run(a: ScanArgs) -> Result<()> {
@@ -62,6 +66,15 @@ pub fn run(a: ScanArgs) -> Result<()> {
     let result = scan(&config)?;
     if let Some(path) = &a.csv {
         write_csv(&result, path)?;
+    }
+    if let Some(path) = &a.plot {
+        let title = format!(
+            "Consistency scan: {}-D, {} kernel, {} layout",
+            config.dim,
+            config.kernel.name(),
+            config.layout.name()
+        );
+        sph_op::plot::scan_figure(&result, &title, path)?;
     }
     if a.json {
         println!("{}", to_json(&result));

@@ -7,7 +7,9 @@ use std::f64::consts::PI;
 /// `α_d = 1/(√π b), 1/(π b²), 1/(π^{3/2} b³)` for d = 1, 2, 3.
 ///
 /// The normalisation is the untruncated one, as in the paper; at σ = 4 the missing
-/// mass is below 2·10⁻⁷ in every dimension.
+/// mass is 1.5·10⁻⁸, 1.1·10⁻⁷ and 5.2·10⁻⁷ for d = 1, 2, 3. Because the truncation
+/// is a jump, the first gradient moment `∫ y_a ∂_a W dV` misses −1 by more:
+/// 5.2·10⁻⁷, 1.9·10⁻⁶ and 5.9·10⁻⁶ (the jump adds `(S_d/d) σ^d α_d e^{−σ²}`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gaussian {
     /// Truncation radius in units of b.

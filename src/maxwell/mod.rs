@@ -1,8 +1,10 @@
 //! Maxwell's curl equations in SPH form: the curl terms of each polarization and the
 //! assembled update operators.
 
+mod assembly;
 mod curl_operators;
 mod curl_terms;
 
+pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
 pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};

@@ -2,12 +2,12 @@
 
 use crate::particles::ParticleSet;
 
-/// Source particles binned into cubic cells of side ≥ the search radius, so that all
+/// Source particles binned into cubic cells of side > the search radius, so that all
 /// neighbours of a point within the radius lie in the 3^d cells around it.
 ///
 /// # Invariants
 /// - `order[start[c]..start[c+1]]` are the source indices in cell `c`, ascending;
-/// - `cell ≥ radius` passed to [`CellList::new`].
+/// - `cell > radius` passed to [`CellList::new`] (see `CELL_MARGIN`).
 #[derive(Debug, Clone)]
 pub struct CellList {
     dim: usize,
@@ -22,8 +22,15 @@ pub struct CellList {
 /// memory bounded when the radius is tiny compared with the extent of the set.
 const MAX_CELLS_PER_PARTICLE: usize = 4;
 
+/// Relative margin of the cell side over the radius. Cell indices are computed in
+/// rounded arithmetic, with an absolute error of a few ulps of the index; with cells
+/// exactly one radius wide, a pair at a distance just below the radius can land two
+/// cells apart and be missed. A margin δ is safe for indices below δ / (4 ε) ≈ 2·10¹⁰,
+/// more than `MAX_CELLS_PER_PARTICLE · u32::MAX`.
+const CELL_MARGIN: f64 = 1e-5;
+
 impl CellList {
-    /// Bins `source` into cells of side `radius` (or larger, see
+    /// Bins `source` into cells of side `radius · (1 + CELL_MARGIN)` (or larger, see
     /// `MAX_CELLS_PER_PARTICLE`).
     ///
     /// # Panics
@@ -40,12 +47,14 @@ impl CellList {
         );
         let dim = source.dim();
         let (lo, hi) = source.bounds().unwrap_or(([0.0; 3], [0.0; 3]));
-        let mut cell = radius;
+        let mut cell = radius * (1.0 + CELL_MARGIN);
         let mut counts = [1usize; 3];
         loop {
             let mut total = 1usize;
             for a in 0..dim {
-                counts[a] = ((hi[a] - lo[a]) / cell).floor() as usize + 1;
+                // `as` saturates; the saturating add keeps a huge extent/radius
+                // ratio from wrapping to zero cells.
+                counts[a] = (((hi[a] - lo[a]) / cell).floor() as usize).saturating_add(1);
                 total = total.saturating_mul(counts[a]);
             }
             if total <= MAX_CELLS_PER_PARTICLE * source.len().max(1) {

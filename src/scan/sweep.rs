@@ -191,6 +191,12 @@ pub fn scan(config: &ScanConfig) -> Result<ScanResult> {
             roots.grad1.push(root);
         }
     }
+    // The loop above reports exact zeros at the left end of a window only.
+    if let Some(last) = samples.last() {
+        if last.diagonal == 0.0 {
+            roots.grad1.push(last.b_over_dx);
+        }
+    }
     Ok(ScanResult {
         config: *config,
         samples,

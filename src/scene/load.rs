@@ -1,0 +1,38 @@
+//! Reading a scene: TOML → [`Scene`], with the key path of every error.
+
+use super::validate::validate;
+use super::Scene;
+use crate::error::{Error, Result};
+use std::path::Path;
+
+/// Parses and validates scene text. `origin` names the text in errors (a file name or
+/// `<embedded default>`); `base_dir` resolves relative file names inside the scene.
+pub fn parse_scene(text: &str, origin: &str, base_dir: &Path) -> Result<Scene> {
+    let de = toml::Deserializer::new(text);
+    let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let mut reason = inner.message().trim().to_string();
+        if let Some(span) = inner.span() {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            reason = format!("{reason} ({origin}, line {line})");
+        } else {
+            reason = format!("{reason} ({origin})");
+        }
+        let key = if path == "." || path.is_empty() {
+            "<top level>".to_string()
+        } else {
+            path
+        };
+        Error::scene(key, reason)
+    })?;
+    validate(&mut scene, base_dir)?;
+    Ok(scene)
+}
+
+/// Reads and validates a scene file.
+pub fn load_scene(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    parse_scene(&text, &path.display().to_string(), base)
+}

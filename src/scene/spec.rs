@@ -1,0 +1,350 @@
+//! The scene schema. Every field is documented; all but the essentials have defaults.
+//! Unknown keys are rejected (`deny_unknown_fields`), so a mistyped key is an error,
+//! not a silently ignored setting.
+
+use crate::particles::{Layout, Polarization};
+use crate::source::TimeProfile;
+use serde::{Deserialize, Serialize};
+
+/// A whole scene.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name; also the default output folder name.
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// Particles.
+    pub domain: DomainSpec,
+    /// Kernel and smoothing length.
+    #[serde(default)]
+    pub kernel: KernelSpec,
+    /// Homogeneous medium.
+    #[serde(default)]
+    pub medium: MediumSpec,
+    /// Time stepping.
+    pub time: TimeSpec,
+    /// Sources (`[[source]]` tables).
+    #[serde(default, rename = "source")]
+    pub sources: Vec<SourceSpec>,
+    /// Initial field (`[initial]`), 1-D travelling Gaussian pulse.
+    #[serde(default)]
+    pub initial: Option<InitialSpec>,
+    /// Point probes (`[[probe]]` tables).
+    #[serde(default, rename = "probe")]
+    pub probes: Vec<ProbeSpec>,
+    /// Output cadences.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// The exact solution the run is compared with, if any.
+    #[serde(default)]
+    pub reference: Option<ReferenceSpec>,
+}
+
+fn default_name() -> String {
+    "scene".into()
+}
+
+/// `[domain]`: where the particles are.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// `"1d"` (Ex, Hy along z), `"tmz"` (Ez, Hx, Hy) or `"tez"` (Hz, Ex, Ey).
+    pub polarization: Polarization,
+    /// Particle arrangement; default `staggered` in 1-D, `yee` in 2-D.
+    #[serde(default)]
+    pub layout: Option<Layout>,
+    /// Extent per axis (m); the lattice has `round(size/dx)` cells per axis.
+    pub size: Vec<f64>,
+    /// Lattice spacing Δx (m).
+    pub dx: f64,
+    /// Lower corner (m); default zeros.
+    #[serde(default)]
+    pub origin: Option<Vec<f64>>,
+    /// Random displacement of every coordinate by up to `jitter · dx` (default 0).
+    #[serde(default)]
+    pub jitter: f64,
+    /// Seed of the jitter (default 1).
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+/// `b` in `[kernel]`: a number (b/Δx) or `"auto"`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SmoothingSpec {
+    /// b/Δx.
+    Ratio(f64),
+    /// `"auto"`: see [`crate::scan::SmoothingLength::Auto`].
+    Auto(AutoTag),
+}
+
+/// The literal `"auto"`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutoTag {
+    /// `"auto"`.
+    Auto,
+}
+
+impl Default for SmoothingSpec {
+    fn default() -> Self {
+        SmoothingSpec::Auto(AutoTag::Auto)
+    }
+}
+
+/// `[kernel]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KernelSpec {
+    /// `"cubic"` (default) or `"gaussian"`.
+    #[serde(default = "default_kernel")]
+    pub name: String,
+    /// Gaussian truncation radius in units of b (default 4).
+    #[serde(default = "default_sigma")]
+    pub sigma: f64,
+    /// b/Δx or `"auto"` (default).
+    #[serde(default)]
+    pub b: SmoothingSpec,
+    /// Relative drop threshold of assembled entries (default 0: keep all).
+    #[serde(default)]
+    pub drop_tolerance: f64,
+}
+
+fn default_kernel() -> String {
+    "cubic".into()
+}
+
+fn default_sigma() -> f64 {
+    4.0
+}
+
+impl Default for KernelSpec {
+    fn default() -> Self {
+        KernelSpec {
+            name: default_kernel(),
+            sigma: default_sigma(),
+            b: SmoothingSpec::default(),
+            drop_tolerance: 0.0,
+        }
+    }
+}
+
+/// `[medium]`: relative permittivity and permeability (default vacuum).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MediumSpec {
+    /// ε_r (default 1).
+    #[serde(default = "one")]
+    pub eps_r: f64,
+    /// μ_r (default 1).
+    #[serde(default = "one")]
+    pub mu_r: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for MediumSpec {
+    fn default() -> Self {
+        MediumSpec {
+            eps_r: 1.0,
+            mu_r: 1.0,
+        }
+    }
+}
+
+/// `[time]`: exactly one of `steps` and `duration`; dt from `courant · dt_max` unless
+/// `dt` is given.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Number of leapfrog steps.
+    #[serde(default)]
+    pub steps: Option<usize>,
+    /// Simulated time (s); steps = round(duration / dt).
+    #[serde(default)]
+    pub duration: Option<f64>,
+    /// Fraction of dt_max (default 0.9).
+    #[serde(default = "default_courant")]
+    pub courant: f64,
+    /// Fixed time step (s); refused above dt_max unless `allow_unstable`.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Accept a fixed dt above dt_max.
+    #[serde(default)]
+    pub allow_unstable: bool,
+}
+
+fn default_courant() -> f64 {
+    0.9
+}
+
+/// How a source acts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SourceKind {
+    /// The field at the nearest particle is imposed, `f = s(t)`, while the profile is
+    /// active; the particle is released afterwards.
+    Hard,
+    /// A line (2-D) or sheet (1-D) current I(t) at the nearest particle:
+    /// E gets `−(dt/ε)·I/V` (H components: a magnetic current, `−(dt/μ)·M/V`).
+    Current,
+    /// A prescribed field `A(r)·s(t − r/c)` over a disc/interval around `center`,
+    /// imposed during the first `steps` steps (the paper's 2-D source).
+    Region,
+}
+
+/// Spatial amplitude law of a region source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SpatialLaw {
+    /// A(r) = amplitude.
+    #[default]
+    Uniform,
+    /// A(r) = amplitude / max(r, radius_min) (paper's 2-D eq. 15, `10/‖x‖`).
+    InverseR,
+}
+
+/// `[[source]]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SourceSpec {
+    /// Driven component (`Ez`, `Hx`, ...).
+    pub component: String,
+    /// `hard`, `current` or `region`.
+    #[serde(rename = "type")]
+    pub kind: SourceKind,
+    /// Position (m) of a hard or current source; the centre of a region source.
+    pub position: Vec<f64>,
+    /// Time profile s(t).
+    pub profile: TimeProfile,
+    /// Region: amplitude law (default uniform).
+    #[serde(default)]
+    pub law: SpatialLaw,
+    /// Region: amplitude factor (default 1).
+    #[serde(default = "one")]
+    pub amplitude: f64,
+    /// Region: inner radius (m); default Δx. Inside it the inverse-r law is capped.
+    #[serde(default)]
+    pub radius_min: Option<f64>,
+    /// Region: outer radius (m); default the whole domain.
+    #[serde(default)]
+    pub radius_max: Option<f64>,
+    /// Region: delay the profile by r/c (an outgoing wave, default true).
+    #[serde(default = "yes")]
+    pub retarded: bool,
+    /// Region: number of initial steps during which the field is imposed (default 2).
+    #[serde(default = "two")]
+    pub steps: usize,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn two() -> usize {
+    2
+}
+
+/// `[initial]`: a 1-D Gaussian pulse `E = A exp(−((z − z0)/w)²)` travelling in
+/// `direction` (±1), with the matching `H = ±E/η`; E is set at t = −dt/2 and H at
+/// t = 0, so the staggering is exact.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialSpec {
+    /// Centre z0 (m) at t = 0.
+    pub center: f64,
+    /// Width w (m).
+    pub width: f64,
+    /// +1 (towards +z, default) or −1.
+    #[serde(default = "plus")]
+    pub direction: f64,
+    /// A (V/m), default 1.
+    #[serde(default = "one")]
+    pub amplitude: f64,
+}
+
+fn plus() -> f64 {
+    1.0
+}
+
+/// `[[probe]]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Column name in `probes.csv`; default `<component>@<position>`.
+    #[serde(default)]
+    pub name: Option<String>,
+    /// Recorded component.
+    pub component: String,
+    /// Position (m).
+    pub position: Vec<f64>,
+    /// SPH interpolation `Σ_j f_j W(x − x_j) V_j` (eq. 3) instead of the nearest
+    /// particle (default false).
+    #[serde(default)]
+    pub interpolate: bool,
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Snapshot every N steps (0 = never; default 0).
+    #[serde(default)]
+    pub snapshot_every: usize,
+    /// Extra steps at which to write snapshots (the last step is always written).
+    #[serde(default)]
+    pub snapshot_steps: Vec<usize>,
+    /// Components in snapshots (default: all of the polarization).
+    #[serde(default)]
+    pub components: Vec<String>,
+    /// Discrete energy every N steps (0 = only what the summary needs; default 0).
+    #[serde(default)]
+    pub energy_every: usize,
+    /// Probe sampling every N steps (default 1).
+    #[serde(default)]
+    pub probe_every: Option<usize>,
+}
+
+/// Which exact solution a scene is compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceKind {
+    /// `E(z, t) = s(t − |z − z0|/c)` of the first (hard) source, before reflections.
+    HardSource1d,
+    /// The travelling pulse of `[initial]`, `E = A g(z − z0 − direction·c t)`.
+    Pulse1d,
+    /// 2-D Green's function of the first (current) source: a line current (TMz, Ez)
+    /// or a magnetic line current (TEz, Hz).
+    LineCurrent,
+    /// The formula of the first region source, `A(r) s(t − r/c)`, evaluated at the
+    /// final time (what the paper calls the "theoretical" field; not an exact solution
+    /// of Maxwell's equations).
+    RegionFormula,
+}
+
+/// `[reference]`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceSpec {
+    /// Which solution.
+    pub kind: ReferenceKind,
+    /// Compared component (default: Ex in 1-D, Ez in TMz, Hz in TEz).
+    #[serde(default)]
+    pub component: Option<String>,
+    /// Particles closer than this to the source are left out of the error (m,
+    /// default 0).
+    #[serde(default)]
+    pub min_radius: f64,
+    /// Particles farther than this are left out (m, default none).
+    #[serde(default)]
+    pub max_radius: Option<f64>,
+}

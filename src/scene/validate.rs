@@ -1,0 +1,319 @@
+//! Semantic checks of a parsed scene; every error names the key path.
+
+use super::spec::{ReferenceKind, Scene, SmoothingSpec, SourceKind};
+use crate::error::{Error, Result};
+use crate::kernel::KernelKind;
+use crate::particles::{Component, Layout, Polarization};
+use std::path::Path;
+
+/// Largest number of lattice particles a scene may ask for (about 5 GB of operators
+/// with a nearest-neighbour kernel); larger scenes are refused before any allocation.
+pub const MAX_PARTICLES: f64 = 5.0e7;
+
+fn positive(key: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::scene(
+            key,
+            format!("must be a positive number, got {v}"),
+        ))
+    }
+}
+
+impl Scene {
+    /// Spatial dimension.
+    pub fn dim(&self) -> usize {
+        self.domain.polarization.dim()
+    }
+
+    /// The layout, with the per-dimension default.
+    pub fn layout(&self) -> Layout {
+        self.domain.layout.unwrap_or(if self.dim() == 1 {
+            Layout::Staggered
+        } else {
+            Layout::Yee
+        })
+    }
+
+    /// Cells per axis, `round(size / dx)`.
+    pub fn cells(&self) -> Vec<usize> {
+        self.domain
+            .size
+            .iter()
+            .map(|s| (s / self.domain.dx).round() as usize)
+            .collect()
+    }
+
+    /// Lower corner.
+    pub fn origin(&self) -> Vec<f64> {
+        self.domain
+            .origin
+            .clone()
+            .unwrap_or_else(|| vec![0.0; self.dim()])
+    }
+
+    /// The kernel.
+    pub fn kernel_kind(&self) -> Result<KernelKind> {
+        KernelKind::parse(&self.kernel.name, self.kernel.sigma, "kernel.name")
+            .map_err(|e| Error::scene("kernel.name", strip(e)))
+    }
+
+    /// Lattice bounds `(lo, hi)` per axis.
+    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let lo = self.origin();
+        let hi = lo
+            .iter()
+            .zip(self.cells())
+            .map(|(o, n)| o + n as f64 * self.domain.dx)
+            .collect();
+        (lo, hi)
+    }
+}
+
+/// Parses a component name that must belong to `pol`.
+pub fn component_of(name: &str, pol: Polarization, key: &str) -> Result<Component> {
+    let c = Component::parse(name).ok_or_else(|| {
+        Error::scene(
+            key,
+            format!("unknown component `{name}` (expected Ex, Ey, Ez, Hx, Hy or Hz)"),
+        )
+    })?;
+    let all: Vec<Component> = pol
+        .e_components()
+        .iter()
+        .chain(pol.h_components())
+        .copied()
+        .collect();
+    if !all.contains(&c) {
+        let names: Vec<&str> = all.iter().map(|c| c.name()).collect();
+        return Err(Error::scene(
+            key,
+            format!(
+                "component {name} is not part of polarization `{}` (which has {})",
+                pol.name(),
+                names.join(", ")
+            ),
+        ));
+    }
+    Ok(c)
+}
+
+fn strip(e: Error) -> String {
+    match e {
+        Error::InvalidArgument { reason, .. } => reason,
+        other => other.to_string(),
+    }
+}
+
+fn inside(scene: &Scene, p: &[f64], key: &str) -> Result<()> {
+    let dim = scene.dim();
+    if p.len() != dim {
+        return Err(Error::scene(
+            key,
+            format!("expected {dim} coordinates, got {}", p.len()),
+        ));
+    }
+    let (lo, hi) = scene.bounds();
+    for a in 0..dim {
+        if !p[a].is_finite() || p[a] < lo[a] || p[a] > hi[a] {
+            return Err(Error::scene(
+                key,
+                format!(
+                    "position {:?} is outside the domain [{:?}, {:?}]",
+                    p, lo, hi
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the scene and resolves file references relative to `base_dir`.
+pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
+    let dim = scene.dim();
+    let pol = scene.domain.polarization;
+    let d = &scene.domain;
+    positive("domain.dx", d.dx)?;
+    if d.size.len() != dim {
+        return Err(Error::scene(
+            "domain.size",
+            format!(
+                "polarization `{}` is {dim}-D: expected {dim} lengths, got {}",
+                pol.name(),
+                d.size.len()
+            ),
+        ));
+    }
+    for (a, s) in d.size.iter().enumerate() {
+        positive(&format!("domain.size[{a}]"), *s)?;
+        if s / d.dx < 2.0 {
+            return Err(Error::scene(
+                format!("domain.size[{a}]"),
+                format!("{s} m is less than two cells of dx = {} m", d.dx),
+            ));
+        }
+    }
+    let count: f64 = d.size.iter().map(|s| s / d.dx + 1.0).product();
+    if count > MAX_PARTICLES {
+        return Err(Error::scene(
+            "domain.size",
+            format!("{count:.3e} particles per component exceed the limit of {MAX_PARTICLES:.0e}"),
+        ));
+    }
+    if let Some(o) = &d.origin {
+        if o.len() != dim || o.iter().any(|v| !v.is_finite()) {
+            return Err(Error::scene(
+                "domain.origin",
+                format!("expected {dim} finite coordinates"),
+            ));
+        }
+    }
+    if !(0.0..0.5).contains(&d.jitter) {
+        return Err(Error::scene(
+            "domain.jitter",
+            format!("must be in [0, 0.5) (fraction of dx), got {}", d.jitter),
+        ));
+    }
+    scene
+        .layout()
+        .check_dim(dim, "domain.layout")
+        .map_err(|e| Error::scene("domain.layout", strip(e)))?;
+
+    scene.kernel_kind()?;
+    if let SmoothingSpec::Ratio(r) = scene.kernel.b {
+        if !(r.is_finite() && r > 0.0 && r <= 20.0) {
+            return Err(Error::scene(
+                "kernel.b",
+                format!("b/dx must be in (0, 20] or \"auto\", got {r}"),
+            ));
+        }
+    }
+    if !(0.0..1.0).contains(&scene.kernel.drop_tolerance) {
+        return Err(Error::scene(
+            "kernel.drop_tolerance",
+            format!("must be in [0, 1), got {}", scene.kernel.drop_tolerance),
+        ));
+    }
+    positive("medium.eps_r", scene.medium.eps_r)?;
+    positive("medium.mu_r", scene.medium.mu_r)?;
+
+    let t = &scene.time;
+    match (t.steps, t.duration) {
+        (Some(_), Some(_)) => {
+            return Err(Error::scene(
+                "time",
+                "give either `steps` or `duration`, not both",
+            ))
+        }
+        (None, None) => return Err(Error::scene("time", "missing `steps` or `duration`")),
+        (None, Some(dur)) => positive("time.duration", dur)?,
+        (Some(_), None) => {}
+    }
+    positive("time.courant", t.courant)?;
+    if t.courant >= 1.0 && !t.allow_unstable && t.dt.is_none() {
+        return Err(Error::scene(
+            "time.courant",
+            format!(
+                "{} is at or above the stability limit (must be < 1; set \
+                 time.allow_unstable = true to run anyway)",
+                t.courant
+            ),
+        ));
+    }
+    if let Some(dt) = t.dt {
+        positive("time.dt", dt)?;
+    }
+
+    for k in 0..scene.sources.len() {
+        let key = format!("source[{k}]");
+        let c = component_of(
+            &scene.sources[k].component,
+            pol,
+            &format!("{key}.component"),
+        )?;
+        let _ = c;
+        let pos = scene.sources[k].position.clone();
+        inside(scene, &pos, &format!("{key}.position"))?;
+        let s = &mut scene.sources[k];
+        s.profile.validate(&format!("{key}.profile"))?;
+        s.profile.resolve(base_dir, &format!("{key}.profile"))?;
+        if s.kind == SourceKind::Region {
+            if let Some(r) = s.radius_min {
+                positive(&format!("{key}.radius_min"), r)?;
+            }
+            if let Some(r) = s.radius_max {
+                positive(&format!("{key}.radius_max"), r)?;
+            }
+            if !s.amplitude.is_finite() {
+                return Err(Error::scene(format!("{key}.amplitude"), "must be finite"));
+            }
+        }
+    }
+    for (k, p) in scene.probes.iter().enumerate() {
+        component_of(&p.component, pol, &format!("probe[{k}].component"))?;
+        inside(scene, &p.position, &format!("probe[{k}].position"))?;
+    }
+    for (k, c) in scene.output.components.iter().enumerate() {
+        component_of(c, pol, &format!("output.components[{k}]"))?;
+    }
+    if scene.output.probe_every == Some(0) {
+        return Err(Error::scene("output.probe_every", "must be at least 1"));
+    }
+    if let Some(init) = &scene.initial {
+        if dim != 1 {
+            return Err(Error::scene(
+                "initial",
+                "a travelling pulse is only available in 1-D scenes",
+            ));
+        }
+        positive("initial.width", init.width)?;
+        if init.direction != 1.0 && init.direction != -1.0 {
+            return Err(Error::scene("initial.direction", "must be 1 or -1"));
+        }
+        let (lo, hi) = scene.bounds();
+        if !(init.center >= lo[0] && init.center <= hi[0]) {
+            return Err(Error::scene(
+                "initial.center",
+                format!(
+                    "{} is outside the domain [{}, {}]",
+                    init.center, lo[0], hi[0]
+                ),
+            ));
+        }
+    }
+    if let Some(r) = &scene.reference {
+        if let Some(c) = &r.component {
+            component_of(c, pol, "reference.component")?;
+        }
+        if !(r.min_radius.is_finite() && r.min_radius >= 0.0) {
+            return Err(Error::scene("reference.min_radius", "must be ≥ 0"));
+        }
+        let first = scene.sources.first();
+        let need = |ok: bool, what: &str| -> Result<()> {
+            if ok {
+                Ok(())
+            } else {
+                Err(Error::scene("reference.kind", what.to_string()))
+            }
+        };
+        match r.kind {
+            ReferenceKind::HardSource1d => need(
+                dim == 1 && first.is_some_and(|s| s.kind == SourceKind::Hard),
+                "hard_source_1d needs a 1-D scene whose first source is of type \"hard\"",
+            )?,
+            ReferenceKind::Pulse1d => {
+                need(scene.initial.is_some(), "pulse_1d needs an [initial] pulse")?
+            }
+            ReferenceKind::LineCurrent => need(
+                dim == 2 && first.is_some_and(|s| s.kind == SourceKind::Current),
+                "line_current needs a 2-D scene whose first source is of type \"current\"",
+            )?,
+            ReferenceKind::RegionFormula => need(
+                first.is_some_and(|s| s.kind == SourceKind::Region),
+                "region_formula needs a first source of type \"region\"",
+            )?,
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,139 @@
+//! The model: particles, kernel, smoothing length and the assembled curl operators.
+
+use crate::error::{Error, Result};
+use crate::kernel::KernelKind;
+use crate::maxwell::{assemble_curl, AssemblyReport, ComponentBlock, CurlOperators, Medium};
+use crate::particles::{jitter, Arrangement};
+use crate::scan::SmoothingLength;
+use crate::scene::{Scene, SmoothingSpec};
+use crate::stepper::{stable_dt, StabilityEstimate};
+use std::time::Instant;
+
+/// Everything that is built once per scene geometry: particles, operators (time step
+/// 1, i.e. the continuous-time operators), their consistency and stability.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Particles.
+    pub arrangement: Arrangement,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// b/Δx.
+    pub b_over_dx: f64,
+    /// Medium.
+    pub medium: Medium,
+    /// Operators with dt folded in (`operators.dt`).
+    pub operators: CurlOperators,
+    /// Consistency of the assembled derivatives (absent for operators read from a
+    /// file that did not store it).
+    pub report: Option<AssemblyReport>,
+    /// dt_max and how it was found.
+    pub stability: StabilityEstimate,
+    /// Wall time of assembly and stability analysis (s).
+    pub build_seconds: f64,
+}
+
+/// Energy weights `ε V` (E) and `μ V` (H) per vector entry.
+pub fn weights(arr: &Arrangement, blocks: &[ComponentBlock], material: f64) -> Vec<f64> {
+    let mut w = Vec::new();
+    for b in blocks {
+        w.extend(arr.sets[b.set].volumes().iter().map(|v| v * material));
+    }
+    w
+}
+
+impl Model {
+    /// Builds the particles and operators of `scene`.
+    pub fn build(scene: &Scene) -> Result<Model> {
+        let t0 = Instant::now();
+        let kernel = scene.kernel_kind()?;
+        let layout = scene.layout();
+        let dim = scene.dim();
+        let mut arrangement = Arrangement::lattice(
+            layout,
+            scene.domain.polarization,
+            &scene.cells(),
+            scene.domain.dx,
+            &scene.origin(),
+        )
+        .map_err(|e| Error::scene("domain", e.to_string()))?;
+        if scene.domain.jitter > 0.0 {
+            for (k, set) in arrangement.sets.iter_mut().enumerate() {
+                *set = jitter(
+                    set,
+                    scene.domain.jitter,
+                    scene.domain.dx,
+                    scene.domain.seed.wrapping_add(k as u64),
+                );
+            }
+        }
+        let choice = match scene.kernel.b {
+            SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
+            SmoothingSpec::Auto(_) => SmoothingLength::Auto,
+        };
+        let b_over_dx = choice
+            .ratio(kernel, layout, dim)
+            .map_err(|e| Error::scene("kernel.b", e.to_string()))?;
+        let medium = Medium {
+            eps: crate::units::EPS0 * scene.medium.eps_r,
+            mu: crate::units::MU0 * scene.medium.mu_r,
+        };
+        Ok(Self::assemble(
+            arrangement,
+            kernel,
+            b_over_dx,
+            medium,
+            scene.kernel.drop_tolerance,
+            t0,
+        ))
+    }
+
+    /// Assembles the operators of an arrangement and finds dt_max.
+    pub fn assemble(
+        arrangement: Arrangement,
+        kernel: KernelKind,
+        b_over_dx: f64,
+        medium: Medium,
+        drop_tolerance: f64,
+        t0: Instant,
+    ) -> Model {
+        let k = kernel.kernel();
+        let (operators, report) = assemble_curl(
+            &arrangement,
+            k.as_ref(),
+            b_over_dx * arrangement.dx,
+            medium,
+            drop_tolerance,
+        );
+        let ew = weights(&arrangement, &operators.e_blocks, medium.eps);
+        let hw = weights(&arrangement, &operators.h_blocks, medium.mu);
+        let stability = stable_dt(&operators, &ew, &hw);
+        Model {
+            arrangement,
+            kernel,
+            b_over_dx,
+            medium,
+            operators,
+            report: Some(report),
+            stability,
+            build_seconds: t0.elapsed().as_secs_f64(),
+        }
+    }
+
+    /// Energy weights of E and H.
+    pub fn energy_weights(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            weights(&self.arrangement, &self.operators.e_blocks, self.medium.eps),
+            weights(&self.arrangement, &self.operators.h_blocks, self.medium.mu),
+        )
+    }
+
+    /// The largest stable time step (s).
+    pub fn dt_max(&self) -> f64 {
+        self.stability.dt_max
+    }
+
+    /// Smoothing length (m).
+    pub fn b(&self) -> f64 {
+        self.b_over_dx * self.arrangement.dx
+    }
+}

@@ -1,0 +1,466 @@
+//! The run loop: steps, observers at their cadences, outputs and the summary.
+
+use super::drives::{build_drives, drives_end};
+use super::exact::ExactSolution;
+use super::model::Model;
+use super::observers::{Probe, ProbeRecord};
+use crate::error::{Error, Result};
+use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
+use crate::maxwell::AssemblyReport;
+use crate::metrics::ErrorReport;
+use crate::particles::{Arrangement, Component};
+use crate::scene::{component_of, Scene};
+use crate::stepper::{StabilityEstimate, Stepper};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// How to run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Override of the scene's step count.
+    pub steps: Option<usize>,
+    /// Folder for outputs (probes, energy, snapshots, summary); none: nothing written.
+    pub out_dir: Option<PathBuf>,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
+}
+
+/// What `sph-op step --json` prints.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Scene name.
+    pub scene: String,
+    /// Steps taken.
+    pub steps: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Largest stable time step (s).
+    pub dt_max: f64,
+    /// dt / dt_max.
+    pub courant: f64,
+    /// Particles over all distinct sets.
+    pub particles: usize,
+    /// Field unknowns.
+    pub unknowns: usize,
+    /// Nonzeros of C_EH + C_HE.
+    pub nnz: usize,
+    /// Kernel name.
+    pub kernel: String,
+    /// b/Δx used.
+    pub b_over_dx: f64,
+    /// Layout name.
+    pub layout: String,
+    /// Polarization.
+    pub polarization: String,
+    /// Worst interior residual of condition (9) over the assembled derivatives.
+    pub consistency_grad1: Option<f64>,
+    /// Wall time of the whole run including assembly (s).
+    pub wall_s: f64,
+    /// Assembly and dt_max (s).
+    pub build_s: f64,
+    /// Time stepping alone (s).
+    pub step_s: f64,
+    /// `(U_end − U_0)/U_0` of the discrete energy after the last drive stopped
+    /// (null if a drive acts until the end or the field is zero).
+    pub energy_drift: Option<f64>,
+    /// Error against the scene's reference at the final time (null without one).
+    pub error: Option<ErrorReport>,
+    /// Component the error is measured on.
+    pub error_component: Option<String>,
+    /// Output folder, if any.
+    pub output_dir: Option<String>,
+}
+
+/// A scene ready to step.
+pub struct Simulation {
+    /// The scene.
+    pub scene: Scene,
+    /// Particles.
+    pub arrangement: Arrangement,
+    /// Consistency of the operators.
+    pub report: Option<AssemblyReport>,
+    /// dt_max.
+    pub stability: StabilityEstimate,
+    /// Kernel name and b/Δx.
+    pub kernel_name: String,
+    /// b/Δx.
+    pub b_over_dx: f64,
+    /// The stepper (owns the operators scaled by dt).
+    pub stepper: Stepper,
+    /// Steps the scene asks for.
+    pub steps: usize,
+    /// Probes.
+    pub probes: Vec<Probe>,
+    exact: Option<(ExactSolution, Component)>,
+    drives_end: f64,
+    build_seconds: f64,
+}
+
+impl Simulation {
+    /// Builds the model of `scene` and prepares the run.
+    pub fn new(scene: Scene) -> Result<Simulation> {
+        let model = Model::build(&scene)?;
+        Simulation::from_model(scene, model)
+    }
+
+    /// Prepares a run of `scene` on an already built (or loaded) model.
+    pub fn from_model(scene: Scene, model: Model) -> Result<Simulation> {
+        let t = &scene.time;
+        let dt_max = model.dt_max();
+        let dt = match t.dt {
+            Some(dt) => {
+                if dt > dt_max && !t.allow_unstable {
+                    return Err(Error::Unstable(format!(
+                        "scene key `time.dt`: {dt:.6e} s is above dt_max = {dt_max:.6e} s of the \
+                         assembled operators (dt/dt_max = {:.4}); lower it or set \
+                         time.allow_unstable = true",
+                        dt / dt_max
+                    )));
+                }
+                dt
+            }
+            None => t.courant * dt_max,
+        };
+        let steps = match (t.steps, t.duration) {
+            (Some(n), _) => n,
+            (None, Some(d)) => (d / dt).round() as usize,
+            (None, None) => unreachable!("validated"),
+        };
+        let (ew, hw) = model.energy_weights();
+        let Model {
+            arrangement,
+            kernel,
+            b_over_dx,
+            medium,
+            mut operators,
+            report,
+            stability,
+            build_seconds,
+        } = model;
+        operators.set_dt(dt);
+        let drives = build_drives(&scene, &arrangement, &operators, medium.eps, medium.mu)?;
+        let drives_end = drives_end(&drives, dt);
+        let k = kernel.kernel();
+        let b = b_over_dx * arrangement.dx;
+        let pol = scene.domain.polarization;
+        let mut probes = Vec::new();
+        for (n, p) in scene.probes.iter().enumerate() {
+            let c = component_of(&p.component, pol, &format!("probe[{n}].component"))?;
+            let name = p
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("{}@{:?}", c.name(), p.position));
+            probes.push(if p.interpolate {
+                Probe::interpolated(
+                    name,
+                    &arrangement,
+                    &operators,
+                    c,
+                    &p.position,
+                    k.as_ref(),
+                    b,
+                )
+            } else {
+                Probe::nearest(name, &arrangement, &operators, c, &p.position)
+            });
+        }
+        let exact = ExactSolution::from_scene(&scene, &arrangement, &operators)?;
+        let mut stepper = Stepper::new(operators, ew, hw);
+        stepper.set_dt_max(dt_max);
+        for d in drives {
+            stepper.add_drive(d);
+        }
+        if let Some(init) = &scene.initial {
+            let pulse = ExactSolution::Pulse1d {
+                center: init.center,
+                width: init.width,
+                direction: init.direction,
+                amplitude: init.amplitude,
+            };
+            let ops = stepper.operators().clone();
+            let (te, th) = (stepper.time_e(), stepper.time_h());
+            for blk in ops.e_blocks.iter().chain(&ops.h_blocks) {
+                let set = &arrangement.sets[blk.set];
+                let electric = blk.component.is_electric();
+                let t = if electric { te } else { th };
+                let vals: Vec<f64> = (0..set.len())
+                    .map(|i| pulse.value(blk.component, &set.position(i)[..1], t))
+                    .collect();
+                let f = if electric {
+                    stepper.e_mut()
+                } else {
+                    stepper.h_mut()
+                };
+                f[blk.offset..blk.offset + blk.len].copy_from_slice(&vals);
+            }
+        }
+        Ok(Simulation {
+            scene,
+            arrangement,
+            report,
+            stability,
+            kernel_name: kernel.name().to_string(),
+            b_over_dx,
+            stepper,
+            steps,
+            probes,
+            exact,
+            drives_end,
+            build_seconds,
+        })
+    }
+
+    /// Error of the current fields against the scene's reference, over particles of
+    /// the reference component inside the `[reference]` radii.
+    pub fn error_now(&self) -> Option<(ErrorReport, Component)> {
+        let (exact, c) = self.exact.as_ref()?;
+        let r = self.scene.reference.as_ref()?;
+        let ops = self.stepper.operators();
+        let blk = ops.block(*c)?;
+        let set = &self.arrangement.sets[blk.set];
+        let t = if c.is_electric() {
+            self.stepper.time_e()
+        } else {
+            self.stepper.time_h()
+        };
+        let field = if c.is_electric() {
+            self.stepper.e()
+        } else {
+            self.stepper.h()
+        };
+        let center = exact.center();
+        let dim = set.dim();
+        let rmax = r.max_radius.unwrap_or(f64::INFINITY);
+        let pairs: Vec<(f64, f64)> = (0..set.len())
+            .into_par_iter()
+            .filter_map(|i| {
+                let p = set.position(i);
+                let rad = (0..dim)
+                    .map(|a| (p[a] - center[a]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                if rad < r.min_radius || rad > rmax {
+                    return None;
+                }
+                Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
+            })
+            .collect();
+        let (num, ex): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
+        Some((ErrorReport::new(&num, &ex), *c))
+    }
+
+    /// Components written in snapshots.
+    fn snapshot_components(&self) -> Vec<Component> {
+        let pol = self.scene.domain.polarization;
+        if self.scene.output.components.is_empty() {
+            pol.e_components()
+                .iter()
+                .chain(pol.h_components())
+                .copied()
+                .collect()
+        } else {
+            self.scene
+                .output
+                .components
+                .iter()
+                .filter_map(|c| Component::parse(c))
+                .collect()
+        }
+    }
+
+    fn write_snapshot(&self, dir: &Path, comps: &[Component]) -> Result<PathBuf> {
+        let ops = self.stepper.operators();
+        let mut last = dir.to_path_buf();
+        for &c in comps {
+            let blk = ops.block(c).expect("component");
+            let f = if c.is_electric() {
+                self.stepper.e()
+            } else {
+                self.stepper.h()
+            };
+            last = write_field_npy(
+                dir,
+                &format!("{}_{:06}", c.name(), self.stepper.steps()),
+                &f[blk.offset..blk.offset + blk.len],
+            )?;
+        }
+        Ok(last)
+    }
+
+    /// Runs the scene. Observers run between steps at their cadences; on a non-finite
+    /// field the run stops within one step, what was recorded so far is written and
+    /// the error names the last good snapshot.
+    pub fn run(&mut self, opts: &RunOptions) -> Result<RunSummary> {
+        let t0 = Instant::now();
+        let steps = opts.steps.unwrap_or(self.steps);
+        let out = &self.scene.output;
+        let snap_every = out.snapshot_every;
+        let snap_steps = out.snapshot_steps.clone();
+        let energy_every = out.energy_every;
+        let probe_every = out.probe_every.unwrap_or(1);
+        let comps = self.snapshot_components();
+        let snap_dir = opts.out_dir.as_ref().map(|d| d.join("snapshots"));
+        if let Some(dir) = &opts.out_dir {
+            std::fs::create_dir_all(dir.join("snapshots")).map_err(|e| Error::io(dir, e))?;
+            for &c in &comps {
+                let blk = self.stepper.operators().block(c).expect("component");
+                write_coordinates_npy(
+                    dir,
+                    &format!("coords_{}", c.name()),
+                    &self.arrangement.sets[blk.set],
+                )?;
+            }
+        }
+        let mut records = vec![ProbeRecord::default(); self.probes.len()];
+        let mut record_steps = Vec::new();
+        let mut energy: Vec<(usize, f64, f64)> = Vec::new();
+        let mut energy_ref: Option<f64> = None;
+        let mut energy_last: Option<f64> = None;
+        let mut last_snapshot: Option<PathBuf> = None;
+        let bar = if opts.progress {
+            indicatif::ProgressBar::new(steps as u64)
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} step {pos}/{len} [{bar:40}] {per_sec} eta {eta}",
+            )
+            .expect("template")
+            .progress_chars("=> "),
+        );
+        let dt = self.stepper.dt();
+        let t_step = Instant::now();
+        let mut failure = None;
+        for s in 0..steps {
+            let n = self.stepper.steps();
+            let quiet_from_here = n as f64 * dt > self.drives_end + dt;
+            let want_energy = (energy_every > 0 && n % energy_every == 0)
+                || (quiet_from_here && energy_ref.is_none())
+                || s + 1 == steps;
+            let res = if want_energy {
+                self.stepper.step_with_energy().map(Some)
+            } else {
+                self.stepper.step().map(|_| None)
+            };
+            match res {
+                Err(e) => {
+                    failure = Some(e);
+                    break;
+                }
+                Ok(Some(u)) => {
+                    if energy_every > 0 && n % energy_every == 0 {
+                        energy.push((n, n as f64 * dt, u));
+                    }
+                    if quiet_from_here {
+                        if energy_ref.is_none() {
+                            energy_ref = Some(u);
+                        }
+                        energy_last = Some(u);
+                    }
+                }
+                Ok(None) => {}
+            }
+            let done = self.stepper.steps();
+            if done % probe_every == 0 && !self.probes.is_empty() {
+                let (e, h) = (self.stepper.e(), self.stepper.h());
+                record_steps.push(done);
+                for (p, r) in self.probes.iter().zip(records.iter_mut()) {
+                    let t = if p.component.is_electric() {
+                        self.stepper.time_e()
+                    } else {
+                        self.stepper.time_h()
+                    };
+                    r.t.push(t);
+                    r.v.push(p.read(e, h));
+                }
+            }
+            if let Some(dir) = &snap_dir {
+                if (snap_every > 0 && done % snap_every == 0)
+                    || snap_steps.contains(&done)
+                    || s + 1 == steps
+                {
+                    last_snapshot = Some(self.write_snapshot(dir, &comps)?);
+                }
+            }
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        let step_s = t_step.elapsed().as_secs_f64();
+        if let Some(dir) = &opts.out_dir {
+            self.write_probes(dir, &record_steps, &records)?;
+            if !energy.is_empty() {
+                let mut text = String::from("step,t,energy\n");
+                for (n, t, u) in &energy {
+                    text.push_str(&format!("{n},{t:e},{u:e}\n"));
+                }
+                write_atomic(&dir.join("energy.csv"), text.as_bytes())?;
+            }
+        }
+        if let Some(e) = failure {
+            let kept = match &last_snapshot {
+                Some(p) => format!("; last good snapshot: {}", p.display()),
+                None => String::new(),
+            };
+            return Err(Error::NonFinite(format!("{e}{kept}")));
+        }
+        let error = self.error_now();
+        let energy_drift = match (energy_ref, energy_last) {
+            (Some(a), Some(b)) if a != 0.0 => Some((b - a) / a),
+            _ => None,
+        };
+        let ops = self.stepper.operators();
+        let summary = RunSummary {
+            scene: self.scene.name.clone(),
+            steps: self.stepper.steps(),
+            dt,
+            dt_max: self.stability.dt_max,
+            courant: dt / self.stability.dt_max,
+            particles: self.arrangement.particle_count(),
+            unknowns: ops.e_len() + ops.h_len(),
+            nnz: ops.nnz(),
+            kernel: self.kernel_name.clone(),
+            b_over_dx: self.b_over_dx,
+            layout: self
+                .arrangement
+                .layout
+                .map(|l| l.name().to_string())
+                .unwrap_or_else(|| "file".into()),
+            polarization: self.scene.domain.polarization.name().into(),
+            consistency_grad1: self.report.as_ref().map(|r| r.worst_interior_grad1()),
+            wall_s: self.build_seconds + t0.elapsed().as_secs_f64(),
+            build_s: self.build_seconds,
+            step_s,
+            energy_drift,
+            error_component: error.as_ref().map(|(_, c)| c.name().to_string()),
+            error: error.map(|(e, _)| e),
+            output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
+        };
+        if let Some(dir) = &opts.out_dir {
+            let text = serde_json::to_string_pretty(&summary).expect("summary serialises");
+            write_atomic(&dir.join("summary.json"), text.as_bytes())?;
+        }
+        Ok(summary)
+    }
+
+    fn write_probes(&self, dir: &Path, steps: &[usize], records: &[ProbeRecord]) -> Result<()> {
+        if self.probes.is_empty() {
+            return Ok(());
+        }
+        let mut text = String::from("step");
+        for p in &self.probes {
+            text.push_str(&format!(",t_{0},{0}", p.name));
+        }
+        text.push('\n');
+        for (k, s) in steps.iter().enumerate() {
+            text.push_str(&s.to_string());
+            for r in records {
+                text.push_str(&format!(",{:e},{:e}", r.t[k], r.v[k]));
+            }
+            text.push('\n');
+        }
+        write_atomic(&dir.join("probes.csv"), text.as_bytes())
+    }
+}

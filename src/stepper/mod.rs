@@ -1,0 +1,9 @@
+//! Leapfrog time stepping by sparse matrix–vector products.
+
+mod spmv;
+mod stability;
+mod state;
+
+pub use spmv::{RowPartition, SpmvKernel};
+pub use stability::{skew_defect, stable_dt, StabilityEstimate};
+pub use state::{Drive, DriveMode, DriveSignal, Stepper};

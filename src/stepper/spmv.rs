@@ -1,0 +1,135 @@
+//! The hot kernel: `y ← y + A·x` for CSR `A`, parallel over rows balanced by nonzeros.
+//!
+//! faer 0.24's `sparse_dense_matmul` and sprs 0.11's SpMV run on one thread, so the
+//! kernel is written here on top of rayon. See `sph-op bench` for its bandwidth
+//! against a STREAM triad.
+
+use crate::operator::SparseMatrix;
+
+/// Row ranges of roughly equal nonzero counts.
+///
+/// # Invariants
+/// `bounds[0] == 0`, `bounds.last() == rows`, non-decreasing.
+#[derive(Debug, Clone)]
+pub struct RowPartition {
+    bounds: Vec<usize>,
+}
+
+/// Target number of nonzeros per task; small enough for balance, large enough to
+/// amortise scheduling.
+const NNZ_PER_TASK: usize = 1 << 16;
+
+impl RowPartition {
+    /// Splits the rows of `a` into parts of about `NNZ_PER_TASK` nonzeros, at least
+    /// one part per thread when the matrix is large enough.
+    pub fn new(a: &SparseMatrix) -> Self {
+        let rows = a.rows();
+        let indptr = a.indptr();
+        let ptr = indptr.raw_storage();
+        let nnz = a.nnz();
+        let threads = rayon::current_num_threads().max(1);
+        let parts = (nnz / NNZ_PER_TASK).max(threads).min(rows.max(1));
+        let mut bounds = vec![0usize];
+        for p in 1..parts {
+            let want = nnz * p / parts;
+            let r = ptr.partition_point(|&x| x < want).min(rows);
+            if r > *bounds.last().unwrap() {
+                bounds.push(r);
+            }
+        }
+        if *bounds.last().unwrap() != rows {
+            bounds.push(rows);
+        }
+        RowPartition { bounds }
+    }
+
+    /// Part boundaries.
+    pub fn bounds(&self) -> &[usize] {
+        &self.bounds
+    }
+}
+
+/// A CSR matrix with its row partition, ready for repeated products.
+#[derive(Debug, Clone)]
+pub struct SpmvKernel {
+    partition: RowPartition,
+}
+
+impl SpmvKernel {
+    /// Prepares the partition of `a`.
+    pub fn new(a: &SparseMatrix) -> Self {
+        SpmvKernel {
+            partition: RowPartition::new(a),
+        }
+    }
+
+    /// `y ← y + A·x`; returns the sum of the updated `y` entries (NaN or infinite iff
+    /// an updated entry is, barring overflow of the sum of finite values), which the
+    /// stepper uses as its non-finite guard at no extra pass over memory.
+    ///
+    /// # Panics
+    /// If the shapes do not match.
+    pub fn apply_add(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64]) -> f64 {
+        assert_eq!(
+            a.cols(),
+            x.len(),
+            "spmv: x has length {} for {} columns",
+            x.len(),
+            a.cols()
+        );
+        assert_eq!(
+            a.rows(),
+            y.len(),
+            "spmv: y has length {} for {} rows",
+            y.len(),
+            a.rows()
+        );
+        let ptr = a.indptr();
+        let ptr = ptr.raw_storage();
+        let idx = a.indices();
+        let val = a.data();
+        split(self.partition.bounds(), y, &|first, ys| {
+            rows_add(ptr, idx, val, x, first, ys)
+        })
+    }
+}
+
+/// Recursively halves the list of parts and runs the halves with `rayon::join`; no
+/// allocation.
+fn split(bounds: &[usize], y: &mut [f64], f: &(dyn Fn(usize, &mut [f64]) -> f64 + Sync)) -> f64 {
+    let parts = bounds.len() - 1;
+    if parts == 1 {
+        return f(bounds[0], y);
+    }
+    let mid = parts / 2;
+    let (lo, hi) = y.split_at_mut(bounds[mid] - bounds[0]);
+    let (a, b) = rayon::join(
+        || split(&bounds[..=mid], lo, f),
+        || split(&bounds[mid..], hi, f),
+    );
+    a + b
+}
+
+/// Serial CSR rows `first..first + ys.len()`.
+#[inline]
+fn rows_add(
+    ptr: &[usize],
+    idx: &[u32],
+    val: &[f64],
+    x: &[f64],
+    first: usize,
+    ys: &mut [f64],
+) -> f64 {
+    let mut sum = 0.0;
+    for (k, y) in ys.iter_mut().enumerate() {
+        let i = first + k;
+        let (s, e) = (ptr[i], ptr[i + 1]);
+        let mut acc = 0.0;
+        for (&j, &v) in idx[s..e].iter().zip(&val[s..e]) {
+            acc += v * x[j as usize];
+        }
+        *y += acc;
+        sum += *y;
+    }
+    sum
+}

@@ -1,0 +1,256 @@
+//! The stepper: operators, field buffers and the fixed stage order of a step.
+
+use super::SpmvKernel;
+use crate::error::{Error, Result};
+use crate::maxwell::CurlOperators;
+use std::sync::Arc;
+
+/// A time signal s(t).
+pub type DriveSignal = Arc<dyn Fn(f64) -> f64 + Send + Sync>;
+
+/// How a drive acts on its entries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DriveMode {
+    /// `f_i = a_i · s(t − τ_i)` (hard source, prescribed field).
+    Impose,
+    /// `f_i += a_i · s(t − τ_i)` (current source; `a_i` carries `−dt/(ε V_i)`).
+    Add,
+}
+
+/// A source resolved to vector entries.
+///
+/// Stage times: an E drive in `Impose` mode is evaluated at t^{n+½} (where E lives),
+/// in `Add` mode at t^n (the centre of the E update, as a current J^n); an H drive at
+/// t^{n+1} and t^{n+½} respectively.
+#[derive(Clone)]
+pub struct Drive {
+    /// True for the E vector, false for H.
+    pub on_e: bool,
+    /// `(vector index, amplitude a_i, delay τ_i)`.
+    pub entries: Vec<(usize, f64, f64)>,
+    /// Impose or add.
+    pub mode: DriveMode,
+    /// The time signal.
+    pub signal: DriveSignal,
+    /// The drive acts while the stage time is ≤ this (an imposed node is released
+    /// afterwards).
+    pub until: f64,
+    /// The drive acts only in the first `max_steps` steps, if set.
+    pub max_steps: Option<usize>,
+}
+
+impl std::fmt::Debug for Drive {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Drive")
+            .field("on_e", &self.on_e)
+            .field("entries", &self.entries.len())
+            .field("mode", &self.mode)
+            .field("until", &self.until)
+            .field("max_steps", &self.max_steps)
+            .finish()
+    }
+}
+
+impl Drive {
+    fn apply(&self, field: &mut [f64], t: f64, step: usize) {
+        if t > self.until || self.max_steps.is_some_and(|k| step >= k) {
+            return;
+        }
+        match self.mode {
+            DriveMode::Impose => {
+                for &(i, a, tau) in &self.entries {
+                    field[i] = a * (self.signal)(t - tau);
+                }
+            }
+            DriveMode::Add => {
+                for &(i, a, tau) in &self.entries {
+                    field[i] += a * (self.signal)(t - tau);
+                }
+            }
+        }
+    }
+}
+
+/// Leapfrog stepper over assembled [`CurlOperators`].
+///
+/// State after `n` steps: `E^{n−½}` (time (n−½)·dt) and `H^n` (time n·dt). One
+/// [`Stepper::step`] runs, in this order:
+/// 1. `E ← E + C_EH·H` (parallel SpMV);
+/// 2. E drives (currents at t^n, imposed fields at t^{n+½});
+/// 3. `H ← H + C_HE·E`;
+/// 4. H drives (magnetic currents at t^{n+½}, imposed fields at t^{n+1});
+/// 5. the non-finite guard: the sums of the updated entries, computed inside the
+///    products, must be finite.
+///
+/// Nothing is allocated and no file is touched per step.
+#[derive(Debug)]
+pub struct Stepper {
+    ops: CurlOperators,
+    ke: SpmvKernel,
+    kh: SpmvKernel,
+    e: Vec<f64>,
+    h: Vec<f64>,
+    e_prev: Vec<f64>,
+    e_weights: Vec<f64>,
+    h_weights: Vec<f64>,
+    drives: Vec<Drive>,
+    n: usize,
+    dt_max: Option<f64>,
+}
+
+impl Stepper {
+    /// A stepper with zero fields. `e_weights = ε V` and `h_weights = μ V` per entry
+    /// define the discrete energy.
+    pub fn new(ops: CurlOperators, e_weights: Vec<f64>, h_weights: Vec<f64>) -> Self {
+        assert_eq!(e_weights.len(), ops.e_len(), "stepper: E weights");
+        assert_eq!(h_weights.len(), ops.h_len(), "stepper: H weights");
+        let ke = SpmvKernel::new(&ops.c_eh);
+        let kh = SpmvKernel::new(&ops.c_he);
+        Stepper {
+            e: vec![0.0; ops.e_len()],
+            h: vec![0.0; ops.h_len()],
+            e_prev: Vec::new(),
+            ke,
+            kh,
+            ops,
+            e_weights,
+            h_weights,
+            drives: Vec::new(),
+            n: 0,
+            dt_max: None,
+        }
+    }
+
+    /// Adds a drive.
+    pub fn add_drive(&mut self, d: Drive) {
+        let len = if d.on_e { self.e.len() } else { self.h.len() };
+        assert!(
+            d.entries.iter().all(|e| e.0 < len),
+            "drive entry out of range"
+        );
+        self.drives.push(d);
+    }
+
+    /// Records dt_max, quoted in the non-finite error.
+    pub fn set_dt_max(&mut self, dt_max: f64) {
+        self.dt_max = Some(dt_max);
+    }
+
+    /// The operators.
+    pub fn operators(&self) -> &CurlOperators {
+        &self.ops
+    }
+
+    /// Time step.
+    pub fn dt(&self) -> f64 {
+        self.ops.dt
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> usize {
+        self.n
+    }
+
+    /// Time of the H field, n·dt.
+    pub fn time_h(&self) -> f64 {
+        self.n as f64 * self.ops.dt
+    }
+
+    /// Time of the E field, (n − ½)·dt.
+    pub fn time_e(&self) -> f64 {
+        (self.n as f64 - 0.5) * self.ops.dt
+    }
+
+    /// E vector (`E^{n−½}`).
+    pub fn e(&self) -> &[f64] {
+        &self.e
+    }
+
+    /// H vector (`H^n`).
+    pub fn h(&self) -> &[f64] {
+        &self.h
+    }
+
+    /// Mutable E vector (initial conditions).
+    pub fn e_mut(&mut self) -> &mut [f64] {
+        &mut self.e
+    }
+
+    /// Mutable H vector (initial conditions).
+    pub fn h_mut(&mut self) -> &mut [f64] {
+        &mut self.h
+    }
+
+    /// One leapfrog step (see the type docs).
+    pub fn step(&mut self) -> Result<()> {
+        self.advance(false).map(|_| ())
+    }
+
+    /// One step that also returns the discrete energy at time n·dt (before the step's
+    /// H update),
+    ///
+    /// ```text
+    /// U^n = ½ (H^n · M_H H^n + E^{n−½} · M_E E^{n+½}),
+    /// ```
+    /// which leapfrog conserves exactly when `C_HE = −M_H⁻¹ C_EHᵀ M_E` and no drive
+    /// acts. Costs one copy of E on top of the step.
+    pub fn step_with_energy(&mut self) -> Result<f64> {
+        self.advance(true).map(|u| u.expect("energy requested"))
+    }
+
+    fn advance(&mut self, energy: bool) -> Result<Option<f64>> {
+        let dt = self.ops.dt;
+        let n = self.n;
+        if energy {
+            self.e_prev.clear();
+            self.e_prev.extend_from_slice(&self.e);
+        }
+        let se = self.ke.apply_add(&self.ops.c_eh, &self.h, &mut self.e);
+        for d in self.drives.iter().filter(|d| d.on_e) {
+            let t = match d.mode {
+                DriveMode::Add => n as f64 * dt,
+                DriveMode::Impose => (n as f64 + 0.5) * dt,
+            };
+            d.apply(&mut self.e, t, n);
+        }
+        let u = if energy {
+            let hh: f64 = self
+                .h
+                .iter()
+                .zip(&self.h_weights)
+                .map(|(h, w)| h * h * w)
+                .sum();
+            let ee: f64 = self
+                .e_prev
+                .iter()
+                .zip(&self.e)
+                .zip(&self.e_weights)
+                .map(|((a, b), w)| a * b * w)
+                .sum();
+            Some(0.5 * (hh + ee))
+        } else {
+            None
+        };
+        let sh = self.kh.apply_add(&self.ops.c_he, &self.e, &mut self.h);
+        for d in self.drives.iter().filter(|d| !d.on_e) {
+            let t = match d.mode {
+                DriveMode::Add => (n as f64 + 0.5) * dt,
+                DriveMode::Impose => (n as f64 + 1.0) * dt,
+            };
+            d.apply(&mut self.h, t, n);
+        }
+        self.n += 1;
+        if !(se.is_finite() && sh.is_finite()) {
+            let ratio = match self.dt_max {
+                Some(m) => format!("; dt/dt_max = {:.4}", dt / m),
+                None => String::new(),
+            };
+            return Err(Error::NonFinite(format!(
+                "fields became non-finite at step {} (t = {:.6e} s){ratio}",
+                self.n,
+                self.n as f64 * dt
+            )));
+        }
+        Ok(u)
+    }
+}
