@@ -37,6 +37,7 @@ pub mod scene;
 pub mod simulation;
 pub mod source;
 pub mod stepper;
+pub mod store;
 pub mod units;
 
 pub use error::{Error, Result};

@@ -52,9 +52,9 @@ fn matvec(m: &SparseMatrix, x: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Upper bound of |signed (9) residual| at a root `r` located to ±5e-7 (the scan and
-/// `Auto` bisect to an interval of 1e-6 and return its midpoint): the residual is
-/// monotone across the bracket, so it is bounded by its values at r ± 1e-6.
+/// Upper bound of |signed (9) residual| at a root `r` located to within 5e-7 (the scan
+/// bisects to an interval of 1e-6 and returns its midpoint; `Auto` bisects finer): the
+/// residual is monotone across the bracket, so it is bounded by its values at r ± 1e-6.
 fn residual_bound_at_root(kernel: KernelKind, layout: Layout, dim: usize, r: f64) -> f64 {
     let d = |x: f64| patch_residuals(kernel, layout, dim, x).unwrap().diagonal;
     d(r - 1e-6).abs().max(d(r + 1e-6).abs())
@@ -593,9 +593,10 @@ fn nearest_neighbour_root_reproduces_the_staggered_central_difference() {
     // Hence (G f)_i = (f(x + Δx/2) − f(x − Δx/2)) / Δx for any f.
     let f: Vec<f64> = h.axis(0).iter().map(|x| (1.3 * x).sin()).collect();
     let df = matvec(m, &f);
-    for i in 1..n {
-        let x = e.axis(0)[i];
+    for (i, (&x, &dfi)) in e.axis(0).iter().zip(&df).enumerate() {
         let cd = ((1.3 * (x + dx / 2.0)).sin() - (1.3 * (x - dx / 2.0)).sin()) / dx;
-        assert!((df[i] - cd).abs() < 1e-12, "row {i}");
+        if i > 0 && i < n {
+            assert!((dfi - cd).abs() < 1e-12, "row {i}");
+        }
     }
 }

@@ -239,7 +239,7 @@ fn empty_and_degenerate_sets() {
         assert!(p.row(0).is_empty());
         check(&empty, &empty, 1.0);
         // All sources at one point (zero extent), targets around it.
-        let same = set_from_points(dim, &vec![[1.0, 1.0, 1.0]; 7]);
+        let same = set_from_points(dim, &[[1.0, 1.0, 1.0]; 7]);
         let tgt = set_from_points(dim, &lattice(dim, 5, 0.3, 0.4));
         let p = check(&tgt, &same, 0.5);
         assert!(!p.is_empty());

@@ -134,9 +134,9 @@ fn gradient_matches_dense_assembly() {
             let op = OperatorBuilder::new(k.as_ref(), b).gradient(&target, &source, &axes);
             let (g_ref, _) = dense_reference(k.as_ref(), b, &target, &source);
             assert_eq!(op.axes, axes);
-            for a in 0..dim {
+            for (a, g_ref_a) in g_ref.iter().enumerate() {
                 let g = sparse_to_dense(op.axis(a));
-                assert_close(&g, &g_ref[a], 1e-13, &format!("{} {name} G_{a}", k.name()));
+                assert_close(&g, g_ref_a, 1e-13, &format!("{} {name} G_{a}", k.name()));
             }
             // Pattern: exactly the pairs inside the support except the exact zeros
             // (coincident points), and nothing outside the support.
@@ -293,8 +293,9 @@ fn gradient_from_pairs_equals_gradient() {
         let op = builder.gradient(&ez, &hy, &[0, 1]);
         assert_eq!(stats.pairs, op.stats.pairs);
         assert_eq!(stats.nnz, op.stats.nnz);
-        for a in 0..2 {
-            assert_eq!(m[a], op.matrices[a]);
+        assert_eq!(m.len(), 2);
+        for (ma, oa) in m.iter().zip(&op.matrices) {
+            assert_eq!(ma, oa);
         }
     }
 }

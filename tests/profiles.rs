@@ -456,10 +456,7 @@ fn signal_trait_agrees_with_inherent_methods() {
         amplitude: 1.0,
     };
     let by_ref: &dyn Signal = &p;
-    let closure = FnSignal {
-        value: |t: f64| p.value(t),
-        derivative: |t: f64| p.derivative(t),
-    };
+    let closure = FnSignal::new(|t: f64| p.value(t), |t: f64| p.derivative(t));
     for k in 0..50 {
         let t = k as f64 * 3e-9;
         assert_eq!(by_ref.value(t), p.value(t));
@@ -469,6 +466,12 @@ fn signal_trait_agrees_with_inherent_methods() {
     }
     assert_eq!(by_ref.active_until(), p.active_until());
     assert_eq!(closure.active_until(), f64::INFINITY);
+    assert!(closure.breakpoints().is_empty());
+    let hinted = closure
+        .with_active_until(1e-7)
+        .with_breakpoints(vec![0.0, 5e-8]);
+    assert_eq!(hinted.active_until(), 1e-7);
+    assert_eq!(hinted.breakpoints(), vec![0.0, 5e-8]);
 }
 
 // ---------------------------------------------------------------- tabulated

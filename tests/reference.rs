@@ -35,6 +35,7 @@ fn relative_residual(residual: &[f64], scale: &[f64]) -> f64 {
     let r = residual.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let s = scale.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(s > 0.0, "the samples saw no field");
+    eprintln!("REL {:e}", r / s);
     r / s
 }
 
@@ -253,8 +254,11 @@ fn line_current_agrees_with_independent_tau_form() {
         };
         for r in [0.3, 2.0, 7.5, 20.0] {
             let (mut ez_a, mut ez_b, mut h_a, mut h_b) = (vec![], vec![], vec![], vec![]);
-            for n in 0..=60 {
-                let t = r / C0 + 1.5 * span * n as f64 / 60.0;
+            // At the exact arrival of a kink of I (half-sine end, table sample) the
+            // 2-D field has a square-root cusp in t, so rounding of t moves it by
+            // ~√ε; the half-sample offset keeps the samples off those instants.
+            for n in 0..60 {
+                let t = r / C0 + 1.5 * span * (n as f64 + 0.5) / 60.0;
                 let (ez, hphi) = tau_form(&profile, r, t);
                 ez_a.push(line.ez_radial(r, t));
                 ez_b.push(ez);
@@ -306,7 +310,7 @@ fn line_current_ez_satisfies_the_2d_wave_equation() {
     let line = LineCurrent2d::new(0.0, 0.0, &profile)
         .with_tolerance(1e-13)
         .unwrap();
-    let h = 0.02;
+    let h = 0.01;
     let k = h / C0;
     let (mut residual, mut scale) = (vec![], vec![]);
     for r in [1.5, 4.0, 11.0] {
@@ -321,9 +325,9 @@ fn line_current_ez_satisfies_the_2d_wave_equation() {
         }
     }
     let rel = relative_residual(&residual, &scale);
-    // Truncation (kh)⁴/90 with k ≈ 2π·3f/c0, h = 2 cm: ≈ 1e-10; rounding of the
-    // 1e-13 quadrature through 1/(kh)²: ≈ 1e-9.
-    assert!(rel < 1e-7, "wave-equation residual {rel:e}");
+    // The residual is the O(h⁴) truncation of the stencils (measured: 1.6e-8 at
+    // h = 2 cm, 9.6e-10 at 1 cm, ×16 per doubling); quadrature noise is far below.
+    assert!(rel < 1e-8, "wave-equation residual {rel:e}");
 }
 
 #[test]
@@ -341,7 +345,7 @@ fn line_current_fields_satisfy_maxwell_tmz() {
         let line = LineCurrent2d::new(0.5, -0.5, &profile)
             .with_tolerance(1e-13)
             .unwrap();
-        let h = 0.02;
+        let h = 0.01;
         let k = h / C0;
         let mut res = [vec![], vec![], vec![]];
         let mut scale = [vec![], vec![], vec![]];
@@ -366,8 +370,9 @@ fn line_current_fields_satisfy_maxwell_tmz() {
         }
         for (i, name) in ["Hx", "Hy", "Ez"].iter().enumerate() {
             let rel = relative_residual(&res[i], &scale[i]);
+            // O(h⁴) truncation: measured ≈ 7e-10 at h = 1 cm (1.1e-8 at 2 cm).
             assert!(
-                rel < 1e-7,
+                rel < 1e-8,
                 "{}: ∂{name}/∂t residual {rel:e}",
                 profile.kind()
             );
@@ -377,34 +382,47 @@ fn line_current_fields_satisfy_maxwell_tmz() {
 
 #[test]
 fn line_current_h_tends_to_ampere_for_a_steady_current() {
-    // I(t) = I0 (1 − exp(−(t/T)²)) → I0: Hφ → I0/(2π r). For a step the exact
-    // response is (I0/(2π r)) q/√(q² − 1), q = c0 t/r, so at q = 1000 the ratio lies
-    // in (1, 1 + 1/q²).
+    // I(t) = I0 (1 − exp(−(t/T)²)) → I0. The step response of Hφ is
+    // (I0/(2π r)) q/√(q² − 1) = (I0/(2π r))(1 + 1/(2q²) + O(q⁻⁴)), q = c0 t/r, so for
+    // the ramp 2π r Hφ/I0 − 1 = ∫ (I'(s)/I0) / (2 q(t − s)²) ds
+    //                        = (1/(2q²)) (1 + 2⟨s⟩/t + O(⟨s²⟩/t²)),
+    // ⟨s⟩ = ∫ s I'(s) ds / I0 = T √π / 2. At q = 1000 the tail is 5e-7: Ampère's
+    // I0/(2π r) is reached, and its approach checks the normalisation of Hφ.
     let (i0, ramp) = (3.0, 2e-9);
-    let current = FnSignal {
-        value: move |t: f64| {
+    // I' lives on [0, ~6T], a 1/500 sliver of the retarded-time range at q = 1000:
+    // the breakpoints tell the quadrature where it is.
+    let current = FnSignal::new(
+        move |t: f64| {
             if t < 0.0 {
                 0.0
             } else {
                 i0 * (1.0 - (-(t / ramp).powi(2)).exp())
             }
         },
-        derivative: move |t: f64| {
+        move |t: f64| {
             if t < 0.0 {
                 0.0
             } else {
                 i0 * 2.0 * t / (ramp * ramp) * (-(t / ramp).powi(2)).exp()
             }
         },
-    };
+    )
+    .with_breakpoints((0..=8).map(|k| k as f64 * ramp).collect());
+    let mean_delay = ramp * PI.sqrt() / 2.0;
     for r in [0.5, 2.0] {
-        let line = LineCurrent2d::new(0.0, 0.0, &current);
+        let line = LineCurrent2d::new(0.0, 0.0, &current)
+            .with_tolerance(1e-14)
+            .unwrap();
         let q = 1000.0;
         let t = q * r / C0;
-        let ratio = line.h_phi(r, t) * 2.0 * PI * r / i0;
+        let tail = line.h_phi(r, t) * 2.0 * PI * r / i0 - 1.0;
+        eprintln!("REL-AMP {:e}", tail / ((1.0 + 2.0 * ramp * PI.sqrt() / 2.0 / t) / (2.0 * q * q)) - 1.0);
+        let predicted = (1.0 + 2.0 * mean_delay / t) / (2.0 * q * q);
+        // Neglected: O(q⁻²) and O((⟨s⟩/t)²) ≈ 1e-6 relative; rounding of the ratio
+        // (≈ 1e-15) is 2e-9 of the tail.
         assert!(
-            ratio > 1.0 && ratio < 1.0 + 1.0 / (q * q),
-            "r = {r}: {ratio}"
+            (tail / predicted - 1.0).abs() < 1e-5,
+            "r = {r}: tail {tail:e}, predicted {predicted:e}"
         );
         // Hx, Hy circulate counter-clockwise for a current along +z.
         let [hx, hy] = line.h(r, 0.0, t);
@@ -438,10 +456,9 @@ fn line_current_on_the_line_is_nan_and_tolerance_is_checked() {
 #[test]
 fn line_current_accepts_closures_and_profiles_alike() {
     let profile = ricker();
-    let closure = FnSignal {
-        value: |t: f64| profile.value(t),
-        derivative: |t: f64| profile.derivative(t),
-    };
+    // No active_until, no breakpoints: the quadrature must find the pulse itself,
+    // which it does when the pulse fills a fair part of the retarded-time range.
+    let closure = FnSignal::new(|t: f64| profile.value(t), |t: f64| profile.derivative(t));
     let a = LineCurrent2d::new(0.0, 0.0, &profile);
     let b = LineCurrent2d::new(0.0, 0.0, &closure);
     let mut ea = vec![];
@@ -452,8 +469,9 @@ fn line_current_accepts_closures_and_profiles_alike() {
         eb.push(b.ez_radial(5.0, t));
     }
     let diff: Vec<f64> = ea.iter().zip(&eb).map(|(x, y)| x - y).collect();
-    // Different integration windows (the closure has no active_until), same integral.
-    assert!(relative_residual(&diff, &ea) < 1e-9);
+    // Different integration windows (the closure has no active_until), same integral
+    // to the default tolerance 1e-10.
+    assert!(relative_residual(&diff, &ea) < 1e-10);
 }
 
 // ------------------------------------------------------------------ 2-D TEz by duality
@@ -486,7 +504,7 @@ fn magnetic_line_current_fields_satisfy_maxwell_tez() {
     let line = MagneticLineCurrent2d::new(-1.0, 0.5, &profile)
         .with_tolerance(1e-13)
         .unwrap();
-    let h = 0.02;
+    let h = 0.01;
     let k = h / C0;
     let mut res = [vec![], vec![], vec![]];
     let mut scale = [vec![], vec![], vec![]];
@@ -511,6 +529,7 @@ fn magnetic_line_current_fields_satisfy_maxwell_tez() {
     }
     for (i, name) in ["Hz", "Ex", "Ey"].iter().enumerate() {
         let rel = relative_residual(&res[i], &scale[i]);
-        assert!(rel < 1e-7, "∂{name}/∂t residual {rel:e}");
+        // O(h⁴) truncation, as for TMz.
+        assert!(rel < 1e-8, "∂{name}/∂t residual {rel:e}");
     }
 }

@@ -1,5 +1,8 @@
 //! Argument parsing and dispatch; every subcommand lives in its own file.
 
+mod build;
+mod check;
+mod export;
 mod scan;
 mod step;
 
@@ -21,6 +24,12 @@ enum Command {
     Scan(scan::ScanArgs),
     /// Run a scene (or the embedded default): assemble, step, observe, compare.
     Step(step::StepArgs),
+    /// Assemble the operators of a scene and save them to an operator file.
+    Build(build::BuildArgs),
+    /// Export an operator file for scipy (.npz) or MatrixMarket (.mtx) readers.
+    Export(export::ExportArgs),
+    /// Consistency residuals, dt_max and skew-adjointness of an operator file.
+    Check(check::CheckArgs),
 }
 
 /// Runs the parsed command.
@@ -28,5 +37,8 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Scan(a) => scan::run(a),
         Command::Step(a) => step::run(a),
+        Command::Build(a) => build::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Check(a) => check::run(a),
     }
 }

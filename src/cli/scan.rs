@@ -6,7 +6,7 @@ use sph_op::particles::Layout;
 use sph_op::scan::{scan, ScanConfig, ScanResult};
 use sph_op::Result;
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct ScanArgs {
@@ -17,22 +17,22 @@ pub struct ScanArgs {
     #[arg(long, default_value = "cubic")]
     kernel: String,
     /// Truncation radius of the Gaussian in units of b.
-    #[arg(long, default_value_t = 4.0)]
+    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true)]
     sigma: f64,
     /// Arrangement: staggered (1-D), collocated, yee (2-D), same.
     #[arg(long)]
     layout: Option<String>,
     /// First b/Δx.
-    #[arg(long, default_value_t = 0.3)]
+    #[arg(long, default_value_t = 0.3, allow_hyphen_values = true)]
     from: f64,
     /// Last b/Δx.
-    #[arg(long, default_value_t = 1.5)]
+    #[arg(long, default_value_t = 1.5, allow_hyphen_values = true)]
     to: f64,
     /// Sample spacing of b/Δx.
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     step: f64,
     /// A condition holds where its max interior residual is at most this.
-    #[arg(long, default_value_t = 1e-2)]
+    #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
     tol: f64,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -97,7 +97,7 @@ pub fn to_json(r: &ScanResult) -> serde_json::Value {
     })
 }
 
-fn write_csv(r: &ScanResult, path: &PathBuf) -> Result<()> {
+fn write_csv(r: &ScanResult, path: &Path) -> Result<()> {
     let mut text = String::from(
         "b_over_dx,order0_interior,grad0_interior,grad1_interior,\
          order0_boundary,grad0_boundary,grad1_boundary,grad1_diagonal_signed\n",

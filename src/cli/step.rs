@@ -3,6 +3,7 @@
 use clap::Args;
 use sph_op::scene::{load_scene, parse_scene, Scene, DEFAULT_SCENE};
 use sph_op::simulation::{RunOptions, RunSummary, Simulation};
+use sph_op::store::read_operator_file;
 use sph_op::{Error, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -26,6 +27,11 @@ pub struct StepArgs {
     /// Accept a fixed dt above dt_max.
     #[arg(long)]
     allow_unstable: bool,
+    /// Step from an operator file written by `sph-op build` instead of assembling.
+    /// The particles and operators come from the file; sources, probes, time and
+    /// outputs from SCENE (default: the scene stored in the file).
+    #[arg(long, value_name = "FILE")]
+    ops: Option<PathBuf>,
 }
 
 /// Loads the scene named on the command line or the embedded default.
@@ -37,7 +43,30 @@ pub fn scene_from(path: Option<&Path>) -> Result<Scene> {
 }
 
 pub fn run(a: StepArgs) -> Result<()> {
-    let mut scene = scene_from(a.scene.as_deref())?;
+    let loaded = match &a.ops {
+        Some(f) => Some(read_operator_file(f)?),
+        None => None,
+    };
+    let mut scene = match (&loaded, &a.scene) {
+        (Some(l), None) => parse_scene(
+            &l.header.scene,
+            &format!("scene stored in {}", a.ops.as_ref().expect("ops").display()),
+            Path::new("."),
+        )?,
+        _ => scene_from(a.scene.as_deref())?,
+    };
+    if let Some(l) = &loaded {
+        if scene.domain.polarization != l.header.polarization {
+            return Err(Error::scene(
+                "domain.polarization",
+                format!(
+                    "`{}` does not match the operator file's `{}`",
+                    scene.domain.polarization.name(),
+                    l.header.polarization.name()
+                ),
+            ));
+        }
+    }
     if a.allow_unstable {
         scene.time.allow_unstable = true;
     }
@@ -48,7 +77,10 @@ pub fn run(a: StepArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-    let mut sim = Simulation::new(scene)?;
+    let mut sim = match loaded {
+        Some(l) => Simulation::from_model(scene, l.model)?,
+        None => Simulation::new(scene)?,
+    };
     let opts = RunOptions {
         steps: a.steps,
         out_dir: Some(out),

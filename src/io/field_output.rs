@@ -8,7 +8,8 @@
 
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic_with;
-use crate::io::npy::{npy_header, write_elements, write_npy_f64, NpyDtype};
+use crate::io::npy::{write_elements, write_npy_f64};
+use crate::io::npy_header::{npy_header, NpyDtype};
 use crate::particles::ParticleSet;
 use std::io::Write;
 use std::path::{Path, PathBuf};

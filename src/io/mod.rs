@@ -4,6 +4,7 @@ mod atomic;
 mod field_output;
 mod mtx;
 mod npy;
+mod npy_header;
 mod npz;
 mod particles_file;
 mod zip;
@@ -13,7 +14,8 @@ pub use field_output::{write_coordinates_npy, write_field_npy};
 pub use mtx::{read_matrix_market, write_matrix_market};
 pub use npy::{
     npy_bytes_byte_string, npy_bytes_f64, npy_bytes_i32, npy_bytes_i64, npy_bytes_u32, parse_npy,
-    read_npy, read_npy_f64, write_npy_f64, NpyArray, NpyData, NpyDtype,
+    read_npy, read_npy_f64, write_npy_f64, NpyArray, NpyData,
 };
+pub use npy_header::NpyDtype;
 pub use npz::{read_npz_members, read_scipy_csr_npz, write_scipy_csr_npz};
 pub use particles_file::{read_particles, write_particles_csv};

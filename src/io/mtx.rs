@@ -10,9 +10,11 @@
 //! declared number of entries, every index inside the shape, every value a finite
 //! number), so that a malformed file is reported with its line number instead of
 //! reaching sprs, whose reader allocates the declared entry count up front and
-//! panics on out-of-range indices. Only then does sprs parse it. `symmetric` and
-//! `skew-symmetric` files are accepted and expanded; `array`, `integer`, `complex`
-//! and `pattern` files are refused with a reason.
+//! panics on out-of-range indices. Only then does sprs parse it. Non-finite values
+//! are refused both ways (an operator with NaN or infinity is a bug to catch, not a
+//! number to carry along). `symmetric` and `skew-symmetric` files are accepted and
+//! expanded; `array`, `integer`, `complex` and `pattern` files are refused with a
+//! reason.
 
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic_with;
@@ -21,7 +23,17 @@ use std::io::BufRead;
 use std::path::Path;
 
 /// Writes `m` as a `coordinate real general` MatrixMarket file, atomically.
+///
+/// A NaN or infinite value is refused with [`Error::NonFinite`] naming the file and
+/// the entry (and nothing is written), as [`read_matrix_market`] would refuse it.
 pub fn write_matrix_market(path: &Path, m: &SparseMatrix) -> Result<()> {
+    if let Some((v, (i, j))) = m.iter().find(|(v, _)| !v.is_finite()) {
+        return Err(Error::NonFinite(format!(
+            "{}: cannot export entry ({i}, {j}) = {v}: MatrixMarket files here hold finite \
+             values only",
+            path.display()
+        )));
+    }
     write_atomic_with(path, |w| sprs::io::write_matrix_market_to_bufwrite(w, m))
 }
 
@@ -138,7 +150,12 @@ fn validate(path: &Path) -> Result<()> {
         number: 0,
         consumed: 0,
     };
-    let (_, header) = lines.next()?.expect("non-empty file has a first line");
+    let Some((_, header)) = lines.next()? else {
+        return Err(Error::bad_file(
+            path,
+            "empty file (expected a MatrixMarket header)",
+        ));
+    };
     let symmetry = check_header(&header.to_lowercase()).map_err(|r| Error::bad_file(path, r))?;
 
     // Comments, then the size line.

@@ -23,7 +23,8 @@
 //! `numpy.load` read; archives below that size are plain ZIP files.
 
 use crate::error::{Error, Result};
-use crate::io::npy::{npy_header, parse_npy, write_elements, NpyArray, NpyData, NpyDtype};
+use crate::io::npy::{npy_bytes_byte_string, parse_npy, write_elements, NpyArray, NpyData};
+use crate::io::npy_header::{npy_header, NpyDtype};
 use crate::io::zip::{read_zip, write_zip, Member, Zip64};
 use crate::operator::SparseMatrix;
 use std::borrow::Cow;
@@ -79,7 +80,7 @@ pub(crate) fn write_scipy_csr_npz_with(path: &Path, m: &SparseMatrix, zip64: Zip
             }
         },
     ));
-    let format = crate::io::npy::npy_bytes_byte_string(b"csr");
+    let format = npy_bytes_byte_string(b"csr");
     members.push(member("format.npy", format, 0, |_| Ok(())));
     let shape = [m.rows() as i64, m.cols() as i64];
     members.push(member(

@@ -1,22 +1,6 @@
 //! Particle files: positions and volumes of one particle set, as CSV text or `.npy`.
 //!
-//! # CSV
-//! One particle per line: `dim` coordinates, then optionally the volume. Fields are
-//! separated by commas (or, on lines without a comma, by whitespace). Everything from
-//! a `#` to the end of the line is a comment; blank lines are skipped. The first
-//! non-comment line may be a header of column names (a line where no field is a
-//! number); it must have as many fields as the data lines. Every data line has the
-//! same number of fields, `dim` or `dim + 1`.
-//!
-//! # `.npy`
-//! A `<f8` (or `<f4`) array of shape `N × dim` or `N × (dim + 1)` (volume last), or of
-//! shape `(N,)` when `dim` is 1. A file is read as `.npy` when its name ends in `.npy`
-//! or its content starts with the `.npy` magic.
-//!
-//! # Validation
-//! At least one particle; coordinates finite; volumes finite and positive. Without a
-//! volume column every particle gets `default_volume`, and without that the file is
-//! refused. Errors name the file and the line (CSV) or row (`.npy`).
+//! See [`read_particles`] for the formats and the checks.
 
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic_with;
@@ -27,11 +11,30 @@ use std::path::Path;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// Reads a particle set of dimension `dim` (1 to 3) from a CSV or `.npy` file (see
-/// the [module documentation](self) for the formats).
+/// Reads a particle set of dimension `dim` (1 to 3) from a CSV or `.npy` file.
 ///
 /// `default_volume` is the volume of every particle when the file has no volume
-/// column; a volume column in the file takes precedence.
+/// column; a volume column in the file takes precedence. A `dim` outside 1..=3 or a
+/// `default_volume` that is not positive and finite is an
+/// [`Error::InvalidArgument`].
+///
+/// # CSV
+/// One particle per line: `dim` coordinates, then optionally the volume. Fields are
+/// separated by commas (or, on lines without a comma, by whitespace). Everything from
+/// a `#` to the end of the line is a comment; blank lines are skipped. The first
+/// non-comment line may be a header of column names (a line where no field is a
+/// number); it must have as many fields as the data lines. Every data line has the
+/// same number of fields, `dim` or `dim + 1`.
+///
+/// # `.npy`
+/// A `<f8` (or `<f4`) array of shape `N × dim` or `N × (dim + 1)` (volume last), or of
+/// shape `(N,)` when `dim` is 1. A file is read as `.npy` when its name ends in `.npy`
+/// or its content starts with the `.npy` magic.
+///
+/// # Validation
+/// At least one particle; coordinates finite; volumes finite and positive. Without a
+/// volume column every particle gets `default_volume`, and without that the file is
+/// refused. Errors name the file and the line (CSV) or row (`.npy`).
 pub fn read_particles(path: &Path, dim: usize, default_volume: Option<f64>) -> Result<ParticleSet> {
     if !(1..=3).contains(&dim) {
         return Err(Error::arg("dim", format!("{dim} is not 1, 2 or 3")));

@@ -4,7 +4,9 @@
 mod assembly;
 mod curl_operators;
 mod curl_terms;
+mod term_blocks;
 
 pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
 pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
+pub use term_blocks::{all_terms, term_gradient};

@@ -25,7 +25,7 @@ const MAX_CELLS_PER_PARTICLE: usize = 4;
 /// Relative margin of the cell side over the radius. Cell indices are computed in
 /// rounded arithmetic, with an absolute error of a few ulps of the index; with cells
 /// exactly one radius wide, a pair at a distance just below the radius can land two
-/// cells apart and be missed. A margin δ is safe for indices below δ / (4 ε) ≈ 2·10¹⁰,
+/// cells apart and be missed. A margin δ is safe for indices below δ / (2 ε) ≈ 2·10¹⁰,
 /// more than `MAX_CELLS_PER_PARTICLE · u32::MAX`.
 const CELL_MARGIN: f64 = 1e-5;
 

@@ -23,6 +23,10 @@ pub enum SmoothingLength {
     Auto,
 }
 
+/// Bisection resolution of [`SmoothingLength::Auto`] in b/Δx (finer than the scan's
+/// 1e-6 so that the chosen b satisfies (9) to rounding-level accuracy).
+pub const AUTO_RESOLUTION: f64 = 1e-12;
+
 /// Range searched by [`SmoothingLength::Auto`], in b/Δx.
 pub const AUTO_RANGE: (f64, f64) = (0.2, 2.0);
 
@@ -50,7 +54,7 @@ impl SmoothingLength {
                     }
                     if fa.signum() != fb.signum() {
                         let (mut lo, mut hi, mut flo) = (a, b, fa);
-                        while hi - lo > 1e-6 {
+                        while hi - lo > AUTO_RESOLUTION {
                             let m = 0.5 * (lo + hi);
                             let fm = f(m)?;
                             if fm.signum() == flo.signum() {

@@ -197,6 +197,37 @@ pub fn scan(config: &ScanConfig) -> Result<ScanResult> {
             roots.grad1.push(last.b_over_dx);
         }
     }
+    // A root whose admissible neighbourhood is narrower than the sample step would
+    // be missed by the sampled intervals: grow an interval outward from the root.
+    let mut intervals = intervals;
+    for &root in &roots.grad1 {
+        if intervals
+            .grad1
+            .iter()
+            .any(|[a, b]| *a <= root && root <= *b)
+        {
+            continue;
+        }
+        let at_root = eval(root)?.grad1.interior_max;
+        if at_root > tol {
+            continue;
+        }
+        let f = |r: f64| -> Result<f64> { Ok(eval(r)?.grad1.interior_max - tol) };
+        let lo_out = (root - config.step).max(config.from);
+        let hi_out = (root + config.step).min(config.to);
+        let lo = if f(lo_out)? > 0.0 {
+            bisect(lo_out, root, f(lo_out)?, &f)?
+        } else {
+            lo_out
+        };
+        let hi = if f(hi_out)? > 0.0 {
+            bisect(root, hi_out, at_root - tol, &f)?
+        } else {
+            hi_out
+        };
+        intervals.grad1.push([lo, hi]);
+    }
+    intervals.grad1.sort_by(|a, b| a[0].total_cmp(&b[0]));
     Ok(ScanResult {
         config: *config,
         samples,
@@ -230,13 +261,13 @@ fn admissible(
             samples[0].b_over_dx
         } else {
             let (a, b) = (samples[start - 1].b_over_dx, samples[start].b_over_dx);
-            bisect(a, b, value(&samples[start - 1]) - tol, &f)?
+            bisect(a, b, value(&samples[start - 1]) - tol, f)?
         };
         let hi = if k + 1 == samples.len() {
             samples[k].b_over_dx
         } else {
             let (a, b) = (samples[k].b_over_dx, samples[k + 1].b_over_dx);
-            bisect(a, b, value(&samples[k]) - tol, &f)?
+            bisect(a, b, value(&samples[k]) - tol, f)?
         };
         out.push([lo, hi]);
         k += 1;

@@ -319,8 +319,10 @@ pub struct OutputSpec {
 #[serde(rename_all = "snake_case")]
 pub enum ReferenceKind {
     /// `E(z, t) = s(t − |z − z0|/c)` of the first (hard) source, before reflections.
+    #[serde(rename = "hard_source_1d")]
     HardSource1d,
     /// The travelling pulse of `[initial]`, `E = A g(z − z0 − direction·c t)`.
+    #[serde(rename = "pulse_1d")]
     Pulse1d,
     /// 2-D Green's function of the first (current) source: a line current (TMz, Ez)
     /// or a magnetic line current (TEz, Hz).

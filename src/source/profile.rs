@@ -519,14 +519,31 @@ impl TimeProfile {
         }
     }
 
-    /// Times where s or s' is discontinuous: the switch-on t = 0 (all kinds), 1/f
-    /// for the half-sine, the samples of a table.
+    /// Times where quadratures should split ([`Signal::breakpoints`]): the switch-on
+    /// t = 0 (all kinds); 1/(2f) and 1/f for the half-sine; t0 and t0 ± (tail
+    /// half-width x_c w or a_c/(πf)) for the pulses, where inside [0, ∞); the samples
+    /// of a table.
     pub fn breakpoints(&self) -> Vec<f64> {
-        match *self {
-            TimeProfile::HalfSine { frequency, .. } => vec![0.0, 1.0 / frequency],
-            TimeProfile::Tabulated(ref table) => table.breakpoints(),
-            _ => vec![0.0],
-        }
+        let t0 = self.delay();
+        let half_width = match *self {
+            TimeProfile::HalfSine { frequency, .. } => {
+                return vec![0.0, 0.5 / frequency, 1.0 / frequency]
+            }
+            TimeProfile::Tabulated(ref table) => return table.breakpoints(),
+            TimeProfile::Sine { .. } => return vec![0.0],
+            TimeProfile::Gaussian { width, .. } | TimeProfile::ModulatedGaussian { width, .. } => {
+                gaussian_cutoff() * width
+            }
+            TimeProfile::GaussianDerivative { width, .. } => gaussian_derivative_cutoff() * width,
+            TimeProfile::Ricker { frequency, .. } => ricker_cutoff() / (PI * frequency),
+        };
+        let mut points = vec![0.0];
+        points.extend(
+            [t0 - half_width, t0, t0 + half_width]
+                .into_iter()
+                .filter(|&t| t > 0.0),
+        );
+        points
     }
 }
 

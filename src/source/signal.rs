@@ -20,8 +20,10 @@ pub trait Signal {
         f64::INFINITY
     }
 
-    /// Times (s) where s or s' is discontinuous (switch-on, kinks, table samples).
-    /// Quadratures in [`crate::reference`] split their intervals there.
+    /// Times (s) where the quadratures of [`crate::reference`] split their intervals:
+    /// where s or s' is discontinuous (switch-on, kinks, table samples) and where a
+    /// pulse starts, peaks and ends, so that a narrow pulse after a long quiet span is
+    /// never stepped over by the first quadrature nodes.
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
     }
@@ -42,16 +44,48 @@ impl<S: Signal + ?Sized> Signal for &S {
     }
 }
 
-/// A [`Signal`] made of two closures, s(t) and s'(t). It is taken to be active for
-/// all times and smooth (no breakpoints); the caller is responsible for s'(t) being
-/// the derivative of s(t) and for s(t) = 0 for t < 0 where a reference assumes
-/// causality.
-#[derive(Clone, Copy)]
+/// A [`Signal`] made of two closures, s(t) and s'(t).
+///
+/// By default it is taken to be active for all times and to have no breakpoints;
+/// give them with [`with_active_until`](Self::with_active_until) and
+/// [`with_breakpoints`](Self::with_breakpoints) when s' is confined to a short span
+/// (the quadratures of [`crate::reference`] would otherwise have to find it). The
+/// caller is responsible for s' being the derivative of s, and for s = 0 for t < 0
+/// where a reference assumes causality.
+#[derive(Clone)]
 pub struct FnSignal<V, D> {
-    /// s(t).
-    pub value: V,
-    /// s'(t).
-    pub derivative: D,
+    value: V,
+    derivative: D,
+    active_until: f64,
+    breakpoints: Vec<f64>,
+}
+
+impl<V, D> FnSignal<V, D>
+where
+    V: Fn(f64) -> f64,
+    D: Fn(f64) -> f64,
+{
+    /// s(t) = `value(t)`, s'(t) = `derivative(t)`.
+    pub fn new(value: V, derivative: D) -> Self {
+        FnSignal {
+            value,
+            derivative,
+            active_until: f64::INFINITY,
+            breakpoints: Vec::new(),
+        }
+    }
+
+    /// Declares s and s' negligible after `t` (s).
+    pub fn with_active_until(mut self, t: f64) -> Self {
+        self.active_until = t;
+        self
+    }
+
+    /// Declares the times (s) where quadratures should split.
+    pub fn with_breakpoints(mut self, times: Vec<f64>) -> Self {
+        self.breakpoints = times;
+        self
+    }
 }
 
 impl<V, D> Signal for FnSignal<V, D>
@@ -65,10 +99,19 @@ where
     fn derivative(&self, t: f64) -> f64 {
         (self.derivative)(t)
     }
+    fn active_until(&self) -> f64 {
+        self.active_until
+    }
+    fn breakpoints(&self) -> Vec<f64> {
+        self.breakpoints.clone()
+    }
 }
 
 impl<V, D> std::fmt::Debug for FnSignal<V, D> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("FnSignal")
+        f.debug_struct("FnSignal")
+            .field("active_until", &self.active_until)
+            .field("breakpoints", &self.breakpoints)
+            .finish_non_exhaustive()
     }
 }

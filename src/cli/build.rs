@@ -1,0 +1,86 @@
+//! `sph-op build`.
+
+use clap::Args;
+use sph_op::scene::parse_scene;
+use sph_op::simulation::Model;
+use sph_op::store::write_operator_file;
+use sph_op::{Error, Result};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct BuildArgs {
+    /// Scene file (TOML).
+    scene: PathBuf,
+    /// Operator file to write.
+    #[arg(long, short = 'o')]
+    output: PathBuf,
+}
+
+/// Reads a scene file, returning its text too.
+pub fn read_scene_text(path: &Path) -> Result<(String, sph_op::scene::Scene)> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let scene = parse_scene(&text, &path.display().to_string(), base)?;
+    Ok((text, scene))
+}
+
+pub fn run(a: BuildArgs) -> Result<()> {
+    let (text, scene) = read_scene_text(&a.scene)?;
+    let mut model = Model::build(&scene)?;
+    let dt = match scene.time.dt {
+        Some(dt) => {
+            if dt > model.dt_max() && !scene.time.allow_unstable {
+                return Err(Error::Unstable(format!(
+                    "scene key `time.dt`: {dt:.6e} s is above dt_max = {:.6e} s (dt/dt_max = {:.4})",
+                    model.dt_max(),
+                    dt / model.dt_max()
+                )));
+            }
+            dt
+        }
+        None => scene.time.courant * model.dt_max(),
+    };
+    model.operators.set_dt(dt);
+    let t0 = std::time::Instant::now();
+    let bytes = write_operator_file(&a.output, &model, &text)?;
+    let write_s = t0.elapsed().as_secs_f64();
+    println!(
+        "built {}: {} {} particles, kernel {} b = {:.6} dx, {} nonzeros in {:.3} s",
+        scene.name,
+        scene.domain.polarization.name(),
+        model.arrangement.particle_count(),
+        model.kernel.name(),
+        model.b_over_dx,
+        model.operators.nnz(),
+        model.build_seconds
+    );
+    if let Some(r) = &model.report {
+        println!("consistency of the assembled derivatives (interior rows / boundary rows, max):");
+        for t in &r.terms {
+            println!(
+                "  {:<16} (8) {:.3e} / {:.3e}   (9) {:.3e} / {:.3e}",
+                t.term,
+                t.grad0.interior_max,
+                t.grad0.boundary_max,
+                t.grad1.interior_max,
+                t.grad1.boundary_max
+            );
+        }
+    }
+    println!(
+        "dt_max = {:.6e} s ({}, {} iterations); dt = {:.6e} s ({:.3} dt_max) folded in",
+        model.dt_max(),
+        model.stability.method,
+        model.stability.iterations,
+        dt,
+        dt / model.dt_max()
+    );
+    println!(
+        "wrote {} ({} bytes, {:.3} s, {:.2} GB/s)",
+        a.output.display(),
+        bytes,
+        write_s,
+        bytes as f64 / write_s.max(1e-9) / 1e9
+    );
+    Ok(())
+}
