@@ -44,7 +44,7 @@ const SNAP_PERIODS: [f64; 3] = [2.0, 3.5, 5.0];
 /// Figure size (px).
 const SIZE: (u32, u32) = (1400, 760);
 /// Map size (px).
-const MAP_SIZE: (u32, u32) = (900, 760);
+const MAP_SIZE: (u32, u32) = (1000, 800);
 /// Half-width (m) of the window of the 2-D maps and the section, around the centre.
 const WINDOW: f64 = 3.0;
 /// Centre of the 2-D domain (m), where the region source is centred.
@@ -249,6 +249,7 @@ fn profile_figure(runs: &[&Run], title: &str, path: &Path) -> Result<()> {
     )
     .x_range(0.0, 10.0);
     let mut exact_named = false;
+    let mut exact_series = Vec::new();
     for (k, run) in runs.iter().enumerate() {
         let exact = run.exact.as_ref().expect("1-D runs have a reference");
         let z0 = exact.center()[0];
@@ -286,15 +287,15 @@ fn profile_figure(runs: &[&Run], title: &str, path: &Path) -> Result<()> {
                 .unzip();
             let name = if !exact_named {
                 exact_named = true;
-                format!(
-                    "exact s(t − |z − z0|/c) at t ≈ {} / f0",
-                    SNAP_PERIODS.map(|p| p.to_string()).join(", ")
-                )
+                "exact s(t − |z − z0|/c) at each run's time".to_string()
             } else {
                 String::new()
             };
-            plot = plot.series(Series::line(name, ex, ey).color(EXACT_COLOR));
+            exact_series.push(Series::line(name, ex, ey).color(EXACT_COLOR));
         }
+    }
+    for s in exact_series {
+        plot = plot.series(s);
     }
     plot.render_png(path, SIZE.0, SIZE.1)
 }
@@ -317,7 +318,7 @@ fn dispersion_figures(runs: &[&Run], dir: &Path) -> Result<()> {
     ] {
         let mut plot = LinePlot::new(
             format!(
-                "1-D {what} velocity of the assembled SPH operators + leapfrog at each run's dt \
+                "1-D {what} velocity: assembled operators + leapfrog at each run's dt \
                  (solid cubic, dashed Gaussian)"
             ),
             "k Δx   (π: 2 particles per wavelength; marker: 20 per wavelength = λ(f0)/Δx)",
@@ -399,14 +400,13 @@ fn section_figures(runs: &[&Run], dir: &Path) -> Result<()> {
     let y0 = CENTRE_2D[1];
     let (x_lo, x_hi) = (CENTRE_2D[0] - WINDOW, CENTRE_2D[0] + WINDOW);
     let mut full = LinePlot::new(
-        "Fig. 9 (ours): Ez on y = 20 m at step 20 — SPH (solid) vs the source formula \
-         10/r sin(2π f0 (t − r/c)) at each run's t (dashed)",
+        "Fig. 9 (ours): Ez on y = 20 m at step 20, SPH (solid) vs formula at each run's t (dashed)",
         "x (m)",
         "Ez (V/m)",
     )
     .x_range(x_lo, x_hi);
     let mut sph = LinePlot::new(
-        "Fig. 9 (ours), SPH only: Ez on y = 20 m at step 20 (the formula peaks near 100 V/m, off this scale)",
+        "Fig. 9 (ours), SPH only: Ez on y = 20 m at step 20 (solid cubic, dashed Gaussian)",
         "x (m)",
         "Ez (V/m)",
     )
@@ -424,7 +424,11 @@ fn section_figures(runs: &[&Run], dir: &Path) -> Result<()> {
             .unzip();
         let name = format!("SPH {}, t = {:.2} ns", short_name(run), t * 1e9);
         full = full.series(Series::line(name.clone(), sx.clone(), sy.clone()).color(color));
-        sph = sph.series(Series::line(name, sx, sy).color(color));
+        sph = sph.series(if run.summary.kernel == "cubic" {
+            Series::line(name, sx, sy).color(color)
+        } else {
+            Series::dashed(name, sx, sy).color(color)
+        });
         let exact = run.exact.as_ref().expect("reference");
         let n = 1201;
         let (fx, fy): (Vec<f64>, Vec<f64>) = (0..n)
@@ -477,10 +481,19 @@ fn map_figures(runs: &[&Run], dir: &Path) -> Result<()> {
         };
         map_figure(
             format!(
-                "Fig. {fig} (ours): SPH Ez, {}, step 20 (t = {:.2} ns), {} layout",
-                short_name(run),
+                "Fig. {fig} (ours): SPH Ez, {}, b = {:.4} Δx{}, t = {:.2} ns",
+                if run.summary.kernel == "cubic" {
+                    "cubic"
+                } else {
+                    "Gaussian"
+                },
+                run.summary.b_over_dx,
+                if run.file.contains("auto") {
+                    " (auto)"
+                } else {
+                    ""
+                },
                 run.snaps[0].0 * 1e9,
-                run.summary.layout
             ),
             x,
             y,
@@ -509,10 +522,8 @@ fn map_figures(runs: &[&Run], dir: &Path) -> Result<()> {
             .collect();
         map_figure(
             format!(
-                "Fig. 10 (ours): formula 10/max(r, Δx) sin(2π f0 (t − r/c)) at t = {:.2} ns \
-                 (step 20 of the {} run)",
-                t * 1e9,
-                short_name(run)
+                "Fig. 10 (ours): formula 10/r sin(2π f0 (t − r/c)), t = {:.2} ns",
+                t * 1e9
             ),
             x,
             y,
@@ -598,16 +609,13 @@ fn main() -> Result<()> {
         (
             "bauto",
             "fig04_bauto.png",
-            "1-D Ex, b = \"auto\" (first root of (9))",
+            "1-D Ex, b = auto (first root of (9))",
         ),
     ] {
         let pair = [pick("cubic", b), pick("gaussian", b)];
         profile_figure(
             &pair,
-            &format!(
-                "{title}: half-sine hard source f0 = 7 MHz, Δx = λ/20, at t ≈ 2, 3.5, 5 / f0 \
-                 (solid cubic, dashed Gaussian, black exact)"
-            ),
+            &format!("{title}, t ≈ 2, 3.5, 5 / f0 (solid cubic, dashed Gaussian)"),
             &dir.join(fig),
         )?;
     }

@@ -189,3 +189,92 @@ pub fn phase_error(t: &[f64], probe: &[f64], exact: &[f64], frequency: f64) -> R
         periods: shift * frequency,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn rel_l2_and_max_abs_by_hand() {
+        // ‖(0, 0, −1)‖ / ‖(1, 2, 4)‖ = 1/√21.
+        let (c, e) = ([1.0, 2.0, 3.0], [1.0, 2.0, 4.0]);
+        assert!((rel_l2(&c, &e) - 1.0 / 21f64.sqrt()).abs() < 1e-16);
+        assert_eq!(max_abs(&c, &e), 1.0);
+        assert_eq!(max_abs(&[-3.0, 1.0], &[2.0, 1.5]), 5.0);
+        assert_eq!(rel_l2(&e, &e), 0.0);
+        assert_eq!(rel_l2(&[0.0, 0.0], &[0.0, 0.0]), 0.0);
+        assert_eq!(rel_l2(&[0.0, 1e-10], &[0.0, 0.0]), f64::INFINITY);
+        assert_eq!(max_abs(&[], &[]), 0.0);
+        let report = ErrorReport::new(&c, &e);
+        assert_eq!(report.rel_l2, rel_l2(&c, &e));
+        assert_eq!(report.max_abs, 1.0);
+        let json = serde_json::to_string(&report).unwrap();
+        assert!(json.contains("\"rel_l2\"") && json.contains("\"max_abs\""));
+        assert_eq!(serde_json::from_str::<ErrorReport>(&json).unwrap(), report);
+    }
+
+    #[test]
+    #[should_panic(expected = "rel_l2: computed has 2 values, exact 3")]
+    fn unequal_lengths_panic() {
+        rel_l2(&[1.0, 2.0], &[1.0, 2.0, 3.0]);
+    }
+
+    fn pulse(t: f64) -> f64 {
+        let x = (t - 400e-9) / 40e-9;
+        (-x * x).exp()
+    }
+
+    #[test]
+    fn phase_error_recovers_a_sub_sample_shift_of_a_pulse() {
+        // 1000 samples at dt = 1 ns; Gaussian of width w = 40 dt. The correlation is
+        // then a Gaussian of standard deviation w = 40 dt, for which the parabola
+        // through three samples is biased by ≈ 1e-4 dt (measured below 2e-5 dt).
+        let dt = 1e-9;
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * dt).collect();
+        let exact: Vec<f64> = t.iter().map(|&s| pulse(s)).collect();
+        let f = 10e6;
+        for shift in [0.37 * dt, -2.6 * dt, 11.5 * dt, 0.0] {
+            let probe: Vec<f64> = t.iter().map(|&s| pulse(s - shift)).collect();
+            let p = phase_error(&t, &probe, &exact, f).unwrap();
+            assert!((p.shift - shift).abs() < 1e-4 * dt, "{shift}: {}", p.shift);
+            assert_eq!(p.periods, p.shift * f);
+            // Swapping the roles reverses the sign.
+            let back = phase_error(&t, &exact, &probe, f).unwrap();
+            assert!((back.shift + shift).abs() < 1e-4 * dt);
+        }
+    }
+
+    #[test]
+    fn phase_error_of_a_continuous_wave() {
+        // 20 periods of 10 MHz sampled at 50 per period; probe lags by 0.05 period.
+        let f = 10e6;
+        let dt = 1.0 / (50.0 * f);
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * dt).collect();
+        let exact: Vec<f64> = t.iter().map(|&s| (2.0 * PI * f * s).sin()).collect();
+        let lag = 0.05 / f;
+        let probe: Vec<f64> = t
+            .iter()
+            .map(|&s| (2.0 * PI * f * (s - lag)).sin())
+            .collect();
+        let p = phase_error(&t, &probe, &exact, f).unwrap();
+        // The finite overlap biases the peak by O(1/(number of periods)) of a sample.
+        assert!((p.periods - 0.05).abs() < 1e-3, "{}", p.periods);
+    }
+
+    #[test]
+    fn phase_error_rejects_bad_series() {
+        let t = [0.0, 1.0, 2.0, 3.0];
+        let v = [0.0, 1.0, 0.0, -1.0];
+        assert!(phase_error(&t, &v[..3], &v, 0.1).is_err());
+        assert!(phase_error(&t[..2], &v[..2], &v[..2], 0.1).is_err());
+        assert!(phase_error(&[0.0, 1.0, 2.5, 3.0], &v, &v, 0.1).is_err());
+        assert!(phase_error(&[3.0, 2.0, 1.0, 0.0], &v, &v, 0.1).is_err());
+        assert!(phase_error(&t, &v, &v, 0.0).is_err());
+        assert!(phase_error(&t, &v, &v, f64::NAN).is_err());
+        // Half a period (0.5 s) shorter than a sample (1 s).
+        let err = phase_error(&t, &v, &v, 1.0).unwrap_err();
+        assert!(err.to_string().starts_with("frequency:"), "{err}");
+        assert_eq!(phase_error(&t, &v, &v, 0.1).unwrap().shift, 0.0);
+    }
+}

@@ -35,7 +35,6 @@ fn relative_residual(residual: &[f64], scale: &[f64]) -> f64 {
     let r = residual.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let s = scale.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     assert!(s > 0.0, "the samples saw no field");
-    eprintln!("REL {:e}", r / s);
     r / s
 }
 
@@ -383,12 +382,15 @@ fn line_current_fields_satisfy_maxwell_tmz() {
 #[test]
 fn line_current_h_tends_to_ampere_for_a_steady_current() {
     // I(t) = I0 (1 − exp(−(t/T)²)) → I0. The step response of Hφ is
-    // (I0/(2π r)) q/√(q² − 1) = (I0/(2π r))(1 + 1/(2q²) + O(q⁻⁴)), q = c0 t/r, so for
-    // the ramp 2π r Hφ/I0 − 1 = ∫ (I'(s)/I0) / (2 q(t − s)²) ds
-    //                        = (1/(2q²)) (1 + 2⟨s⟩/t + O(⟨s²⟩/t²)),
-    // ⟨s⟩ = ∫ s I'(s) ds / I0 = T √π / 2. At q = 1000 the tail is 5e-7: Ampère's
-    // I0/(2π r) is reached, and its approach checks the normalisation of Hφ.
-    let (i0, ramp) = (3.0, 2e-9);
+    // (I0/(2π r)) q/√(q² − 1) = (I0/(2π r))(1 + 1/(2q²) + 3/(8q⁴) + …), q = c0 t/r.
+    // Superposing steps I'(s) ds delayed by s, with 1/q(t − s)² = (1/q²)(1 − s/t)⁻²:
+    //   2π r Hφ/I0 − 1 = (1/(2q²)) (1 + 2⟨s⟩/t + 3⟨s²⟩/t² + 4⟨s³⟩/t³ + …)
+    //                    + (3/(8q⁴)) (1 + 4⟨s⟩/t + …) + …
+    // with the moments of I'/I0 = (2s/T²) e^{−(s/T)²}: ⟨s⟩ = T√π/2, ⟨s²⟩ = T²,
+    // ⟨s³⟩ = 3T³√π/4.
+    // At q = 1000 the tail is 5e-7: Ampère's I0/(2π r) is reached, and its approach
+    // checks the normalisation of Hφ.
+    let (i0, ramp) = (3.0, 5e-9);
     // I' lives on [0, ~6T], a 1/500 sliver of the retarded-time range at q = 1000:
     // the breakpoints tell the quadrature where it is.
     let current = FnSignal::new(
@@ -408,20 +410,28 @@ fn line_current_h_tends_to_ampere_for_a_steady_current() {
         },
     )
     .with_breakpoints((0..=8).map(|k| k as f64 * ramp).collect());
-    let mean_delay = ramp * PI.sqrt() / 2.0;
-    for r in [0.5, 2.0] {
+    let moments = [
+        ramp * PI.sqrt() / 2.0,
+        ramp * ramp,
+        0.75 * ramp.powi(3) * PI.sqrt(),
+    ];
+    for r in [0.5, 1.0] {
         let line = LineCurrent2d::new(0.0, 0.0, &current)
             .with_tolerance(1e-14)
             .unwrap();
         let q = 1000.0;
         let t = q * r / C0;
         let tail = line.h_phi(r, t) * 2.0 * PI * r / i0 - 1.0;
-        eprintln!("REL-AMP {:e}", tail / ((1.0 + 2.0 * ramp * PI.sqrt() / 2.0 / t) / (2.0 * q * q)) - 1.0);
-        let predicted = (1.0 + 2.0 * mean_delay / t) / (2.0 * q * q);
-        // Neglected: O(q⁻²) and O((⟨s⟩/t)²) ≈ 1e-6 relative; rounding of the ratio
-        // (≈ 1e-15) is 2e-9 of the tail.
+        let series: f64 = 1.0
+            + (0..3)
+                .map(|k| (k + 2) as f64 * moments[k] / t.powi(k as i32 + 1))
+                .sum::<f64>();
+        let predicted =
+            series / (2.0 * q * q) + 3.0 / (8.0 * q.powi(4)) * (1.0 + 4.0 * moments[0] / t);
+        // Neglected: 5⟨s⁴⟩/t⁴ ≈ 1e-9 (r = 0.5 m) and smaller terms (measured
+        // deviation 6e-10).
         assert!(
-            (tail / predicted - 1.0).abs() < 1e-5,
+            (tail / predicted - 1.0).abs() < 5e-9,
             "r = {r}: tail {tail:e}, predicted {predicted:e}"
         );
         // Hx, Hy circulate counter-clockwise for a current along +z.

@@ -1,8 +1,8 @@
 //! Export → scipy → 10 leapfrog steps in numpy agrees with `sph-op step` to 1e-12.
 //!
-//! Needs python3 with numpy and scipy (`.ci/run` installs them); without them the
-//! test prints why and passes, so that a bare `cargo test` on a machine without
-//! Python still works.
+//! Needs python3 with numpy and scipy (`.ci/run` installs them and sets
+//! `SPH_OP_REQUIRE_SCIPY`, which turns a missing scipy into a failure); elsewhere the
+//! test prints why and passes, so that a bare `cargo test` without Python works.
 
 use std::path::Path;
 use std::process::Command;
@@ -54,6 +54,10 @@ fn sph_op(args: &[&str]) {
 #[test]
 fn scipy_stepping_of_exported_operators_matches_sph_op() {
     if !scipy_available() {
+        assert!(
+            std::env::var_os("SPH_OP_REQUIRE_SCIPY").is_none(),
+            "SPH_OP_REQUIRE_SCIPY is set but python3 cannot import numpy and scipy"
+        );
         eprintln!("skipped: python3 with numpy and scipy is not available");
         return;
     }

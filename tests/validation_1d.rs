@@ -87,15 +87,7 @@ fn convergence_errors(kernel: &str, b: &str) -> Vec<(f64, RunSummary)> {
     [10.0, 20.0, 40.0]
         .into_iter()
         .map(|ppw| {
-            let text = pulse_scene(
-                kernel,
-                b,
-                ppw,
-                TRAVEL + 16.0 * W,
-                8.0 * W,
-                1.0,
-                TRAVEL / C0,
-            );
+            let text = pulse_scene(kernel, b, ppw, TRAVEL + 16.0 * W, 8.0 * W, 1.0, TRAVEL / C0);
             let (_, s) = run(&text);
             (ppw, s)
         })
@@ -172,7 +164,10 @@ fn finding_paper_b_0_92_is_not_second_order_on_staggered_layout() {
 
 /// Centroid of Ex² over the E particles.
 fn centroid(sim: &Simulation) -> f64 {
-    let z = sim.arrangement.set(sph_op::particles::Component::Ex).axis(0);
+    let z = sim
+        .arrangement
+        .set(sph_op::particles::Component::Ex)
+        .axis(0);
     let e = sim.stepper.e();
     let (num, den) = z
         .iter()
@@ -184,7 +179,11 @@ fn centroid(sim: &Simulation) -> f64 {
 fn check_direction_and_speed(direction: f64) {
     let ppw = 20.0;
     let length = 30.0 * W;
-    let center = if direction > 0.0 { 8.0 * W } else { length - 8.0 * W };
+    let center = if direction > 0.0 {
+        8.0 * W
+    } else {
+        length - 8.0 * W
+    };
     let mut sim = simulation(&pulse_scene(
         "cubic", "\"auto\"", ppw, length, center, direction, 1.0,
     ));
@@ -205,7 +204,10 @@ fn check_direction_and_speed(direction: f64) {
     .expect("leg 2");
     let (z2, t2) = (centroid(&sim), sim.stepper.time_e());
     let v = (z2 - z1) / (t2 - t1);
-    println!("direction {direction}: centroid speed {v:.6e} m/s = {:.5} c", v / C0);
+    println!(
+        "direction {direction}: centroid speed {v:.6e} m/s = {:.5} c",
+        v / C0
+    );
     assert!(
         (v - direction * C0).abs() <= 0.01 * C0,
         "centroid speed {v:e} m/s, expected {:e} within 1%",
@@ -285,7 +287,10 @@ kind = "hard_source_1d"
     );
 
     // Symmetry: the lattice and the source are mirror-symmetric about z0.
-    let z = sim.arrangement.set(sph_op::particles::Component::Ex).axis(0);
+    let z = sim
+        .arrangement
+        .set(sph_op::particles::Component::Ex)
+        .axis(0);
     let ex = sim.stepper.e();
     let n = z.len();
     assert_eq!(n % 2, 1, "odd number of E nodes, source at the middle one");

@@ -22,6 +22,10 @@ const LAMBDA: f64 = 1.0;
 const SIDE: f64 = 8.0;
 
 fn line_current_run(kernel: &str, layout: &str, ppw: f64) -> RunSummary {
+    line_current_sim(kernel, layout, ppw).1
+}
+
+fn line_current_sim(kernel: &str, layout: &str, ppw: f64) -> (Simulation, RunSummary) {
     let dx = LAMBDA / ppw;
     let side = SIDE * LAMBDA;
     let f = C0 / LAMBDA;
@@ -56,7 +60,8 @@ min_radius = {rmin}
     let mut sim = Simulation::new(scene).expect("simulation builds");
     let t = (sim.steps as f64 - 0.5) * sim.stepper.dt();
     assert!(C0 * t < side / 2.0, "compared after the front met an edge");
-    sim.run(&RunOptions::default()).expect("run succeeds")
+    let summary = sim.run(&RunOptions::default()).expect("run succeeds");
+    (sim, summary)
 }
 
 fn check_order(kernel: &str, layout: &str) {
@@ -93,70 +98,98 @@ fn line_current_converges_at_second_order_gaussian_yee() {
     check_order("gaussian", "yee");
 }
 
+/// Finding, not a target. On the `collocated` layout (Ez at nodes, Hx and Hy at cell
+/// centres, b = "auto": the four diagonal neighbours only) the derivative at a centre
+/// is `[E(i+1,j) + E(i+1,j+1) − E(i,j) − E(i,j+1)]/(2Δx)`, whose symbol
+/// `(2i/Δx) sin(kxΔx/2) cos(kyΔx/2)` vanishes with its y-partner at the checkerboard
+/// wavenumber (π/Δx, π/Δx). Around it the discrete dispersion relation has a second
+/// light cone, `ω ≈ c |k − (π, π)/Δx|`, so a point current source, which excites all
+/// wavenumbers alike, radiates a checkerboard-modulated ghost copy of the cylindrical
+/// wave at speed c. Its amplitude is comparable to the physical wave at every
+/// resolution: the raw error stays of order 1. Removing the checkerboard content with
+/// the filter `[1 2 1] ⊗ [1 2 1] / 16` (zero response at kxΔx = π or kyΔx = π),
+/// applied to the computed and to the exact field alike, leaves an error that falls
+/// at second order: the smooth part of the scheme is consistent.
 #[test]
-fn line_current_converges_at_second_order_cubic_collocated() {
-    check_order("cubic", "collocated");
-}
-
-#[test]
-fn zz_explore_collocated() {
+fn finding_collocated_point_source_radiates_a_checkerboard_ghost_wave() {
+    use sph_op::particles::Component;
     use sph_op::reference::LineCurrent2d;
     use sph_op::source::TimeProfile;
+    let side = SIDE * LAMBDA;
+    let centre = side / 2.0;
+    let f = C0 / LAMBDA;
+    let mut raw = Vec::new();
+    let mut filtered = Vec::new();
     for ppw in [10.0, 20.0, 40.0] {
+        let (sim, s) = line_current_sim("cubic", "collocated", ppw);
+        let e_raw = s.error.expect("reference").rel_l2;
         let dx = LAMBDA / ppw;
-        let side = SIDE * LAMBDA;
-        let f = C0 / LAMBDA;
-        let t_end = 0.95 * (side / 2.0) / C0;
-        let text = format!(
-            r#"
-[domain]
-polarization = "tmz"
-layout = "collocated"
-size = [{side}, {side}]
-dx = {dx}
-[time]
-duration = {t_end:e}
-[[source]]
-component = "Ez"
-type = "current"
-position = [{c}, {c}]
-profile = {{ kind = "ricker", frequency = {f:e} }}
-"#,
-            c = side / 2.0
-        );
-        let scene = parse_scene(&text, "<test>", Path::new(".")).unwrap();
-        let mut sim = Simulation::new(scene).unwrap();
-        sim.run(&RunOptions::default()).unwrap();
-        let set = sim.arrangement.set(sph_op::particles::Component::Ez);
         let n = (side / dx).round() as usize + 1;
-        assert_eq!(set.len(), n * n);
+        let set = sim.arrangement.set(Component::Ez);
+        assert_eq!(set.len(), n * n, "Ez nodes in row-major order");
         let t = sim.stepper.time_e();
-        let lc = LineCurrent2d::new(side / 2.0, side / 2.0, TimeProfile::Ricker { frequency: f, delay: None, amplitude: 1.0 });
-        let e = sim.stepper.e();
-        let mut x = vec![0.0; n * n];
-        for k in 0..n * n {
-            let p = set.position(k);
-            let r = ((p[0] - side / 2.0).powi(2) + (p[1] - side / 2.0).powi(2)).sqrt();
-            x[k] = if r < 1e-9 { 0.0 } else { lc.ez(p[0], p[1], t) };
-        }
-        let filt = |v: &[f64], i: usize, j: usize| -> f64 {
-            let w = [1.0, 2.0, 1.0];
-            let mut s = 0.0;
-            for a in 0..3 { for b in 0..3 { s += w[a] * w[b] * v[(j + b - 1) * n + i + a - 1]; } }
-            s / 16.0
+        let profile = TimeProfile::Ricker {
+            frequency: f,
+            delay: None,
+            amplitude: 1.0,
         };
-        let (mut num, mut den, mut nr, mut dr, mut cb) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        for j in 1..n - 1 { for i in 1..n - 1 {
-            let p = set.position(j * n + i);
-            let r = ((p[0] - side / 2.0).powi(2) + (p[1] - side / 2.0).powi(2)).sqrt();
-            if r < 0.5 * LAMBDA { continue; }
-            let d = filt(e, i, j) - filt(&x, i, j);
-            num += d * d; den += filt(&x, i, j).powi(2);
-            let raw = e[j * n + i] - x[j * n + i];
-            nr += raw * raw; dr += x[j*n+i].powi(2);
-            let sgn = if (i + j) % 2 == 0 { 1.0 } else { -1.0 };
-            cb += sgn * raw;
-        }}
-        println!("collocated ppw {ppw}: raw rel {:.4e}, filtered rel {:.4e}, checkerboard mean {:.3e}", (nr/dr).sqrt(), (num/den).sqrt(), cb);
+        let exact = LineCurrent2d::new(centre, centre, profile);
+        let radius = |k: usize| {
+            let p = set.position(k);
+            (p[0] - centre).hypot(p[1] - centre)
+        };
+        let x: Vec<f64> = (0..n * n)
+            .map(|k| {
+                let r = radius(k);
+                if r < 0.25 * LAMBDA {
+                    0.0 // never used: inside the excluded disc (filter reach 1 node)
+                } else {
+                    let p = set.position(k);
+                    exact.ez(p[0], p[1], t)
+                }
+            })
+            .collect();
+        let e = sim.stepper.e();
+        let filter = |v: &[f64], i: usize, j: usize| -> f64 {
+            let w = [1.0, 2.0, 1.0];
+            let mut acc = 0.0;
+            for (a, wa) in w.iter().enumerate() {
+                for (b, wb) in w.iter().enumerate() {
+                    acc += wa * wb * v[(j + b - 1) * n + i + a - 1];
+                }
+            }
+            acc / 16.0
+        };
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 1..n - 1 {
+            for i in 1..n - 1 {
+                if radius(j * n + i) < 0.5 * LAMBDA {
+                    continue;
+                }
+                let fx = filter(&x, i, j);
+                num += (filter(e, i, j) - fx).powi(2);
+                den += fx * fx;
+            }
+        }
+        let e_filtered = (num / den).sqrt();
+        println!(
+            "collocated b = {:.4} dx, ppw {ppw}: rel L2 {e_raw:.4e}, checkerboard-filtered rel L2 {e_filtered:.4e}",
+            s.b_over_dx
+        );
+        raw.push(e_raw);
+        filtered.push(e_filtered);
+    }
+    for k in 1..raw.len() {
+        let raw_order = (raw[k - 1] / raw[k]).log2();
+        let filtered_order = (filtered[k - 1] / filtered[k]).log2();
+        println!("  raw order {raw_order:.3}, filtered order {filtered_order:.3}");
+        assert!(
+            raw_order < 1.0 && raw[k] > 0.5,
+            "the collocated raw error converges after all: {raw:?}"
+        );
+        assert!(
+            filtered_order >= 1.8,
+            "the checkerboard-filtered collocated error is not second order: {filtered:?}"
+        );
     }
 }

@@ -32,6 +32,9 @@ pub struct StepArgs {
     /// outputs from SCENE (default: the scene stored in the file).
     #[arg(long, value_name = "FILE")]
     ops: Option<PathBuf>,
+    /// Update every row every step (no active set; same fields, for timing).
+    #[arg(long)]
+    no_active_set: bool,
 }
 
 /// Loads the scene named on the command line or the embedded default.
@@ -69,6 +72,9 @@ pub fn run(a: StepArgs) -> Result<()> {
     }
     if a.allow_unstable {
         scene.time.allow_unstable = true;
+    }
+    if a.no_active_set {
+        scene.time.active_set = false;
     }
     if a.steps == Some(0) {
         return Err(Error::arg("--steps", "must be at least 1"));

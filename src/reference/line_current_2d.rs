@@ -32,9 +32,16 @@ pub const DEFAULT_REL_TOL: f64 = 1e-10;
 /// Check: for a step I = I0 H(t), Hφ = (I0/(2π r)) · c0t/√(c0²t² − r²) → I0/(2π r)
 /// (Ampère) as t → ∞. Both fields vanish for t ≤ r/c0 (causality).
 ///
-/// The integrals are evaluated by adaptive Gauss–Kronrod (7, 15) to `rel_tol`
-/// relative to the integral of the absolute integrand, split at the retarded images of
-/// the signal's breakpoints and started where the signal has become negligible.
+/// # Evaluation
+/// The u-integrals are evaluated in v = acosh(c0 t/r) − u, in which the retarded time
+/// σ = t − (r/c0) cosh u = √(t² − r²/c0²) sinh v − 2t sinh²(v/2) keeps full relative
+/// precision even when c0 t ≫ r (no cancellation), by adaptive Gauss–Kronrod (7, 15) to
+/// `rel_tol` relative to the integral of the absolute integrand, split at the
+/// retarded images of the signal's [`breakpoints`](Signal::breakpoints) and stopped
+/// where the signal has become negligible ([`active_until`](Signal::active_until)).
+/// A signal whose derivative is confined to a short span inside a long quiet one must
+/// name that span in its breakpoints, or the first quadrature nodes may miss it
+/// ([`TimeProfile`](crate::source::TimeProfile) does this for its pulses).
 ///
 /// # Singularity
 /// On the line itself (r = 0) Ez diverges like ln r and Hφ like 1/r; all field

@@ -8,7 +8,7 @@ use crate::units::C0;
 /// Weight of the retarded integral.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Weight {
-    /// ∫ s'(t − (r/c) cosh u) du (the scalar potential-like field, Ez or Hz).
+    /// ∫ s'(t − (r/c) cosh u) du (the field along z, Ez or Hz).
     One,
     /// ∫ s'(t − (r/c) cosh u) cosh u du (the azimuthal field, Hφ or Eφ).
     Cosh,
@@ -16,11 +16,25 @@ pub(crate) enum Weight {
 
 /// `∫_0^∞ s'(t − (r/c0) cosh u) w(u) du` for a causal signal s (s = 0 before 0).
 ///
-/// The retarded time τ = t − (r/c0) cosh u is negative for cosh u > c0 t/r, so the
-/// integral runs over u ≤ U = acosh(c0 t/r) (zero for c0 t ≤ r: causality). It starts
-/// at acosh(c0 (t − t_a)/r) when that exceeds 0, t_a = `active_until()` (the signal is
-/// negligible before). Signal breakpoints s_k map to u_k = acosh(c0 (t − s_k)/r), where
-/// the interval is split. Adaptive Gauss–Kronrod to `rel_tol` relative to ∫|integrand|.
+/// The retarded time σ = t − (r/c0) cosh u is negative for cosh u > c0 t/r, so the
+/// integral runs over u ≤ U = acosh(c0 t/r) (zero for c0 t ≤ r: causality).
+///
+/// # Variable
+/// It is evaluated in v = U − u, which is 0 where the signal starts (σ = 0). With
+/// a = r/c0, cosh U = t/a and sinh U = √(t² − a²)/a, so
+/// ```text
+/// σ(v) = √((t − a)(t + a)) sinh v − 2t sinh²(v/2),   cosh u = (t − σ)/a,
+/// ```
+/// which keeps σ to full relative precision at late times (c0 t ≫ r), where
+/// t − (r/c0) cosh u would cancel catastrophically. The inverse used for the window
+/// and the breakpoints, v(σ) = ln[(t + A)/((t − σ) + B)] with A = √(t² − a²),
+/// B = √((t − σ)² − a²), is evaluated as
+/// `ln_1p(σ (1 + (2t − σ)/(A + B)) / ((t − σ) + B))`.
+///
+/// # Quadrature
+/// The integral stops at v(t_a), t_a = `active_until()` (the signal is negligible
+/// after it), and is split at v(σ_k) for the signal's breakpoints σ_k; adaptive
+/// Gauss–Kronrod to `rel_tol` relative to ∫|integrand|.
 pub(crate) fn retarded_integral(
     signal: &(impl Signal + ?Sized),
     r: f64,
@@ -28,39 +42,48 @@ pub(crate) fn retarded_integral(
     weight: Weight,
     rel_tol: f64,
 ) -> f64 {
-    let ratio = C0 * t / r;
-    if !(ratio > 1.0) {
+    let a = r / C0;
+    if !(t > a) {
         return 0.0;
     }
-    let upper = ratio.acosh();
-    let start = C0 * (t - signal.active_until()) / r;
-    let lower = if start > 1.0 { start.acosh() } else { 0.0 };
-    if !(upper > lower) {
+    let big_a = ((t - a) * (t + a)).sqrt();
+    let upper = (t / a).acosh();
+    // v(σ) for 0 ≤ σ ≤ t − a.
+    let v_of = |sigma: f64| -> f64 {
+        let rest = t - sigma;
+        let big_b = ((rest - a) * (rest + a)).max(0.0).sqrt();
+        (sigma * (1.0 + (2.0 * t - sigma) / (big_a + big_b)) / (rest + big_b)).ln_1p()
+    };
+    let active = signal.active_until();
+    let end = if active < t - a { v_of(active) } else { upper };
+    if !(end > 0.0) {
         return 0.0;
     }
     let cuts: Vec<f64> = signal
         .breakpoints()
         .into_iter()
-        .map(|s| C0 * (t - s) / r)
-        .filter(|&q| q > 1.0)
-        .map(f64::acosh)
+        .filter(|&sigma| sigma > 0.0 && sigma < t - a)
+        .map(v_of)
         .collect();
-    let delay = r / C0;
+    let sigma_of = |v: f64| {
+        let half = (0.5 * v).sinh();
+        big_a * v.sinh() - 2.0 * t * half * half
+    };
     match weight {
         Weight::One => integrate(
-            |u: f64| signal.derivative(t - delay * u.cosh()),
-            lower,
-            upper,
+            |v: f64| signal.derivative(sigma_of(v)),
+            0.0,
+            end,
             &cuts,
             rel_tol,
         ),
         Weight::Cosh => integrate(
-            |u: f64| {
-                let c = u.cosh();
-                signal.derivative(t - delay * c) * c
+            |v: f64| {
+                let sigma = sigma_of(v);
+                signal.derivative(sigma) * (t - sigma) / a
             },
-            lower,
-            upper,
+            0.0,
+            end,
             &cuts,
             rel_tol,
         ),

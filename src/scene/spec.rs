@@ -181,6 +181,10 @@ pub struct TimeSpec {
     /// Accept a fixed dt above dt_max.
     #[serde(default)]
     pub allow_unstable: bool,
+    /// Skip rows whose inputs are all still zero (default true; the fields are the
+    /// same either way).
+    #[serde(default = "yes")]
+    pub active_set: bool,
 }
 
 fn default_courant() -> f64 {

@@ -196,6 +196,9 @@ impl Simulation {
                 f[blk.offset..blk.offset + blk.len].copy_from_slice(&vals);
             }
         }
+        if scene.time.active_set {
+            stepper.enable_active_set();
+        }
         Ok(Simulation {
             scene,
             arrangement,

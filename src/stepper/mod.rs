@@ -1,9 +1,11 @@
 //! Leapfrog time stepping by sparse matrix–vector products.
 
+mod active_set;
 mod spmv;
 mod stability;
 mod state;
 
+pub use active_set::{ActiveRows, ActiveSet};
 pub use spmv::{RowPartition, SpmvKernel};
 pub use stability::{skew_defect, stable_dt, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};

@@ -94,6 +94,70 @@ impl SpmvKernel {
     }
 }
 
+impl SpmvKernel {
+    /// `y_i ← y_i + (A·x)_i` for the listed rows only (ascending, distinct), in
+    /// parallel over the chunks `rows[cuts[k]..cuts[k+1]]`. Returns the sum of the
+    /// updated entries (the non-finite guard).
+    ///
+    /// # Panics
+    /// If the shapes do not match or `rows` is not ascending.
+    pub fn apply_add_listed(
+        &self,
+        a: &SparseMatrix,
+        x: &[f64],
+        y: &mut [f64],
+        rows: &[u32],
+        cuts: &[usize],
+    ) -> f64 {
+        assert_eq!(a.cols(), x.len(), "spmv: x length");
+        assert_eq!(a.rows(), y.len(), "spmv: y length");
+        if rows.is_empty() {
+            return 0.0;
+        }
+        let ptr = a.indptr();
+        let ptr = ptr.raw_storage();
+        let (idx, val) = (a.indices(), a.data());
+        listed(rows, cuts, 0, y, &|list, first, ys| {
+            let mut sum = 0.0;
+            for &r in list {
+                let i = r as usize;
+                let (s, e) = (ptr[i], ptr[i + 1]);
+                let mut acc = 0.0;
+                for (&j, &v) in idx[s..e].iter().zip(&val[s..e]) {
+                    acc += v * x[j as usize];
+                }
+                let yi = &mut ys[i - first];
+                *yi += acc;
+                sum += *yi;
+            }
+            sum
+        })
+    }
+}
+
+/// Splits the listed rows at the middle cut and `y` at the first row of the right
+/// half, recursively; leaves process their rows with `y` offset by `first`.
+fn listed(
+    rows: &[u32],
+    cuts: &[usize],
+    first: usize,
+    y: &mut [f64],
+    f: &(dyn Fn(&[u32], usize, &mut [f64]) -> f64 + Sync),
+) -> f64 {
+    let parts = cuts.len() - 1;
+    if parts == 1 {
+        return f(&rows[cuts[0]..cuts[1]], first, y);
+    }
+    let mid = parts / 2;
+    let split_row = rows[cuts[mid]] as usize;
+    let (lo, hi) = y.split_at_mut(split_row - first);
+    let (a, b) = rayon::join(
+        || listed(rows, &cuts[..=mid], first, lo, f),
+        || listed(rows, &cuts[mid..], split_row, hi, f),
+    );
+    a + b
+}
+
 /// Recursively halves the list of parts and runs the halves with `rayon::join`; no
 /// allocation.
 fn split(bounds: &[usize], y: &mut [f64], f: &(dyn Fn(usize, &mut [f64]) -> f64 + Sync)) -> f64 {

@@ -1,5 +1,6 @@
 //! The stepper: operators, field buffers and the fixed stage order of a step.
 
+use super::active_set::ActiveSet;
 use super::SpmvKernel;
 use crate::error::{Error, Result};
 use crate::maxwell::CurlOperators;
@@ -52,8 +53,23 @@ impl std::fmt::Debug for Drive {
 }
 
 impl Drive {
+    /// Whether the drive acts at stage time `t` of step `step`.
+    pub fn acts(&self, t: f64, step: usize) -> bool {
+        t <= self.until && !self.max_steps.is_some_and(|k| step >= k)
+    }
+
+    /// The stage time at which the drive is evaluated in step `n` (see the type docs).
+    pub fn stage_time(&self, n: usize, dt: f64) -> f64 {
+        let offset = match (self.on_e, self.mode) {
+            (true, DriveMode::Add) => 0.0,
+            (true, DriveMode::Impose) | (false, DriveMode::Add) => 0.5,
+            (false, DriveMode::Impose) => 1.0,
+        };
+        (n as f64 + offset) * dt
+    }
+
     fn apply(&self, field: &mut [f64], t: f64, step: usize) {
-        if t > self.until || self.max_steps.is_some_and(|k| step >= k) {
+        if !self.acts(t, step) {
             return;
         }
         match self.mode {
@@ -82,7 +98,8 @@ impl Drive {
 /// 5. the non-finite guard: the sums of the updated entries, computed inside the
 ///    products, must be finite.
 ///
-/// Nothing is allocated and no file is touched per step.
+/// No file is touched per step, and nothing is allocated per step except, with an
+/// active set, the growth of its row lists.
 #[derive(Debug)]
 pub struct Stepper {
     ops: CurlOperators,
@@ -96,6 +113,8 @@ pub struct Stepper {
     drives: Vec<Drive>,
     n: usize,
     dt_max: Option<f64>,
+    active: Option<ActiveSet>,
+    scratch: Vec<u32>,
 }
 
 impl Stepper {
@@ -118,6 +137,8 @@ impl Stepper {
             drives: Vec::new(),
             n: 0,
             dt_max: None,
+            active: None,
+            scratch: Vec::new(),
         }
     }
 
@@ -129,6 +150,27 @@ impl Stepper {
             "drive entry out of range"
         );
         self.drives.push(d);
+    }
+
+    /// Skips rows whose inputs are all still zero from now on (see
+    /// [`super::active_set`]); call after setting initial fields. The fields stay the
+    /// same as with full stepping.
+    pub fn enable_active_set(&mut self) {
+        self.active = Some(ActiveSet::new(
+            &self.ops.c_eh,
+            &self.ops.c_he,
+            &self.e,
+            &self.h,
+        ));
+    }
+
+    /// Rows updated in the last step, `(E rows, H rows)` (all rows without an active
+    /// set).
+    pub fn active_rows(&self) -> (usize, usize) {
+        match &self.active {
+            Some(a) => a.active_rows(),
+            None => (self.e.len(), self.h.len()),
+        }
     }
 
     /// Records dt_max, quoted in the non-finite error.
@@ -205,13 +247,37 @@ impl Stepper {
             self.e_prev.clear();
             self.e_prev.extend_from_slice(&self.e);
         }
-        let se = self.ke.apply_add(&self.ops.c_eh, &self.h, &mut self.e);
+        if let Some(act) = &mut self.active {
+            act.settle_e(&self.ops.c_eh);
+        }
+        let se = match &self.active {
+            Some(act) if !act.e.all => self.ke.apply_add_listed(
+                &self.ops.c_eh,
+                &self.h,
+                &mut self.e,
+                &act.e.rows,
+                &act.e.cuts,
+            ),
+            _ => self.ke.apply_add(&self.ops.c_eh, &self.h, &mut self.e),
+        };
         for d in self.drives.iter().filter(|d| d.on_e) {
-            let t = match d.mode {
-                DriveMode::Add => n as f64 * dt,
-                DriveMode::Impose => (n as f64 + 0.5) * dt,
-            };
-            d.apply(&mut self.e, t, n);
+            d.apply(&mut self.e, d.stage_time(n, dt), n);
+        }
+        if let Some(act) = &mut self.active {
+            if !act.h.all {
+                self.scratch.clear();
+                if act.e.all {
+                    self.scratch.extend(0..self.e.len() as u32);
+                } else {
+                    self.scratch.extend_from_slice(&act.e.rows);
+                }
+                for d in self.drives.iter().filter(|d| d.on_e) {
+                    if d.acts(d.stage_time(n, dt), n) {
+                        self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
+                    }
+                }
+                act.note_e(self.scratch.iter().copied(), &self.e);
+            }
         }
         let u = if energy {
             let hh: f64 = self
@@ -231,13 +297,37 @@ impl Stepper {
         } else {
             None
         };
-        let sh = self.kh.apply_add(&self.ops.c_he, &self.e, &mut self.h);
+        if let Some(act) = &mut self.active {
+            act.settle_h(&self.ops.c_he);
+        }
+        let sh = match &self.active {
+            Some(act) if !act.h.all => self.kh.apply_add_listed(
+                &self.ops.c_he,
+                &self.e,
+                &mut self.h,
+                &act.h.rows,
+                &act.h.cuts,
+            ),
+            _ => self.kh.apply_add(&self.ops.c_he, &self.e, &mut self.h),
+        };
         for d in self.drives.iter().filter(|d| !d.on_e) {
-            let t = match d.mode {
-                DriveMode::Add => (n as f64 + 0.5) * dt,
-                DriveMode::Impose => (n as f64 + 1.0) * dt,
-            };
-            d.apply(&mut self.h, t, n);
+            d.apply(&mut self.h, d.stage_time(n, dt), n);
+        }
+        if let Some(act) = &mut self.active {
+            if !act.e.all {
+                self.scratch.clear();
+                if act.h.all {
+                    self.scratch.extend(0..self.h.len() as u32);
+                } else {
+                    self.scratch.extend_from_slice(&act.h.rows);
+                }
+                for d in self.drives.iter().filter(|d| !d.on_e) {
+                    if d.acts(d.stage_time(n, dt), n) {
+                        self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
+                    }
+                }
+                act.note_h(self.scratch.iter().copied(), &self.h);
+            }
         }
         self.n += 1;
         if !(se.is_finite() && sh.is_finite()) {

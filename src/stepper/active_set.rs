@@ -1,0 +1,172 @@
+//! Skipping rows whose inputs are all still zero.
+//!
+//! A row of `y ← y + A·x` whose input columns are all zero leaves `y` unchanged, so it
+//! can be skipped without changing any result. Before the wave reaches a particle
+//! every input of its row is zero; the set of rows worth computing grows with the
+//! light cone (plus the kernel support per step). The tracker keeps, for E and for H,
+//! which entries have ever been non-zero and which rows read at least one of them,
+//! using the transposed patterns to go from a new non-zero entry to the rows that
+//! read it. Rows only ever join the set; once half of the rows of a vector are active
+//! its tracking stops and it is updated in full.
+//!
+//! The fields are the same as with full stepping (up to the sign of zero: a skipped
+//! row keeps a `−0.0` that a full product would turn into `+0.0`).
+
+use crate::operator::SparseMatrix;
+
+/// Active rows of one operator (rows of `C_EH` for E, of `C_HE` for H).
+#[derive(Debug, Clone)]
+pub struct ActiveRows {
+    /// Every row is active; no more tracking.
+    pub all: bool,
+    /// Active rows, ascending.
+    pub rows: Vec<u32>,
+    /// Chunk boundaries of `rows` for the parallel product.
+    pub cuts: Vec<usize>,
+    flag: Vec<bool>,
+    dirty: bool,
+}
+
+impl ActiveRows {
+    fn new(n: usize) -> Self {
+        ActiveRows {
+            all: false,
+            rows: Vec::new(),
+            cuts: vec![0, 0],
+            flag: vec![false; n],
+            dirty: false,
+        }
+    }
+
+    fn activate(&mut self, r: u32) {
+        if !self.flag[r as usize] {
+            self.flag[r as usize] = true;
+            self.rows.push(r);
+            self.dirty = true;
+        }
+    }
+
+    /// Sorts new rows in and recomputes the chunks (only when rows were added).
+    fn settle(&mut self, a: &SparseMatrix) {
+        if self.all || !self.dirty {
+            return;
+        }
+        self.dirty = false;
+        if self.rows.len() * 2 >= self.flag.len() {
+            self.all = true;
+            self.rows = Vec::new();
+            self.flag = Vec::new();
+            return;
+        }
+        self.rows.sort_unstable();
+        let ptr = a.indptr();
+        let ptr = ptr.raw_storage();
+        let nnz: usize = self
+            .rows
+            .iter()
+            .map(|&r| ptr[r as usize + 1] - ptr[r as usize])
+            .sum();
+        let parts = (nnz / (1 << 16)).clamp(1, 64).min(self.rows.len().max(1));
+        self.cuts.clear();
+        for p in 0..=parts {
+            self.cuts.push(self.rows.len() * p / parts);
+        }
+        self.cuts.dedup();
+        if self.cuts.len() < 2 {
+            self.cuts = vec![0, self.rows.len()];
+        }
+    }
+}
+
+/// The active-set tracker of a leapfrog pair.
+#[derive(Debug, Clone)]
+pub struct ActiveSet {
+    /// Rows of C_EH.
+    pub e: ActiveRows,
+    /// Rows of C_HE.
+    pub h: ActiveRows,
+    e_seen: Vec<bool>,
+    h_seen: Vec<bool>,
+    /// For each E entry j, the rows of C_HE that read it (CSR of C_HEᵀ's pattern).
+    e_readers: SparseMatrix,
+    /// For each H entry j, the rows of C_EH that read it.
+    h_readers: SparseMatrix,
+}
+
+impl ActiveSet {
+    /// A tracker for `c_eh`, `c_he` with the current fields `e`, `h`.
+    pub fn new(c_eh: &SparseMatrix, c_he: &SparseMatrix, e: &[f64], h: &[f64]) -> Self {
+        let mut s = ActiveSet {
+            e: ActiveRows::new(c_eh.rows()),
+            h: ActiveRows::new(c_he.rows()),
+            e_seen: vec![false; e.len()],
+            h_seen: vec![false; h.len()],
+            e_readers: c_he.transpose_view().to_csr(),
+            h_readers: c_eh.transpose_view().to_csr(),
+        };
+        s.note_e((0..e.len()).map(|i| i as u32), e);
+        s.note_h((0..h.len()).map(|i| i as u32), h);
+        s.e.settle(c_eh);
+        s.h.settle(c_he);
+        s
+    }
+
+    /// Records E entries among `candidates` that turned non-zero: the H rows reading
+    /// them become active.
+    pub fn note_e(&mut self, candidates: impl Iterator<Item = u32>, e: &[f64]) {
+        if self.h.all {
+            return;
+        }
+        for j in candidates {
+            let ju = j as usize;
+            if !self.e_seen[ju] && e[ju] != 0.0 {
+                self.e_seen[ju] = true;
+                for &r in self.e_readers.outer_view(ju).expect("column").indices() {
+                    self.h.activate(r);
+                }
+            }
+        }
+    }
+
+    /// Records H entries among `candidates` that turned non-zero.
+    pub fn note_h(&mut self, candidates: impl Iterator<Item = u32>, h: &[f64]) {
+        if self.e.all {
+            return;
+        }
+        for j in candidates {
+            let ju = j as usize;
+            if !self.h_seen[ju] && h[ju] != 0.0 {
+                self.h_seen[ju] = true;
+                for &r in self.h_readers.outer_view(ju).expect("column").indices() {
+                    self.e.activate(r);
+                }
+            }
+        }
+    }
+
+    /// Brings the E row list up to date before an E product.
+    pub fn settle_e(&mut self, c_eh: &SparseMatrix) {
+        self.e.settle(c_eh);
+    }
+
+    /// Brings the H row list up to date before an H product.
+    pub fn settle_h(&mut self, c_he: &SparseMatrix) {
+        self.h.settle(c_he);
+    }
+
+    /// Total active rows (E + H), counting a fully active side in full.
+    pub fn active_rows(&self) -> (usize, usize) {
+        (
+            if self.e.all {
+                self.e_seen.len()
+            } else {
+                self.e.rows.len()
+            },
+            if self.h.all {
+                self.h_seen.len()
+            } else {
+                self.h.rows.len()
+            },
+        )
+    }
+}
