@@ -20,7 +20,9 @@ call costs about a microsecond, negligible next to an N^2 update) or, with
 (dt = 0.5 dx / c); the cost per step does not depend on it.
 
 Output: one JSON line with the median of the R blocks and
-cell_steps_per_s = N^2 * K / median_s. Each Yee cell holds three unknowns (Ez, Hx, Hy),
+cell_steps_per_s = N^2 * K / median_s ("cell_steps_per_s_best" uses the fastest block:
+the better estimate when other jobs share the machine; "load_avg_1min" says whether they
+did). Each Yee cell holds three unknowns (Ez, Hx, Hy),
 so the comparable sph-op figure is unknown_steps_per_s / 3 (also printed here as
 unknown_steps_per_s = 3 N^2 K / median_s).
 
@@ -126,6 +128,7 @@ def main():
         "min_s": min(walls),
         "all_s": walls,
         "cell_steps_per_s": cells * args.steps / med,
+        "cell_steps_per_s_best": cells * args.steps / min(walls),
         "unknown_steps_per_s": 3 * cells * args.steps / med,
         "ns_per_cell_step": med / (cells * args.steps) * 1e9,
         "meep_version": mp.__version__,
@@ -134,6 +137,7 @@ def main():
         "openmp_runtimes_mapped": omp_runtimes,
         "libmeep": meep_libs,
         "cpu_over_wall": statistics.median(c / w for c, w in zip(cpus, walls)),
+        "load_avg_1min": os.getloadavg()[0],
         "mpi": bool(mp.with_mpi()),
         "chunks": fields.num_chunks,
         "single_precision": bool(mp.is_single_precision()),

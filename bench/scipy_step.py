@@ -12,7 +12,9 @@ the same), then N leapfrog steps
 
     E += C_EH @ H;  H += C_HE @ E
 
-are timed, R times, with two implementations:
+are timed, R times (the JSON reports the median; "unknown_steps_per_s_best" uses the
+fastest repeat, the better estimate when other jobs share the machine), with two
+implementations:
 
   * "operator": `e += c_eh @ h` -- scipy allocates a temporary result vector for each
     product, then numpy adds it in place (one extra write + read of a vector per product);
@@ -164,6 +166,8 @@ def main():
         "method": best,
         "unknown_steps_per_s": (n_e + n_h) * args.steps / med,
         "nnz_per_s": nnz * args.steps / med,
+        "unknown_steps_per_s_best": (n_e + n_h) * args.steps / min(times[best]),
+        "load_avg_1min": os.getloadavg()[0],
         "model_GB_per_s": bytes_per_step * args.steps / med / 1e9,
         "methods": {
             name: {"median_s": medians[name], "min_s": min(times[name]), "all_s": times[name]}

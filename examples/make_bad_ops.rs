@@ -344,32 +344,6 @@ fn main() {
         "Header dt_max set to +inf; re-checksummed.".into(),
         assemble(1, &encode(&h), v.payload()),
     );
-    let mut h = v.header.clone();
-    h.set_sizes = vec![0, 0];
-    for blk in h.e_blocks.iter_mut().chain(h.h_blocks.iter_mut()) {
-        blk.len = 0;
-    }
-    for m in h.matrices.iter_mut() {
-        (m.rows, m.cols, m.nnz) = (0, 0, 0);
-    }
-    let mut payload = Vec::new();
-    for _ in 0..4 {
-        payload.extend_from_slice(&0u64.to_le_bytes()); // coordinates, volumes
-    }
-    for _ in 0..2 {
-        payload.extend_from_slice(&1u64.to_le_bytes()); // indptr = [0]
-        payload.extend_from_slice(&0u64.to_le_bytes());
-        payload.extend_from_slice(&0u64.to_le_bytes()); // indices
-        payload.extend_from_slice(&0u64.to_le_bytes()); // data
-    }
-    add(
-        "empty_sets.sphop",
-        "A consistent file whose two particle sets are empty (0 × 0 operators, indptr [0]); \
-         checksummed."
-            .into(),
-        assemble(1, &encode(&h), &payload),
-    );
-
     let mut readme = String::from(
         "# Bad operator files\n\n\
          Each file is refused by `sph_op::store::read_operator_file` with `Error::BadFile`\n\

@@ -30,6 +30,7 @@ pub mod metrics;
 pub mod neighbours;
 pub mod operator;
 pub mod particles;
+pub mod perf;
 pub mod plot;
 pub mod reference;
 pub mod scan;

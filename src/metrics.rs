@@ -136,7 +136,8 @@ pub fn phase_error(t: &[f64], probe: &[f64], exact: &[f64], frequency: f64) -> R
     }
     for (i, pair) in t.windows(2).enumerate() {
         let step = pair[1] - pair[0];
-        if !((step - dt).abs() <= UNIFORM_TOLERANCE * dt) {
+        let uniform = (step - dt).abs() <= UNIFORM_TOLERANCE * dt;
+        if !uniform {
             return Err(Error::arg(
                 "t",
                 format!("not uniformly sampled: step {i} is {step}, mean step {dt}"),
@@ -227,21 +228,29 @@ mod tests {
 
     #[test]
     fn phase_error_recovers_a_sub_sample_shift_of_a_pulse() {
-        // 1000 samples at dt = 1 ns; Gaussian of width w = 40 dt. The correlation is
-        // then a Gaussian of standard deviation w = 40 dt, for which the parabola
-        // through three samples is biased by ≈ 1e-4 dt (measured below 2e-5 dt).
+        // 1000 samples at dt = 1 ns; Gaussian pulse exp(−(t/w)²), w = 40 dt. The
+        // correlation is then exp(−τ²/(2σ²)) with σ = w = 40 samples, and the parabola
+        // through the samples at −1, 0, 1 around the peak offset δ (in samples) has
+        // the bias −δ(1 − 4δ²)/(4σ²) + O(σ⁻⁴) (expand the exponential to 4th order).
         let dt = 1e-9;
+        let sigma = 40.0;
         let t: Vec<f64> = (0..1000).map(|i| i as f64 * dt).collect();
         let exact: Vec<f64> = t.iter().map(|&s| pulse(s)).collect();
         let f = 10e6;
         for shift in [0.37 * dt, -2.6 * dt, 11.5 * dt, 0.0] {
             let probe: Vec<f64> = t.iter().map(|&s| pulse(s - shift)).collect();
             let p = phase_error(&t, &probe, &exact, f).unwrap();
-            assert!((p.shift - shift).abs() < 1e-4 * dt, "{shift}: {}", p.shift);
+            let delta = shift / dt - (shift / dt).round();
+            let bias = -delta * (1.0 - 4.0 * delta * delta) / (4.0 * sigma * sigma);
+            let error = (p.shift - shift) / dt;
+            assert!(
+                (error - bias).abs() < 1.0 / sigma.powi(4),
+                "shift {shift}: error {error:e} samples, predicted bias {bias:e}"
+            );
             assert_eq!(p.periods, p.shift * f);
             // Swapping the roles reverses the sign.
             let back = phase_error(&t, &exact, &probe, f).unwrap();
-            assert!((back.shift + shift).abs() < 1e-4 * dt);
+            assert!((back.shift + p.shift).abs() < 1e-12 * dt);
         }
     }
 
@@ -258,7 +267,7 @@ mod tests {
             .map(|&s| (2.0 * PI * f * (s - lag)).sin())
             .collect();
         let p = phase_error(&t, &probe, &exact, f).unwrap();
-        // The finite overlap biases the peak by O(1/(number of periods)) of a sample.
+        // The finite overlap biases the peak slightly (measured 1.7e-4 of a period).
         assert!((p.periods - 0.05).abs() < 1e-3, "{}", p.periods);
     }
 

@@ -503,19 +503,20 @@ fn tabulated_interpolates_linearly() {
     }
     // Linear in between, slope of the segment.
     let slopes = [2.0 / 1e-9, -3.0 / 2e-9, 1.0 / 1e-9];
-    for k in 0..3 {
+    for (k, &slope) in slopes.iter().enumerate() {
         let (t0, t1) = (table.times()[k], table.times()[k + 1]);
         let (v0, v1) = (table.values()[k], table.values()[k + 1]);
         for frac in [0.1, 0.5, 0.77] {
             let t = t0 + frac * (t1 - t0);
             let expect = v0 + frac * (v1 - v0);
             assert!((profile.value(t) - expect).abs() < 1e-14, "t = {t}");
-            assert!((profile.derivative(t) - slopes[k]).abs() < 1e-6 * slopes[k].abs());
+            assert!((profile.derivative(t) - slope).abs() < 1e-14 * slope.abs());
+            // Exact for a line up to the rounding of t ± h (≈ 1e-13 relative).
             let fd = central_difference(|s| profile.value(s), t, 1e-12);
-            assert!((fd - slopes[k]).abs() < 1e-5 * slopes[k].abs());
+            assert!((fd - slope).abs() < 1e-10 * slope.abs(), "{fd} vs {slope}");
         }
         // Right-hand derivative at a sample.
-        assert!((profile.derivative(t0) - slopes[k]).abs() < 1e-6 * slopes[k].abs());
+        assert!((profile.derivative(t0) - slope).abs() < 1e-14 * slope.abs());
     }
     assert_eq!(profile.value(4.5e-9), 0.0);
     assert_eq!(profile.derivative(4e-9), 0.0);

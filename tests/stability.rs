@@ -23,6 +23,17 @@ use sph_op::Error;
 use std::f64::consts::PI;
 use std::path::Path;
 
+/// Runs `f` on a one-thread rayon pool: the 1-D problems (a few hundred unknowns) are
+/// dominated by the cost of waking a second thread twice per step, and the stepper's
+/// row partition is built for the pool it is created in.
+fn serial<T: Send>(f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool")
+        .install(f)
+}
+
 fn simulation(text: &str) -> Simulation {
     let scene = parse_scene(text, "<test>", Path::new(".")).expect("scene parses");
     Simulation::new(scene).expect("simulation builds")
@@ -185,25 +196,29 @@ fn assert_nonfinite_with_ratio(e: &Error, ratio: &str) {
 
 #[test]
 fn one_d_is_bounded_at_0_99_dt_max_for_1e5_steps() {
-    for b in ["\"auto\"", "1.3"] {
-        let mut sim = simulation(&line_scene(200, b, 0.99, 100_000));
-        assert_eq!(sim.stability.method, "lanczos", "uniform particles");
-        let worst = assert_bounded(&mut sim, 100_000, 1000);
-        println!(
+    serial(|| {
+        for b in ["\"auto\"", "1.3"] {
+            let mut sim = simulation(&line_scene(200, b, 0.99, 100_000));
+            assert_eq!(sim.stability.method, "lanczos", "uniform particles");
+            let worst = assert_bounded(&mut sim, 100_000, 1000);
+            println!(
             "1-D b = {b}: dt_max = {:.6e} s, 1e5 steps at 0.99 dt_max, max norm²/(2U/(1 − q)) = {worst:.3e}",
             sim.stability.dt_max
         );
-    }
+        }
+    })
 }
 
 #[test]
 fn one_d_blows_up_at_1_02_dt_max() {
-    for b in ["\"auto\"", "1.3"] {
-        let mut sim = simulation(&line_scene(200, b, 1.02, 100_000));
-        let (e, at) = run_until_failure(&mut sim, 100_000);
-        println!("1-D b = {b}: non-finite at step {at}: {e}");
-        assert_nonfinite_with_ratio(&e, "1.0200");
-    }
+    serial(|| {
+        for b in ["\"auto\"", "1.3"] {
+            let mut sim = simulation(&line_scene(200, b, 1.02, 100_000));
+            let (e, at) = run_until_failure(&mut sim, 100_000);
+            println!("1-D b = {b}: non-finite at step {at}: {e}");
+            assert_nonfinite_with_ratio(&e, "1.0200");
+        }
+    })
 }
 
 #[test]
@@ -227,26 +242,28 @@ fn two_d_200x200_is_bounded_at_0_99_and_blows_up_at_1_02() {
 
 #[test]
 fn energy_is_conserved_to_1e_10_over_1e5_steps() {
-    for b in ["\"auto\"", "1.3"] {
-        let mut sim = simulation(&line_scene(200, b, 0.9, 100_000));
-        assert_eq!(sim.stability.method, "lanczos");
-        assert!(
-            sim.stability.skew_defect <= 1e-12,
-            "uniform particles should give a skew-adjoint pair, defect {:e}",
-            sim.stability.skew_defect
-        );
-        let mut u0 = 0.0;
-        let mut worst = 0.0_f64;
-        for n in 0..100_000 {
-            let u = sim.stepper.step_with_energy().expect("stable step");
-            if n == 0 {
-                u0 = u;
+    serial(|| {
+        for b in ["\"auto\"", "1.3"] {
+            let mut sim = simulation(&line_scene(200, b, 0.9, 100_000));
+            assert_eq!(sim.stability.method, "lanczos");
+            assert!(
+                sim.stability.skew_defect <= 1e-12,
+                "uniform particles should give a skew-adjoint pair, defect {:e}",
+                sim.stability.skew_defect
+            );
+            let mut u0 = 0.0;
+            let mut worst = 0.0_f64;
+            for n in 0..100_000 {
+                let u = sim.stepper.step_with_energy().expect("stable step");
+                if n == 0 {
+                    u0 = u;
+                }
+                worst = worst.max(((u - u0) / u0).abs());
             }
-            worst = worst.max(((u - u0) / u0).abs());
+            println!("1-D b = {b}: max |U − U0|/U0 over 1e5 steps = {worst:.3e}");
+            assert!(worst <= 1e-10, "energy drift {worst:e}");
         }
-        println!("1-D b = {b}: max |U − U0|/U0 over 1e5 steps = {worst:.3e}");
-        assert!(worst <= 1e-10, "energy drift {worst:e}");
-    }
+    })
 }
 
 /// With b = "auto" on the staggered 1-D layout only nearest neighbours lie in the
@@ -290,92 +307,96 @@ fn nearest_neighbour_1d_operator_has_the_yee_limit() {
 
 #[test]
 fn non_finite_guard_stops_within_one_step() {
-    let mut sim = simulation(&line_scene(200, "1.3", 1.5, 100_000));
-    let all_finite = |s: &Simulation| {
-        s.stepper
-            .e()
-            .iter()
-            .chain(s.stepper.h())
-            .all(|v| v.is_finite())
-    };
-    let mut first_nonfinite = None;
-    let mut failed = None;
-    for _ in 0..100_000 {
-        let res = sim.stepper.step();
-        let n = sim.stepper.steps();
-        if first_nonfinite.is_none() && !all_finite(&sim) {
-            first_nonfinite = Some(n);
+    serial(|| {
+        let mut sim = simulation(&line_scene(200, "1.3", 1.5, 100_000));
+        let all_finite = |s: &Simulation| {
+            s.stepper
+                .e()
+                .iter()
+                .chain(s.stepper.h())
+                .all(|v| v.is_finite())
+        };
+        let mut first_nonfinite = None;
+        let mut failed = None;
+        for _ in 0..100_000 {
+            let res = sim.stepper.step();
+            let n = sim.stepper.steps();
+            if first_nonfinite.is_none() && !all_finite(&sim) {
+                first_nonfinite = Some(n);
+            }
+            if let Err(e) = res {
+                failed = Some((e, n));
+                break;
+            }
+            if let Some(k) = first_nonfinite {
+                assert!(
+                    n <= k,
+                    "step {n} succeeded with a non-finite field since step {k}"
+                );
+            }
         }
-        if let Err(e) = res {
-            failed = Some((e, n));
-            break;
-        }
-        if let Some(k) = first_nonfinite {
-            assert!(
-                n <= k,
-                "step {n} succeeded with a non-finite field since step {k}"
-            );
-        }
-    }
-    let (e, at) = failed.expect("the run blew up");
-    println!("1.5 dt_max: stopped at step {at}, first non-finite value after step {first_nonfinite:?}: {e}");
-    assert_nonfinite_with_ratio(&e, "1.5000");
-    assert!(
-        first_nonfinite.map_or(true, |k| at <= k + 1),
-        "stopped at {at}, first non-finite value after step {first_nonfinite:?}"
-    );
-    assert!(
-        e.to_string().contains(&format!("step {at}")),
-        "the error names the step: {e}"
-    );
+        let (e, at) = failed.expect("the run blew up");
+        println!("1.5 dt_max: stopped at step {at}, first non-finite value after step {first_nonfinite:?}: {e}");
+        assert_nonfinite_with_ratio(&e, "1.5000");
+        assert!(
+            first_nonfinite.map_or(true, |k| at <= k + 1),
+            "stopped at {at}, first non-finite value after step {first_nonfinite:?}"
+        );
+        assert!(
+            e.to_string().contains(&format!("step {at}")),
+            "the error names the step: {e}"
+        );
+    })
 }
 
 #[test]
 fn non_finite_run_keeps_the_last_good_snapshot() {
-    let dir = tempfile::tempdir().expect("temp dir");
-    let text = line_scene(200, "1.3", 1.5, 100_000) + "[output]\nsnapshot_every = 7\n";
-    let mut sim = simulation(&text);
-    let err = sim
-        .run(&RunOptions {
-            out_dir: Some(dir.path().to_path_buf()),
-            ..Default::default()
-        })
-        .expect_err("blows up");
-    let msg = match &err {
-        Error::NonFinite(m) => m.clone(),
-        other => panic!("expected NonFinite, got {other:?}"),
-    };
-    println!("{msg}");
-    assert!(msg.contains("dt/dt_max = 1.5000"), "{msg}");
-    let tag = "last good snapshot: ";
-    let at = msg
-        .find(tag)
-        .unwrap_or_else(|| panic!("no snapshot named: {msg}"));
-    let path = Path::new(msg[at + tag.len()..].trim());
-    assert!(path.starts_with(dir.path().join("snapshots")), "{path:?}");
-    assert!(path.is_file(), "{path:?} does not exist");
-    let (shape, values) = read_npy_f64(path).expect("snapshot reads back");
-    assert_eq!(shape.len(), 1);
-    assert!(!values.is_empty());
-    assert!(
-        values.iter().all(|v| v.is_finite()),
-        "snapshot holds non-finite values"
-    );
-    // It is the last multiple of 7 before the failing step, for every component.
-    let failed_at: usize = msg
-        .split("at step ")
-        .nth(1)
-        .and_then(|s| s.split_whitespace().next())
-        .and_then(|s| s.parse().ok())
-        .expect("step number in the message");
-    let last = (failed_at - 1) / 7 * 7;
-    for c in ["Ex", "Hy"] {
-        let p = dir
-            .path()
-            .join("snapshots")
-            .join(format!("{c}_{last:06}.npy"));
-        let (_, v) = read_npy_f64(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
-        assert!(v.iter().all(|x| x.is_finite()), "{p:?}");
-    }
-    assert!(path.ends_with(format!("Hy_{last:06}.npy")), "{path:?}");
+    serial(|| {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let text = line_scene(200, "1.3", 1.5, 100_000) + "[output]\nsnapshot_every = 7\n";
+        let mut sim = simulation(&text);
+        let err = sim
+            .run(&RunOptions {
+                out_dir: Some(dir.path().to_path_buf()),
+                ..Default::default()
+            })
+            .expect_err("blows up");
+        let msg = match &err {
+            Error::NonFinite(m) => m.clone(),
+            other => panic!("expected NonFinite, got {other:?}"),
+        };
+        println!("{msg}");
+        assert!(msg.contains("dt/dt_max = 1.5000"), "{msg}");
+        let tag = "last good snapshot: ";
+        let at = msg
+            .find(tag)
+            .unwrap_or_else(|| panic!("no snapshot named: {msg}"));
+        let path = Path::new(msg[at + tag.len()..].trim());
+        assert!(path.starts_with(dir.path().join("snapshots")), "{path:?}");
+        assert!(path.is_file(), "{path:?} does not exist");
+        let (shape, values) = read_npy_f64(path).expect("snapshot reads back");
+        assert_eq!(shape.len(), 1);
+        assert!(!values.is_empty());
+        assert!(
+            values.iter().all(|v| v.is_finite()),
+            "snapshot holds non-finite values"
+        );
+        // It is the last multiple of 7 before the failing step, for every component.
+        let failed_at: usize = msg
+            .split("at step ")
+            .nth(1)
+            .and_then(|s| s.split_whitespace().next())
+            .and_then(|s| s.parse().ok())
+            .expect("step number in the message");
+        let last = (failed_at - 1) / 7 * 7;
+        for c in ["Ex", "Hy"] {
+            let p = dir
+                .path()
+                .join("snapshots")
+                .join(format!("{c}_{last:06}.npy"));
+            let (_, v) = read_npy_f64(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+            assert!(v.iter().all(|x| x.is_finite()), "{p:?}");
+        }
+        assert!(path.ends_with(format!("Hy_{last:06}.npy")), "{path:?}");
+    })
 }

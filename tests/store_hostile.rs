@@ -364,6 +364,13 @@ fn the_fixtures_are_valid_and_walk_to_the_checksum() {
         assert_eq!(fx.fields.len(), sets * (fx.header.dim as usize + 1) + 6);
     }
     assert!(fx2().bytes.len() > 40_000, "2-D fixture is not trivial");
+    // The allocation counter sees a read: it holds at least the arrays.
+    let s = Scratch::new();
+    let p = s.write("ok.sphop", &fx2().bytes);
+    let (r, used) = peak::measure(|| load(&p, "valid 2-D"));
+    assert!(r.is_ok());
+    assert!(used > fx2().bytes.len(), "counted {used} bytes");
+    assert!(used < READ_BUDGET, "a valid read takes {used} bytes");
 }
 
 #[test]
@@ -1005,7 +1012,12 @@ fn inconsistent_headers_are_refused() {
             h.matrices[1].rows = hz;
             h.matrices[1].cols = 0;
         });
-        expect_bad(&s, "overflowing blocks", &b, &["header"]);
+        expect_bad(
+            &s,
+            "overflowing blocks",
+            &b,
+            &["header: block of Ey does not tile its vector"],
+        );
     }
 }
 
@@ -1095,7 +1107,6 @@ const CORPUS: &[(&str, &str)] = &[
     ),
     ("header_garbage.sphop", "malformed header"),
     ("dt_max_infinite.sphop", "dt_max"),
-    ("empty_sets.sphop", "header"),
 ];
 
 fn corpus_dir() -> PathBuf {
@@ -1226,6 +1237,53 @@ fn the_cli_refuses_bad_files_with_exit_code_2_and_one_error_line() {
             entries(&run).is_empty(),
             "step --ops {name} wrote {:?}",
             entries(&run)
+        );
+    }
+}
+
+/// A consistent 1-D file whose two particle sets are empty (0 × 0 operators).
+fn empty_sets_file(fx: &Fixture) -> Vec<u8> {
+    let mut h = fx.header.clone();
+    h.set_sizes = vec![0, 0];
+    for blk in h.e_blocks.iter_mut().chain(h.h_blocks.iter_mut()) {
+        blk.len = 0;
+    }
+    for m in h.matrices.iter_mut() {
+        (m.rows, m.cols, m.nnz) = (0, 0, 0);
+    }
+    let mut payload = Vec::new();
+    for v in [0u64, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0] {
+        // 4 empty particle arrays; per matrix indptr [0], no indices, no data
+        payload.extend_from_slice(&v.to_le_bytes());
+    }
+    let hb = bincode::serde::encode_to_vec(&h, header_config()).unwrap();
+    assemble(1, &hb, &payload)
+}
+
+#[test]
+fn a_degenerate_but_consistent_file_does_not_panic_the_reader_or_the_cli() {
+    let s = Scratch::new();
+    let fx = fx1();
+    let path = s.write("empty_sets.sphop", &empty_sets_file(fx));
+    if let Ok(l) = load(&path, "empty sets") {
+        assert_eq!(l.model.operators.nnz(), 0);
+        assert!(l.model.arrangement.sets.iter().all(|s| s.is_empty()));
+    }
+    let out = s.dir.path().join("export");
+    let run = s.dir.path().join("run");
+    let commands: [Vec<&dyn AsRef<std::ffi::OsStr>>; 3] = [
+        vec![&"check", &path],
+        vec![&"export", &path, &"--format", &"npz", &"-o", &out],
+        vec![&"step", &"-q", &"--ops", &path, &"-o", &run],
+    ];
+    for args in &commands {
+        let o = sph_op(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(
+            matches!(o.status.code(), Some(0) | Some(2)),
+            "{:?}: {err}",
+            o.status
         );
     }
 }

@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch; every subcommand lives in its own file.
 
+mod bench;
 mod build;
 mod check;
 mod export;
@@ -30,6 +31,8 @@ enum Command {
     Export(export::ExportArgs),
     /// Consistency residuals, dt_max and skew-adjointness of an operator file.
     Check(check::CheckArgs),
+    /// Benchmarks: triad bandwidth, step throughput, scipy and MEEP, active set.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs the parsed command.
@@ -40,5 +43,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Build(a) => build::run(a),
         Command::Export(a) => export::run(a),
         Command::Check(a) => check::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }

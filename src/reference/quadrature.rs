@@ -4,7 +4,9 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-/// Kronrod 15-point abscissae on [−1, 1] (non-negative half, QUADPACK `qk15`).
+/// Kronrod 15-point abscissae on [−1, 1] (non-negative half, QUADPACK `qk15`; the
+/// published digits are kept as printed).
+#[allow(clippy::excessive_precision)]
 const XGK: [f64; 8] = [
     0.991_455_371_120_812_639_206_854_697_526_329,
     0.949_107_912_342_758_524_526_189_684_047_851,
@@ -17,6 +19,7 @@ const XGK: [f64; 8] = [
 ];
 
 /// Kronrod weights matching [`XGK`].
+#[allow(clippy::excessive_precision)]
 const WGK: [f64; 8] = [
     0.022_935_322_010_529_224_963_732_008_058_970,
     0.063_092_092_629_978_553_290_700_663_189_204,
@@ -29,6 +32,7 @@ const WGK: [f64; 8] = [
 ];
 
 /// Gauss 7-point weights at XGK[1], XGK[3], XGK[5], XGK[7].
+#[allow(clippy::excessive_precision)]
 const WG: [f64; 4] = [
     0.129_484_966_168_869_693_270_611_432_679_082,
     0.279_705_391_489_276_667_901_467_771_423_780,
@@ -103,7 +107,7 @@ pub(crate) fn integrate(
     breakpoints: &[f64],
     rel_tol: f64,
 ) -> f64 {
-    if !(b > a) {
+    if b.partial_cmp(&a) != Some(Ordering::Greater) {
         return 0.0;
     }
     let mut cuts: Vec<f64> = breakpoints

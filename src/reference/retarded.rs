@@ -43,7 +43,7 @@ pub(crate) fn retarded_integral(
     rel_tol: f64,
 ) -> f64 {
     let a = r / C0;
-    if !(t > a) {
+    if t <= a || t.is_nan() {
         return 0.0;
     }
     let big_a = ((t - a) * (t + a)).sqrt();
@@ -56,7 +56,7 @@ pub(crate) fn retarded_integral(
     };
     let active = signal.active_until();
     let end = if active < t - a { v_of(active) } else { upper };
-    if !(end > 0.0) {
+    if end <= 0.0 || end.is_nan() {
         return 0.0;
     }
     let cuts: Vec<f64> = signal

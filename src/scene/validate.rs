@@ -237,7 +237,16 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
         inside(scene, &pos, &format!("{key}.position"))?;
         let s = &mut scene.sources[k];
         s.profile.validate(&format!("{key}.profile"))?;
-        s.profile.resolve(base_dir, &format!("{key}.profile"))?;
+        // File errors of a tabulated profile name the file; in a scene they also name
+        // the key that points at it.
+        s.profile
+            .resolve(base_dir, &format!("{key}.profile"))
+            .map_err(|e| match e {
+                Error::Io { .. } | Error::BadFile { .. } => {
+                    Error::scene(format!("{key}.profile.file"), e.to_string())
+                }
+                other => other,
+            })?;
         if s.kind == SourceKind::Region {
             if let Some(r) = s.radius_min {
                 positive(&format!("{key}.radius_min"), r)?;

@@ -112,6 +112,14 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
         let ptr: Vec<usize> = cr
             .take_array(m.rows + 1)
             .map_err(|e| bad(format!("{} indptr: {e}", m.name)))?;
+        // sprs accepts an indptr that starts above 0 (a view into a larger matrix), but
+        // the SpMV and the exporters index the arrays with the raw entries.
+        if let Some(&first) = ptr.first().filter(|&&p| p != 0) {
+            return Err(bad(format!(
+                "{}: invalid CSR structure: indptr starts at {first}, not 0",
+                m.name
+            )));
+        }
         let idx: Vec<u32> = cr
             .take_array(m.nnz)
             .map_err(|e| bad(format!("{} indices: {e}", m.name)))?;
@@ -143,16 +151,9 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
         ));
     }
 
-    let kernel = KernelKind::parse(
-        &header.kernel,
-        if header.sigma > 0.0 {
-            header.sigma
-        } else {
-            4.0
-        },
-        "kernel",
-    )
-    .map_err(|e| bad(format!("header: {e}")))?;
+    // The cubic spline ignores sigma; a Gaussian's must be valid as stored.
+    let kernel = KernelKind::parse(&header.kernel, header.sigma, "kernel")
+        .map_err(|e| bad(format!("header: {e}")))?;
     let c_he = mats.pop().expect("two matrices");
     let c_eh = mats.pop().expect("two matrices");
     let arrangement = Arrangement {
@@ -211,8 +212,10 @@ fn check_header(h: &OperatorHeader) -> std::result::Result<(), String> {
     }
     for (name, v) in [
         ("b", h.b),
+        ("b_over_dx", h.b_over_dx),
         ("dx", h.dx),
         ("dt", h.dt),
+        ("dt_max", h.dt_max),
         ("eps", h.eps),
         ("mu", h.mu),
     ] {
@@ -220,8 +223,8 @@ fn check_header(h: &OperatorHeader) -> std::result::Result<(), String> {
             return Err(format!("header: {name} = {v} is not a positive number"));
         }
     }
-    if !(h.dt_max > 0.0) {
-        return Err(format!("header: dt_max = {} is not positive", h.dt_max));
+    if !(h.sigma.is_finite() && h.sigma >= 0.0) {
+        return Err(format!("header: sigma = {} is not a number ≥ 0", h.sigma));
     }
     if h.set_sizes.is_empty() || h.set_sizes.len() > 6 {
         return Err(format!("header: {} particle sets", h.set_sizes.len()));
@@ -248,13 +251,20 @@ fn check_header(h: &OperatorHeader) -> std::result::Result<(), String> {
                 .iter()
                 .any(|&(k, s)| k == b.component && s as usize == b.set);
             let size = h.set_sizes.get(b.set).copied().unwrap_or(u64::MAX);
-            if b.component != *c || !set_ok || b.offset != offset || b.len as u64 != size {
+            // checked: block lengths come from the file and may overflow the sum
+            let next = offset.checked_add(b.len);
+            if b.component != *c
+                || !set_ok
+                || b.offset != offset
+                || b.len as u64 != size
+                || next.is_none()
+            {
                 return Err(format!(
                     "header: block of {} does not tile its vector",
                     c.name()
                 ));
             }
-            offset += b.len;
+            offset = next.unwrap_or(offset);
         }
         Ok(offset as u64)
     };

@@ -1,0 +1,174 @@
+//! The benchmark cases: lattice scenes of given size and kernel width, assembled and
+//! stepped with random fields.
+
+use super::{peak_rss_bytes, step_throughput, traffic_bytes_per_step, Throughput};
+use crate::error::Result;
+use crate::kernel::KernelKind;
+use crate::maxwell::{assemble_curl, CurlOperators, Medium};
+use crate::particles::{Arrangement, Layout, Polarization};
+use crate::scan::SmoothingLength;
+use crate::simulation::weights;
+use crate::stepper::Stepper;
+use rand::{Rng, SeedableRng};
+use serde::Serialize;
+use std::time::Instant;
+
+/// One benchmark case.
+#[derive(Debug, Clone, Serialize)]
+pub struct Case {
+    /// Name, e.g. `tmz-1000-nearest`.
+    pub name: String,
+    /// Components.
+    pub polarization: Polarization,
+    /// Cells per axis.
+    pub cells: Vec<usize>,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// b/Δx (resolved).
+    pub b_over_dx: f64,
+    /// `nearest` (Yee-equivalent, first (9) root) or `wide`.
+    pub width: String,
+}
+
+/// Result of one case.
+#[derive(Debug, Clone, Serialize)]
+pub struct CaseResult {
+    /// The case.
+    pub case: Case,
+    /// Particles.
+    pub particles: usize,
+    /// Unknowns.
+    pub unknowns: usize,
+    /// Nonzeros of both operators.
+    pub nnz: usize,
+    /// Traffic model bytes per step.
+    pub bytes_per_step: f64,
+    /// Neighbour pairs assembled.
+    pub pairs: usize,
+    /// Assembly wall time (s): search, fill, curl blocks.
+    pub assembly_s: f64,
+    /// Pairs per second of the assembly.
+    pub pairs_per_s: f64,
+    /// Stepping speed.
+    pub throughput: Throughput,
+    /// Peak resident memory of the process (bytes), when run alone in a process.
+    pub peak_rss: Option<u64>,
+    /// Ideal bytes: operators (12 B/nnz + 8 B per row pointer), E and H, particles.
+    pub ideal_bytes: u64,
+}
+
+/// The standard cases; `quick` keeps the small ones.
+pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
+    let mut out = Vec::new();
+    let nearest = |kernel: KernelKind, layout: Layout, dim: usize| {
+        SmoothingLength::Auto.ratio(kernel, layout, dim)
+    };
+    let cubic = KernelKind::Cubic;
+    let n1 = if quick { 100_000 } else { 1_000_000 };
+    out.push(Case {
+        name: format!("1d-{n1}-nearest"),
+        polarization: Polarization::OneD,
+        cells: vec![n1],
+        kernel: cubic,
+        b_over_dx: nearest(cubic, Layout::Staggered, 1)?,
+        width: "nearest".into(),
+    });
+    out.push(Case {
+        name: format!("1d-{n1}-wide"),
+        polarization: Polarization::OneD,
+        cells: vec![n1],
+        kernel: cubic,
+        b_over_dx: 1.0,
+        width: "wide".into(),
+    });
+    let sizes: &[usize] = if quick {
+        &[200, 400]
+    } else {
+        &[400, 1000, 2000]
+    };
+    for &n in sizes {
+        out.push(Case {
+            name: format!("tmz-{n}-nearest"),
+            polarization: Polarization::TMz,
+            cells: vec![n, n],
+            kernel: cubic,
+            b_over_dx: nearest(cubic, Layout::Yee, 2)?,
+            width: "nearest".into(),
+        });
+        out.push(Case {
+            name: format!("tmz-{n}-wide"),
+            polarization: Polarization::TMz,
+            cells: vec![n, n],
+            kernel: cubic,
+            // Second root of the (9) residual on the Yee layout (see `sph-op scan`).
+            b_over_dx: 0.902892,
+            width: "wide".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// A time step below dt_max without the Lanczos estimate:
+/// `ρ(C_HE C_EH) ≤ ‖C_HE‖_∞ ‖C_EH‖_∞` gives `dt_max ≥ 2 dt / √(‖C_HE‖_∞‖C_EH‖_∞)`.
+pub fn safe_dt(ops: &CurlOperators) -> f64 {
+    let inf = |m: &crate::operator::SparseMatrix| {
+        m.outer_iterator()
+            .map(|r| r.data().iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    2.0 * ops.dt / (inf(&ops.c_eh) * inf(&ops.c_he)).sqrt()
+}
+
+/// Assembles and times one case. `seconds` is the target duration of one timed
+/// repeat.
+pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult> {
+    let layout = if case.polarization == Polarization::OneD {
+        Layout::Staggered
+    } else {
+        Layout::Yee
+    };
+    let dim = case.polarization.dim();
+    let arr = Arrangement::lattice(layout, case.polarization, &case.cells, 1.0, &vec![0.0; dim])?;
+    let medium = Medium::vacuum();
+    let kernel = case.kernel.kernel();
+    let t0 = Instant::now();
+    let (mut ops, report) = assemble_curl(&arr, kernel.as_ref(), case.b_over_dx, medium, 0.0);
+    let assembly_s = t0.elapsed().as_secs_f64();
+    let dt = 0.9 * safe_dt(&ops);
+    ops.set_dt(dt);
+    let ew = weights(&arr, &ops.e_blocks, medium.eps);
+    let hw = weights(&arr, &ops.h_blocks, medium.mu);
+    let nnz = ops.nnz();
+    let unknowns = ops.e_len() + ops.h_len();
+    let bytes = traffic_bytes_per_step(&ops);
+    let ideal = (12 * nnz + 8 * (unknowns + 2) + 8 * unknowns) as u64
+        + arr
+            .sets
+            .iter()
+            .map(|s| (8 * (s.dim() + 1) * s.len()) as u64)
+            .sum::<u64>();
+    let mut st = Stepper::new(ops, ew, hw);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    st.e_mut()
+        .iter_mut()
+        .for_each(|v| *v = rng.gen_range(-1.0..1.0));
+    st.h_mut()
+        .iter_mut()
+        .for_each(|v| *v = rng.gen_range(-1.0..1.0) * 2.6e-3);
+    // Rough cost at 8 GB/s decides the steps per repeat.
+    let steps = ((seconds * 8e9 / bytes) as usize).clamp(3, 2000);
+    let throughput = step_throughput(&mut st, steps, repeats)?;
+    Ok(CaseResult {
+        case: case.clone(),
+        particles: arr.particle_count(),
+        unknowns,
+        nnz,
+        bytes_per_step: bytes,
+        pairs: report.stats.pairs,
+        assembly_s,
+        pairs_per_s: report.stats.pairs as f64 / assembly_s,
+        throughput,
+        peak_rss: peak_rss_bytes(),
+        ideal_bytes: ideal,
+    })
+}
