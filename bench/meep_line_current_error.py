@@ -31,8 +31,9 @@ MEEP conventions used (checked, see README): MEEP steps dD/dt = ∇×H − J; a
 (custom_src_time::current returns func(t)); MEEP evaluates electric sources at
 (n + 1/2)·dt when it advances D from step n to n + 1, and E is at integer steps, so
 after K steps Ez is at t = K·dt = sim.meep_time(). A point source (zero-size volume) at a
-grid point puts J = amplitude · I(t) / Δx² on that one Ez point (measured: one step
-with I = 1 gives Ez = −dt/Δx² there), i.e. it is a line current of strength I: the
+grid point puts J = amplitude · I(t) / Δx² on that one Ez point (measured by every run
+on a small cell: one step with I = 1 gives Ez = −dt/Δx² there, "point_source_norm" =
+1.0), i.e. it is a line current of strength I: the
 scale factor between MEEP's `amplitude` and the line current I of the formula is 1 in
 these units. The script measures it as well ("scale_fit_l2": least-squares factor over
 the compared points; "scale_probe": peak-to-peak ratio of the Ez(t) trace at r = 2 λ
@@ -202,6 +203,27 @@ def selftest():
     return 0 if (worst_q < 1e-8 and worst_f < 1e-4) else 1
 
 
+def meep_point_source_norm(mp, res):
+    """−Ez(0)·Δx²/(dt·I) after one step with a constant current I = 1 at a grid point.
+
+    1.0 means MEEP's point source is J = amplitude · I(t) δ(x) δ(y) (a line current I),
+    discretised as I/Δx² on one Ez point, entering dD/dt = ∇×H − J.
+    """
+    size = 20.0 / res
+    sim = mp.Simulation(
+        cell_size=mp.Vector3(size, size, 0),
+        resolution=res,
+        sources=[mp.Source(src=mp.CustomSource(src_func=lambda t: 1.0), component=mp.Ez, center=mp.Vector3())],
+        boundary_layers=[],
+        dimensions=2,
+    )
+    sim.init_sim()
+    sim.fields.step()
+    val = -sim.get_field_point(mp.Ez, mp.Vector3()).real / (sim.fields.dt * res * res)
+    sim.reset_meep()
+    return val
+
+
 def main():
     ap = argparse.ArgumentParser(description="MEEP error on a TMz line current (Ricker), no PML.")
     ap.add_argument("--ppw", type=int, help="points per wavelength at the peak frequency (MEEP resolution)")
@@ -235,6 +257,7 @@ def main():
     if duration >= size / 2:
         print(f"warning: duration {duration} >= size/2: the front reaches the metal edge", file=sys.stderr)
 
+    point_source_norm = meep_point_source_norm(mp, res)
     source = mp.Source(
         src=mp.CustomSource(src_func=lambda t: complex(src.value(t)), end_time=src.t_end + 1.0),
         component=mp.Ez,
@@ -310,6 +333,7 @@ def main():
         "scale_fit_l2": s_fit,
         "rel_l2_after_scale_fit": rel_l2_fit,
         "scale_probe": scale_probe,
+        "point_source_norm": point_source_norm,
         "probe_radius": pr,
         "probe_rel_l2": probe_rel_l2,
         "script_s": time.perf_counter() - t_all,

@@ -103,20 +103,27 @@ def main():
     fields = sim.fields
 
     def block(k):
+        """k steps; returns the number of steps MEEP actually took."""
+        t_start = fields.t
         if args.method == "step":
             for _ in range(k):
                 fields.step()
         else:
-            sim.run(until=sim.meep_time() + k * dt)
+            # `until` is a duration measured from the current time (MEEP's _run_until).
+            # Aim half a step short so rounding cannot add a step.
+            sim.run(until=(k - 0.5) * dt)
+        return fields.t - t_start
 
     block(args.warmup)
     walls, cpus = [], []
     for _ in range(args.repeat):
         c0 = time.process_time()
         t0 = time.perf_counter()
-        block(args.steps)
+        done = block(args.steps)
         walls.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
+        if done != args.steps:
+            raise SystemExit(f"MEEP took {done} steps in a block, expected {args.steps}")
     med = statistics.median(walls)
     cells = args.n * args.n
     meep_omp, omp_runtimes, meep_libs = openmp_status()

@@ -115,17 +115,30 @@ fn tez_operators_are_dual_to_tmz_on_collocated() {
 const EPS_R: f64 = 2.5;
 const MU_R: f64 = 1.3;
 
-fn scene(
-    pol: &str,
-    component: &str,
-    delay: f64,
-    amplitude: f64,
-    dx: f64,
-    dt: f64,
-    steps: usize,
-    f: f64,
-    b: &str,
-) -> Simulation {
+/// Particle spacing (m) of the runs.
+const DX: f64 = 0.05;
+/// Steps of the runs: long enough for the wave to cross the 3 m × 2.4 m domain and
+/// reflect several times.
+const STEPS: usize = 600;
+
+/// Speed of light in the medium.
+fn c() -> f64 {
+    C0 / (EPS_R * MU_R).sqrt()
+}
+
+/// The fixed time step, half the 1-D Yee limit (below dt_max ≈ Δx/(c√2)).
+fn fixed_dt() -> f64 {
+    0.5 * DX / c()
+}
+
+/// Ricker peak frequency: 10 particles per wavelength.
+fn frequency() -> f64 {
+    c() / (10.0 * DX)
+}
+
+/// A yee scene with a Ricker current of the given delay and amplitude on `component`.
+fn scene(pol: &str, component: &str, delay: f64, amplitude: f64, b: &str) -> Simulation {
+    let (dx, dt, steps, f) = (DX, fixed_dt(), STEPS, frequency());
     let text = format!(
         r#"
 [domain]
@@ -153,16 +166,11 @@ profile = {{ kind = "ricker", frequency = {f:e}, delay = {delay:e}, amplitude = 
 }
 
 fn check_run_duality(b: &str) {
-    let dx = 0.05;
-    let c = C0 / (EPS_R * MU_R).sqrt();
-    let dt = 0.5 * dx / c;
-    let f = c / (10.0 * dx); // 10 particles per wavelength
+    let (dt, steps, f) = (fixed_dt(), STEPS, frequency());
     let t0 = 2.0 / f;
-    // Long enough for the wave to cross the domain and reflect several times.
-    let steps = 600;
     let eps_over_mu = (EPS_R * EPS0) / (MU_R * MU0);
-    let mut te = scene("tez", "Hz", t0, 1.0, dx, dt, steps, f, b);
-    let mut tm = scene("tmz", "Ez", t0 - 0.5 * dt, eps_over_mu, dx, dt, steps, f, b);
+    let mut te = scene("tez", "Hz", t0, 1.0, b);
+    let mut tm = scene("tmz", "Ez", t0 - 0.5 * dt, eps_over_mu, b);
     // The drives switch off at their active_until; no stage time may lie within
     // rounding of it, or one run could apply one more source step than the other.
     let until = TimeProfile::Ricker {

@@ -909,6 +909,12 @@ fn inconsistent_headers_are_refused() {
         ("dt_max NaN", |h| h.dt_max = f64::NAN, "dt_max"),
         ("dt_max inf", |h| h.dt_max = f64::INFINITY, "dt_max"),
         ("b_over_dx NaN", |h| h.b_over_dx = f64::NAN, "b_over_dx"),
+        (
+            "b_over_dx tiny",
+            |h| h.b_over_dx = 5e-324,
+            "is not b_over_dx · dx",
+        ),
+        ("b inconsistent", |h| h.b *= 2.0, "is not b_over_dx · dx"),
         ("b_over_dx negative", |h| h.b_over_dx = -0.9, "b_over_dx"),
         ("sigma NaN", |h| h.sigma = f64::NAN, "sigma"),
         ("no sets", |h| h.set_sizes.clear(), "0 particle sets"),

@@ -1,13 +1,13 @@
 //! Assembly of the curl operators C_EH and C_HE from an arrangement and a kernel.
 
-use super::{e_terms, h_terms, ComponentBlock, CurlOperators, CurlTerm};
+use super::{e_terms, h_terms, term_residual_stats, ComponentBlock, CurlOperators, CurlTerm};
 use crate::kernel::SmoothingKernel;
-use crate::operator::{
-    gradient_residuals, interior_rows, AssemblyStats, GradientOperator, OperatorBuilder,
-    ResidualStats, SparseMatrix,
-};
+use crate::neighbours::CellList;
+use crate::operator::{AssemblyStats, ResidualStats, SparseMatrix};
 use crate::particles::{Arrangement, Component};
+use rayon::prelude::*;
 use serde::Serialize;
+use std::time::Instant;
 
 /// Material constants of a homogeneous medium (SI).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -67,9 +67,13 @@ impl AssemblyReport {
 /// [`CurlOperators::set_dt`]) for the components of the arrangement's polarization.
 ///
 /// Each curl term `sign · ∂_a S` of a target component T (see [`e_terms`], [`h_terms`])
-/// contributes the block `sign / ε · G_a(T ← S)` (or `/ μ`). Gradients between the same
-/// pair of sets are assembled once for all the axes they need. Exact zeros (a pair
-/// whose offset is orthogonal to the axis) are not stored.
+/// contributes the block `sign/ε · G_a(T ← S)` (or `/μ`) with
+/// `G_a[i, j] = V_j ∂W(x_i − x_j, b)/∂x_{i,a}` (see
+/// [`OperatorBuilder`](crate::operator::OperatorBuilder)). The rows are assembled
+/// directly into the final CSR arrays in two parallel passes (count, then fill), so
+/// the peak memory of the assembly is the operators themselves plus per-thread row
+/// buffers. In each row and term, entries with `|v| ≤ drop_tolerance · max|v|` are
+/// dropped (exact zeros always: the self pair and offsets orthogonal to the axis).
 pub fn assemble_curl(
     arr: &Arrangement,
     kernel: &dyn SmoothingKernel,
@@ -77,7 +81,6 @@ pub fn assemble_curl(
     medium: Medium,
     drop_tolerance: f64,
 ) -> (CurlOperators, AssemblyReport) {
-    let builder = OperatorBuilder::new(kernel, b).drop_tolerance(drop_tolerance);
     let pol = arr.polarization;
     let blocks = |comps: &[Component]| -> Vec<ComponentBlock> {
         let mut offset = 0;
@@ -99,124 +102,234 @@ pub fn assemble_curl(
     };
     let e_blocks = blocks(pol.e_components());
     let h_blocks = blocks(pol.h_components());
-
-    // One gradient assembly per (target set, source set), with all axes it needs.
-    let terms: Vec<CurlTerm> = e_terms(pol).iter().chain(h_terms(pol)).copied().collect();
-    let mut pairs: Vec<((usize, usize), Vec<usize>)> = Vec::new();
-    for t in &terms {
-        let key = (arr.set_of(t.target), arr.set_of(t.source));
-        match pairs.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, axes)) => {
-                if !axes.contains(&t.axis) {
-                    axes.push(t.axis)
-                }
-            }
-            None => pairs.push((key, vec![t.axis])),
-        }
-    }
+    let radius = kernel.support() * b;
+    let cells: Vec<CellList> = arr.sets.iter().map(|s| CellList::new(s, radius)).collect();
+    let ctx = Context {
+        arr,
+        kernel,
+        b,
+        radius,
+        cells: &cells,
+        drop_tolerance,
+    };
     let mut stats = AssemblyStats::default();
-    let grads: Vec<((usize, usize), GradientOperator)> = pairs
-        .into_iter()
-        .map(|((ts, ss), axes)| {
-            let g = builder.gradient(&arr.sets[ts], &arr.sets[ss], &axes);
-            stats.pairs += g.stats.pairs;
-            stats.dropped += g.stats.dropped;
-            stats.nnz += g.stats.nnz * axes.len();
-            stats.search_seconds += g.stats.search_seconds;
-            stats.fill_seconds += g.stats.fill_seconds;
-            ((ts, ss), g)
+    let c_eh = ctx.operator(
+        &e_blocks,
+        &h_blocks,
+        e_terms(pol),
+        1.0 / medium.eps,
+        &mut stats,
+    );
+    let c_he = ctx.operator(
+        &h_blocks,
+        &e_blocks,
+        h_terms(pol),
+        1.0 / medium.mu,
+        &mut stats,
+    );
+    let ops = CurlOperators {
+        polarization: pol,
+        e_blocks,
+        h_blocks,
+        c_eh,
+        c_he,
+        dt: 1.0,
+    };
+    let terms = e_terms(pol)
+        .iter()
+        .chain(h_terms(pol))
+        .map(|t| {
+            let (grad0, grad1) = term_residual_stats(
+                &ops,
+                t,
+                medium.eps,
+                medium.mu,
+                arr.set(t.target),
+                arr.set(t.source),
+                radius,
+            );
+            TermConsistency {
+                term: format!(
+                    "{} <- {} d/d{}",
+                    t.target.name(),
+                    t.source.name(),
+                    axis_name(pol.dim(), t.axis)
+                ),
+                grad0,
+                grad1,
+            }
         })
         .collect();
-    let grad = |t: &CurlTerm| -> &SparseMatrix {
-        let key = (arr.set_of(t.target), arr.set_of(t.source));
-        grads
+    (ops, AssemblyReport { terms, stats })
+}
+
+/// Rows per parallel task of the assembly.
+const CHUNK_ROWS: usize = 2048;
+
+/// What every row of an assembly needs.
+struct Context<'a> {
+    arr: &'a Arrangement,
+    kernel: &'a dyn SmoothingKernel,
+    b: f64,
+    radius: f64,
+    cells: &'a [CellList],
+    drop_tolerance: f64,
+}
+
+/// One term of a row block: source set, column offset, axis and factor sign·scale.
+struct RowTerm {
+    set: usize,
+    col_offset: usize,
+    axis: usize,
+    factor: f64,
+}
+
+impl Context<'_> {
+    /// Assembles one operator with rows `row_blocks` and columns `col_blocks`.
+    fn operator(
+        &self,
+        row_blocks: &[ComponentBlock],
+        col_blocks: &[ComponentBlock],
+        terms: &[CurlTerm],
+        scale: f64,
+        stats: &mut AssemblyStats,
+    ) -> SparseMatrix {
+        let plan: Vec<(ComponentBlock, Vec<RowTerm>)> = row_blocks
             .iter()
-            .find(|(k, _)| *k == key)
-            .expect("assembled pair")
-            .1
-            .axis(t.axis)
-    };
-
-    let mut report = Vec::new();
-    for t in &terms {
-        let (target, source) = (arr.set(t.target), arr.set(t.source));
-        let g = grad(t);
-        let res = gradient_residuals(g, t.axis, target, source);
-        let interior = interior_rows(target, source, builder.radius());
-        report.push(TermConsistency {
-            term: format!(
-                "{} <- {} d/d{}",
-                t.target.name(),
-                t.source.name(),
-                axis_name(pol.dim(), t.axis)
-            ),
-            grad0: ResidualStats::from_rows(&res.order0, 1, &interior),
-            grad1: ResidualStats::from_rows(&res.order1, target.dim(), &interior),
-        });
-    }
-
-    let block_matrix = |row_blocks: &[ComponentBlock],
-                        col_blocks: &[ComponentBlock],
-                        terms: &[CurlTerm],
-                        scale: f64|
-     -> SparseMatrix {
+            .map(|rb| {
+                let rts = terms
+                    .iter()
+                    .filter(|t| t.target == rb.component)
+                    .map(|t| {
+                        let cb = col_blocks
+                            .iter()
+                            .find(|c| c.component == t.source)
+                            .expect("source block");
+                        RowTerm {
+                            set: cb.set,
+                            col_offset: cb.offset,
+                            axis: t.axis,
+                            factor: f64::from(t.sign) * scale,
+                        }
+                    })
+                    .collect();
+                (*rb, rts)
+            })
+            .collect();
         let rows: usize = row_blocks.iter().map(|b| b.len).sum();
         let cols: usize = col_blocks.iter().map(|b| b.len).sum();
+        let chunks = rows.div_ceil(CHUNK_ROWS);
+        // Pass 1: entries per row.
+        let t0 = Instant::now();
+        let counted: Vec<(Vec<usize>, usize, usize)> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                let mut buf = Vec::new();
+                let mut counts = Vec::with_capacity(CHUNK_ROWS);
+                let (mut pairs, mut kept) = (0, 0);
+                for i in c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows) {
+                    pairs += self.row(&plan, i, &mut buf);
+                    counts.push(buf.len());
+                    kept += buf.len();
+                }
+                (counts, pairs, kept)
+            })
+            .collect();
         let mut indptr = Vec::with_capacity(rows + 1);
         indptr.push(0usize);
-        let mut indices = Vec::new();
-        let mut data = Vec::new();
-        let mut row_buf: Vec<(u32, f64)> = Vec::new();
-        for rb in row_blocks {
-            let mine: Vec<(&CurlTerm, &ComponentBlock)> = terms
-                .iter()
-                .filter(|t| t.target == rb.component)
-                .map(|t| {
-                    let cb = col_blocks
-                        .iter()
-                        .find(|c| c.component == t.source)
-                        .expect("source block");
-                    (t, cb)
-                })
-                .collect();
-            let mats: Vec<&SparseMatrix> = mine.iter().map(|(t, _)| grad(t)).collect();
-            for i in 0..rb.len {
-                row_buf.clear();
-                for ((t, cb), m) in mine.iter().zip(&mats) {
-                    let s = f64::from(t.sign) * scale;
-                    let row = m.outer_view(i).expect("row in range");
-                    for (j, &v) in row.iter() {
-                        if v != 0.0 {
-                            row_buf.push(((cb.offset + j) as u32, s * v));
-                        }
-                    }
-                }
-                row_buf.sort_unstable_by_key(|e| e.0);
-                for &(j, v) in row_buf.iter() {
-                    indices.push(j);
-                    data.push(v);
-                }
-                indptr.push(indices.len());
+        for (counts, pairs, kept) in &counted {
+            for n in counts {
+                indptr.push(indptr.last().expect("non-empty") + n);
             }
+            stats.pairs += pairs;
+            stats.dropped += pairs - kept;
         }
+        drop(counted);
+        let nnz = *indptr.last().expect("non-empty");
+        stats.nnz += nnz;
+        stats.search_seconds += t0.elapsed().as_secs_f64();
+        // Pass 2: fill the final arrays, each chunk into its own slice.
+        let t1 = Instant::now();
+        let mut indices = vec![0u32; nnz];
+        let mut data = vec![0.0f64; nnz];
+        let mut slices = Vec::with_capacity(chunks);
+        let (mut irest, mut drest) = (&mut indices[..], &mut data[..]);
+        for c in 0..chunks {
+            let (a, b) = (
+                indptr[c * CHUNK_ROWS],
+                indptr[((c + 1) * CHUNK_ROWS).min(rows)],
+            );
+            let (ih, it) = std::mem::take(&mut irest).split_at_mut(b - a);
+            let (dh, dtail) = std::mem::take(&mut drest).split_at_mut(b - a);
+            irest = it;
+            drest = dtail;
+            slices.push((c, ih, dh));
+        }
+        slices.into_par_iter().for_each(|(c, is, ds)| {
+            let mut buf = Vec::new();
+            let mut k = 0;
+            for i in c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows) {
+                self.row(&plan, i, &mut buf);
+                for &(j, v) in &buf {
+                    is[k] = j;
+                    ds[k] = v;
+                    k += 1;
+                }
+            }
+        });
+        stats.fill_seconds += t1.elapsed().as_secs_f64();
         SparseMatrix::new((rows, cols), indptr, indices, data)
-    };
-    let c_eh = block_matrix(&e_blocks, &h_blocks, e_terms(pol), 1.0 / medium.eps);
-    let c_he = block_matrix(&h_blocks, &e_blocks, h_terms(pol), 1.0 / medium.mu);
-    (
-        CurlOperators {
-            polarization: pol,
-            e_blocks,
-            h_blocks,
-            c_eh,
-            c_he,
-            dt: 1.0,
-        },
-        AssemblyReport {
-            terms: report,
-            stats,
-        },
-    )
+    }
+
+    /// The sorted entries `(column, value)` of global row `i` into `out`; returns the
+    /// number of neighbour pairs examined (inside the support).
+    fn row(
+        &self,
+        plan: &[(ComponentBlock, Vec<RowTerm>)],
+        i: usize,
+        out: &mut Vec<(u32, f64)>,
+    ) -> usize {
+        out.clear();
+        let (rb, rts) = plan
+            .iter()
+            .find(|(b, _)| i >= b.offset && i < b.offset + b.len)
+            .expect("row in a block");
+        let target = &self.arr.sets[rb.set];
+        let dim = target.dim();
+        let p = target.position(i - rb.offset);
+        let r2max = self.radius * self.radius;
+        let mut pairs = 0;
+        for rt in rts {
+            let source = &self.arr.sets[rt.set];
+            let vol = source.volumes();
+            let start = out.len();
+            self.cells[rt.set].for_each_candidate(p, |j| {
+                let q = source.position(j as usize);
+                let dx = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                let r2: f64 = dx[..dim].iter().map(|d| d * d).sum();
+                if r2 < r2max {
+                    pairs += 1;
+                    let g = self.kernel.gradient(dx, self.b, dim)[rt.axis];
+                    out.push((
+                        (rt.col_offset + j as usize) as u32,
+                        rt.factor * (vol[j as usize] * g),
+                    ));
+                }
+            });
+            let row_max = out[start..].iter().fold(0.0f64, |m, e| m.max(e.1.abs()));
+            let threshold = self.drop_tolerance * row_max;
+            let mut k = start;
+            for n in start..out.len() {
+                if out[n].1.abs() > threshold {
+                    out[k] = out[n];
+                    k += 1;
+                }
+            }
+            out.truncate(k);
+        }
+        out.sort_unstable_by_key(|e| e.0);
+        pairs
+    }
 }
 
 /// `x`, `y`, `z`; the single axis of a 1-D scene is `z`.

@@ -9,4 +9,4 @@ mod term_blocks;
 pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
 pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
-pub use term_blocks::{all_terms, term_gradient};
+pub use term_blocks::{all_terms, term_gradient, term_residual_stats};

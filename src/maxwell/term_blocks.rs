@@ -39,3 +39,57 @@ pub fn all_terms(ops: &CurlOperators) -> Vec<CurlTerm> {
         .copied()
         .collect()
 }
+
+/// Conditions (8) and (9) of the gradient of `term`, read directly from its block in
+/// the curl operators (no copy of the block): `(grad0, grad1)` statistics over
+/// interior rows (support ball of `radius` inside the source set's box) and boundary
+/// rows.
+pub fn term_residual_stats(
+    ops: &CurlOperators,
+    term: &CurlTerm,
+    eps: f64,
+    mu: f64,
+    target: &crate::particles::ParticleSet,
+    source: &crate::particles::ParticleSet,
+    radius: f64,
+) -> (
+    crate::operator::ResidualStats,
+    crate::operator::ResidualStats,
+) {
+    use crate::operator::{ball_inside, ResidualAccumulator};
+    let electric = term.target.is_electric();
+    let (m, material) = if electric {
+        (&ops.c_eh, eps)
+    } else {
+        (&ops.c_he, mu)
+    };
+    let rb = ops.block(term.target).expect("target block");
+    let cb = ops.block(term.source).expect("source block");
+    let scale = material / (f64::from(term.sign) * ops.dt);
+    let dim = target.dim();
+    let (lo, hi) = source.bounds().unwrap_or(([0.0; 3], [0.0; 3]));
+    let mut g0 = ResidualAccumulator::default();
+    let mut g1 = ResidualAccumulator::default();
+    for i in 0..rb.len {
+        let p = target.position(i);
+        let row = m.outer_view(rb.offset + i).expect("row in range");
+        let mut s0 = 0.0;
+        let mut s1 = [0.0; 3];
+        for (j, &v) in row.iter() {
+            if j < cb.offset || j >= cb.offset + cb.len {
+                continue;
+            }
+            let g = v * scale;
+            let q = source.position(j - cb.offset);
+            s0 += g;
+            for r in 0..dim {
+                s1[r] += (q[r] - p[r]) * g;
+            }
+        }
+        s1[term.axis] -= 1.0;
+        let inside = ball_inside(p, radius, lo, hi, dim);
+        g0.push_row(&[s0], inside);
+        g1.push_row(&s1[..dim], inside);
+    }
+    (g0.finish(), g1.finish())
+}

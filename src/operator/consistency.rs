@@ -88,6 +88,67 @@ impl ResidualStats {
     }
 }
 
+/// Streaming version of [`ResidualStats::from_rows`]: feed rows one at a time.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ResidualAccumulator {
+    imax: f64,
+    isum: f64,
+    bmax: f64,
+    bsum: f64,
+    ni: usize,
+    nb: usize,
+    k: usize,
+}
+
+impl ResidualAccumulator {
+    /// Adds one row's residuals (`k` values, the same `k` for every row).
+    pub fn push_row(&mut self, values: &[f64], interior: bool) {
+        self.k = values.len();
+        for v in values {
+            let a = v.abs();
+            if interior {
+                self.imax = self.imax.max(a);
+                self.isum += a * a;
+            } else {
+                self.bmax = self.bmax.max(a);
+                self.bsum += a * a;
+            }
+        }
+        if interior {
+            self.ni += 1;
+        } else {
+            self.nb += 1;
+        }
+    }
+
+    /// The statistics.
+    pub fn finish(&self) -> ResidualStats {
+        let k = self.k.max(1);
+        let rms = |s: f64, n: usize| {
+            if n == 0 {
+                0.0
+            } else {
+                (s / (n * k) as f64).sqrt()
+            }
+        };
+        ResidualStats {
+            interior_max: self.imax,
+            interior_rms: rms(self.isum, self.ni),
+            boundary_max: self.bmax,
+            boundary_rms: rms(self.bsum, self.nb),
+            interior_rows: self.ni,
+            boundary_rows: self.nb,
+        }
+    }
+}
+
+/// Whether the support ball of radius `radius` around `p` lies inside the box
+/// `[lo, hi]` (first `dim` axes), with a relative slack of 1e-9·radius.
+pub fn ball_inside(p: [f64; 3], radius: f64, lo: [f64; 3], hi: [f64; 3], dim: usize) -> bool {
+    let eps = 1e-9 * radius;
+    (0..dim).all(|a| p[a] - radius >= lo[a] - eps && p[a] + radius <= hi[a] + eps)
+}
+
 /// Rows of `target` whose support ball of `radius` lies inside the bounding box of
 /// `source` (interior rows).
 pub fn interior_rows(target: &ParticleSet, source: &ParticleSet, radius: f64) -> Vec<bool> {
@@ -95,13 +156,8 @@ pub fn interior_rows(target: &ParticleSet, source: &ParticleSet, radius: f64) ->
     let Some((lo, hi)) = source.bounds() else {
         return vec![false; target.len()];
     };
-    // A tiny slack so that lattice points exactly at the box edge count as inside.
-    let eps = 1e-9 * radius;
     (0..target.len())
-        .map(|i| {
-            let p = target.position(i);
-            (0..dim).all(|a| p[a] - radius >= lo[a] - eps && p[a] + radius <= hi[a] + eps)
-        })
+        .map(|i| ball_inside(target.position(i), radius, lo, hi, dim))
         .collect()
 }
 

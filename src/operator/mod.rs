@@ -6,6 +6,7 @@ mod sparse;
 
 pub use builder::{AssemblyStats, GradientOperator, OperatorBuilder};
 pub use consistency::{
-    gradient_residuals, interior_rows, interpolation_residuals, GradientResiduals, ResidualStats,
+    ball_inside, gradient_residuals, interior_rows, interpolation_residuals, GradientResiduals,
+    ResidualAccumulator, ResidualStats,
 };
 pub use sparse::{dense_to_sparse, sparse_to_dense, SparseMatrix};

@@ -87,10 +87,43 @@ pub struct ActiveSet {
     pub h: ActiveRows,
     e_seen: Vec<bool>,
     h_seen: Vec<bool>,
-    /// For each E entry j, the rows of C_HE that read it (CSR of C_HEᵀ's pattern).
-    e_readers: SparseMatrix,
+    /// For each E entry j, the rows of C_HE that read it (the pattern of C_HEᵀ).
+    e_readers: Pattern,
     /// For each H entry j, the rows of C_EH that read it.
-    h_readers: SparseMatrix,
+    h_readers: Pattern,
+}
+
+/// A CSR sparsity pattern without values (4 bytes per entry).
+#[derive(Debug, Clone)]
+struct Pattern {
+    ptr: Vec<usize>,
+    idx: Vec<u32>,
+}
+
+impl Pattern {
+    /// The pattern of `aᵀ`: for each column of `a`, the rows that have an entry there.
+    fn transpose_of(a: &SparseMatrix) -> Pattern {
+        let mut ptr = vec![0usize; a.cols() + 1];
+        for &j in a.indices() {
+            ptr[j as usize + 1] += 1;
+        }
+        for c in 0..a.cols() {
+            ptr[c + 1] += ptr[c];
+        }
+        let mut fill = ptr.clone();
+        let mut idx = vec![0u32; a.nnz()];
+        for (i, row) in a.outer_iterator().enumerate() {
+            for &j in row.indices() {
+                idx[fill[j as usize]] = i as u32;
+                fill[j as usize] += 1;
+            }
+        }
+        Pattern { ptr, idx }
+    }
+
+    fn row(&self, j: usize) -> &[u32] {
+        &self.idx[self.ptr[j]..self.ptr[j + 1]]
+    }
 }
 
 impl ActiveSet {
@@ -101,8 +134,8 @@ impl ActiveSet {
             h: ActiveRows::new(c_he.rows()),
             e_seen: vec![false; e.len()],
             h_seen: vec![false; h.len()],
-            e_readers: c_he.transpose_view().to_csr(),
-            h_readers: c_eh.transpose_view().to_csr(),
+            e_readers: Pattern::transpose_of(c_he),
+            h_readers: Pattern::transpose_of(c_eh),
         };
         s.note_e((0..e.len()).map(|i| i as u32), e);
         s.note_h((0..h.len()).map(|i| i as u32), h);
@@ -121,7 +154,7 @@ impl ActiveSet {
             let ju = j as usize;
             if !self.e_seen[ju] && e[ju] != 0.0 {
                 self.e_seen[ju] = true;
-                for &r in self.e_readers.outer_view(ju).expect("column").indices() {
+                for &r in self.e_readers.row(ju) {
                     self.h.activate(r);
                 }
             }
@@ -137,7 +170,7 @@ impl ActiveSet {
             let ju = j as usize;
             if !self.h_seen[ju] && h[ju] != 0.0 {
                 self.h_seen[ju] = true;
-                for &r in self.h_readers.outer_view(ju).expect("column").indices() {
+                for &r in self.h_readers.row(ju) {
                     self.e.activate(r);
                 }
             }

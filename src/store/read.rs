@@ -223,6 +223,14 @@ fn check_header(h: &OperatorHeader) -> std::result::Result<(), String> {
             return Err(format!("header: {name} = {v} is not a positive number"));
         }
     }
+    // The model derives b from these two, as the writer did.
+    if h.b != h.b_over_dx * h.dx {
+        return Err(format!(
+            "header: b = {} is not b_over_dx · dx = {}",
+            h.b,
+            h.b_over_dx * h.dx
+        ));
+    }
     if !(h.sigma.is_finite() && h.sigma >= 0.0) {
         return Err(format!("header: sigma = {} is not a number ≥ 0", h.sigma));
     }
