@@ -10,4 +10,4 @@ mod run;
 pub use exact::ExactSolution;
 pub use model::{weights, Model};
 pub use observers::{Probe, ProbeRecord};
-pub use run::{RunOptions, RunSummary, Simulation};
+pub use run::{ProbePhase, RunOptions, RunSummary, Simulation};

@@ -2,8 +2,11 @@
 
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
-use crate::maxwell::{assemble_curl, AssemblyReport, ComponentBlock, CurlOperators, Medium};
-use crate::particles::{jitter, Arrangement};
+use crate::maxwell::{
+    assemble_curl, correct_curl, pair_operators, AssemblyReport, ComponentBlock, Correction,
+    CurlOperators, Medium, Pairing,
+};
+use crate::particles::{jitter, sph_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
 use crate::scene::{Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
@@ -66,6 +69,13 @@ impl Model {
                 );
             }
         }
+        if scene.domain.volumes == VolumeRule::Sph {
+            let k = kernel.kernel();
+            let b_v = scene.domain.volume_b * scene.domain.dx;
+            for set in arrangement.sets.iter_mut() {
+                *set = sph_volumes(set, k.as_ref(), b_v);
+            }
+        }
         let choice = match scene.kernel.b {
             SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
             SmoothingSpec::Auto(_) => SmoothingLength::Auto,
@@ -77,12 +87,14 @@ impl Model {
             eps: crate::units::EPS0 * scene.medium.eps_r,
             mu: crate::units::MU0 * scene.medium.mu_r,
         };
-        Ok(Self::assemble(
+        Ok(Self::assemble_with(
             arrangement,
             kernel,
             b_over_dx,
             medium,
             scene.kernel.drop_tolerance,
+            scene.kernel.correction,
+            scene.kernel.pairing,
             t0,
         ))
     }
@@ -96,16 +108,46 @@ impl Model {
         drop_tolerance: f64,
         t0: Instant,
     ) -> Model {
+        Self::assemble_with(
+            arrangement,
+            kernel,
+            b_over_dx,
+            medium,
+            drop_tolerance,
+            Correction::None,
+            Pairing::Independent,
+            t0,
+        )
+    }
+
+    /// [`Model::assemble`] followed by the row-wise `correction` of the derivatives
+    /// ([`correct_curl`]) and the `pairing` of C_HE with C_EH ([`pair_operators`]),
+    /// before dt_max is found. The consistency report describes the plain SPH sums.
+    #[allow(clippy::too_many_arguments)]
+    pub fn assemble_with(
+        arrangement: Arrangement,
+        kernel: KernelKind,
+        b_over_dx: f64,
+        medium: Medium,
+        drop_tolerance: f64,
+        correction: Correction,
+        pairing: Pairing,
+        t0: Instant,
+    ) -> Model {
         let k = kernel.kernel();
-        let (operators, report) = assemble_curl(
+        let (mut operators, report) = assemble_curl(
             &arrangement,
             k.as_ref(),
             b_over_dx * arrangement.dx,
             medium,
             drop_tolerance,
         );
+        if correction == Correction::Linear {
+            correct_curl(&mut operators, &arrangement, medium.eps, medium.mu);
+        }
         let ew = weights(&arrangement, &operators.e_blocks, medium.eps);
         let hw = weights(&arrangement, &operators.h_blocks, medium.mu);
+        pair_operators(&mut operators, &ew, &hw, pairing);
         let stability = stable_dt(&operators, &ew, &hw);
         Model {
             arrangement,

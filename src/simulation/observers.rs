@@ -15,6 +15,9 @@ pub struct Probe {
     /// `(vector index, weight)`: one entry of weight 1 for the nearest particle, or
     /// the SPH interpolation weights `W(x − x_j, b) V_j` (eq. 3).
     pub weights: Vec<(usize, f64)>,
+    /// Where the probe reads: the nearest particle's position, or the requested point
+    /// for an interpolating probe.
+    pub position: Vec<f64>,
 }
 
 /// Samples of one probe.
@@ -35,11 +38,13 @@ impl Probe {
         c: Component,
         p: &[f64],
     ) -> Probe {
-        let (_, idx) = super::drives::nearest_entry(arr, ops, c, p);
+        let (k, idx) = super::drives::nearest_entry(arr, ops, c, p);
+        let set = &arr.sets[ops.block(c).expect("component").set];
         Probe {
             name,
             component: c,
             weights: vec![(idx, 1.0)],
+            position: set.position(k)[..set.dim()].to_vec(),
         }
     }
 
@@ -72,6 +77,7 @@ impl Probe {
             name,
             component: c,
             weights,
+            position: p.to_vec(),
         }
     }
 

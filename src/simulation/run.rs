@@ -69,8 +69,39 @@ pub struct RunSummary {
     pub error: Option<ErrorReport>,
     /// Component the error is measured on.
     pub error_component: Option<String>,
+    /// Phase error of each probe on the reference component against the exact
+    /// solution at the probe's position (cross-correlation shift, see
+    /// [`crate::metrics::phase_error`]), at the source's frequency.
+    pub probe_phase: Vec<ProbePhase>,
     /// Output folder, if any.
     pub output_dir: Option<String>,
+}
+
+/// Phase error of one probe.
+#[derive(Debug, Clone, Serialize)]
+pub struct ProbePhase {
+    /// Probe name.
+    pub probe: String,
+    /// Time shift (s), positive when the computed signal is late.
+    pub shift_s: f64,
+    /// Shift as a fraction of the source period.
+    pub periods: f64,
+}
+
+/// A characteristic frequency of a profile (its carrier or peak frequency; for the
+/// Gaussian family 1/(π w), the e⁻¹ point of its spectrum).
+fn profile_frequency(p: &crate::source::TimeProfile) -> Option<f64> {
+    use crate::source::TimeProfile as T;
+    match p {
+        T::Sine { frequency, .. }
+        | T::HalfSine { frequency, .. }
+        | T::Ricker { frequency, .. }
+        | T::ModulatedGaussian { frequency, .. } => Some(*frequency),
+        T::Gaussian { width, .. } | T::GaussianDerivative { width, .. } => {
+            Some(1.0 / (std::f64::consts::PI * width))
+        }
+        T::Tabulated(_) => None,
+    }
 }
 
 /// A scene ready to step.
@@ -410,6 +441,7 @@ impl Simulation {
             return Err(Error::NonFinite(format!("{e}{kept}")));
         }
         let error = self.error_now();
+        let probe_phase = self.probe_phases(&records);
         let energy_drift = match (energy_ref, energy_last) {
             (Some(a), Some(b)) if a != 0.0 => Some((b - a) / a),
             _ => None,
@@ -439,6 +471,7 @@ impl Simulation {
             energy_drift,
             error_component: error.as_ref().map(|(_, c)| c.name().to_string()),
             error: error.map(|(e, _)| e),
+            probe_phase,
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
         };
         if let Some(dir) = &opts.out_dir {
@@ -446,6 +479,31 @@ impl Simulation {
             write_atomic(&dir.join("summary.json"), text.as_bytes())?;
         }
         Ok(summary)
+    }
+
+    /// Phase errors of the probes that record the reference component.
+    fn probe_phases(&self, records: &[ProbeRecord]) -> Vec<ProbePhase> {
+        let Some((exact, c)) = &self.exact else {
+            return Vec::new();
+        };
+        let Some(f) = self.scene.sources.first().and_then(|s| profile_frequency(&s.profile)) else {
+            return Vec::new();
+        };
+        self.probes
+            .iter()
+            .zip(records)
+            .filter(|(p, r)| p.component == *c && r.t.len() >= 3)
+            .filter_map(|(p, r)| {
+                let ex: Vec<f64> = r.t.iter().map(|&t| exact.value(*c, &p.position, t)).collect();
+                crate::metrics::phase_error(&r.t, &r.v, &ex, f)
+                    .ok()
+                    .map(|pe| ProbePhase {
+                        probe: p.name.clone(),
+                        shift_s: pe.shift,
+                        periods: pe.periods,
+                    })
+            })
+            .collect()
     }
 
     fn write_probes(&self, dir: &Path, steps: &[usize], records: &[ProbeRecord]) -> Result<()> {

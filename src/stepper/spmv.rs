@@ -122,18 +122,17 @@ impl SpmvKernel {
             for &r in list {
                 let i = r as usize;
                 let (s, e) = (ptr[i], ptr[i + 1]);
-                let mut acc = 0.0;
-                for (&j, &v) in idx[s..e].iter().zip(&val[s..e]) {
-                    acc += v * x[j as usize];
-                }
                 let yi = &mut ys[i - first];
-                *yi += acc;
+                *yi += row_dot(&idx[s..e], &val[s..e], x);
                 sum += *yi;
             }
             sum
         })
     }
 }
+
+/// A leaf of [`listed`]: `(rows, first row of the y slice, y slice) → Σ updated y`.
+type ListedRows<'a> = dyn Fn(&[u32], usize, &mut [f64]) -> f64 + Sync + 'a;
 
 /// Splits the listed rows at the middle cut and `y` at the first row of the right
 /// half, recursively; leaves process their rows with `y` offset by `first`.
@@ -142,7 +141,7 @@ fn listed(
     cuts: &[usize],
     first: usize,
     y: &mut [f64],
-    f: &(dyn Fn(&[u32], usize, &mut [f64]) -> f64 + Sync),
+    f: &ListedRows<'_>,
 ) -> f64 {
     let parts = cuts.len() - 1;
     if parts == 1 {
@@ -188,12 +187,23 @@ fn rows_add(
     for (k, y) in ys.iter_mut().enumerate() {
         let i = first + k;
         let (s, e) = (ptr[i], ptr[i + 1]);
-        let mut acc = 0.0;
-        for (&j, &v) in idx[s..e].iter().zip(&val[s..e]) {
-            acc += v * x[j as usize];
-        }
-        *y += acc;
+        *y += row_dot(&idx[s..e], &val[s..e], x);
         sum += *y;
     }
     sum
+}
+
+/// `Σ_k val[k] · x[idx[k]]`, summed in index order (the same order as a plain loop,
+/// so results do not depend on this kernel).
+#[inline(always)]
+fn row_dot(idx: &[u32], val: &[f64], x: &[f64]) -> f64 {
+    let mut acc = 0.0;
+    for (&j, &v) in idx.iter().zip(val) {
+        debug_assert!((j as usize) < x.len());
+        // SAFETY: every stored column index of a `SparseMatrix` is below its column
+        // count (checked when the matrix is built or loaded), and the callers assert
+        // `x.len() == a.cols()`.
+        acc += v * unsafe { *x.get_unchecked(j as usize) };
+    }
+    acc
 }

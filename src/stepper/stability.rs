@@ -44,7 +44,7 @@ const SKEW_TOLERANCE: f64 = 1e-10;
 pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> f64 {
     let t: SparseMatrix = ops.c_eh.transpose_view().to_csr();
     let (mut diff2, mut norm2) = (0.0, 0.0);
-    for i in 0..ops.c_he.rows() {
+    for (i, &hw) in h_weights.iter().enumerate().take(ops.c_he.rows()) {
         let a = ops.c_he.outer_view(i).expect("row");
         let b = t.outer_view(i).expect("row");
         let (ai, av) = (a.indices(), a.data());
@@ -58,7 +58,7 @@ pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) ->
             let j = ja.min(jb);
             let va = if ja == j { av[p] } else { 0.0 };
             let vb = if jb == j {
-                bv[q] * e_weights[j as usize] / h_weights[i]
+                bv[q] * e_weights[j as usize] / hw
             } else {
                 0.0
             };

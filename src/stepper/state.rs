@@ -114,6 +114,7 @@ pub struct Stepper {
     n: usize,
     dt_max: Option<f64>,
     active: Option<ActiveSet>,
+    active_stale: bool,
     scratch: Vec<u32>,
 }
 
@@ -138,6 +139,7 @@ impl Stepper {
             n: 0,
             dt_max: None,
             active: None,
+            active_stale: false,
             scratch: Vec::new(),
         }
     }
@@ -213,13 +215,16 @@ impl Stepper {
         &self.h
     }
 
-    /// Mutable E vector (initial conditions).
+    /// Mutable E vector (initial conditions). With an active set, the set is rebuilt
+    /// from the fields before the next step.
     pub fn e_mut(&mut self) -> &mut [f64] {
+        self.active_stale = true;
         &mut self.e
     }
 
-    /// Mutable H vector (initial conditions).
+    /// Mutable H vector (initial conditions); see [`Stepper::e_mut`].
     pub fn h_mut(&mut self) -> &mut [f64] {
+        self.active_stale = true;
         &mut self.h
     }
 
@@ -241,6 +246,10 @@ impl Stepper {
     }
 
     fn advance(&mut self, energy: bool) -> Result<Option<f64>> {
+        if self.active_stale && self.active.is_some() {
+            self.enable_active_set();
+        }
+        self.active_stale = false;
         let dt = self.ops.dt;
         let n = self.n;
         if energy {
