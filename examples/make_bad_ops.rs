@@ -304,7 +304,8 @@ fn main() {
     add(
         "indptr_shifted.sphop",
         "Every C_EH indptr entry plus 1 (rows keep their lengths, the first no longer starts \
-         at 0); re-checksummed."
+         at 0); re-checksummed. Loaded before the indptr[0] check in `src/store/read.rs`; \
+         `check` and `export` then panicked on an out-of-range slice."
             .into(),
         b,
     );
@@ -341,9 +342,64 @@ fn main() {
     h.dt_max = f64::INFINITY;
     add(
         "dt_max_infinite.sphop",
-        "Header dt_max set to +inf; re-checksummed.".into(),
+        "Header dt_max set to +inf; re-checksummed. Loaded before dt_max had to be finite; \
+         `step --ops` then panicked in `set_dt`."
+            .into(),
         assemble(1, &encode(&h), v.payload()),
     );
+    let mut h = v.header.clone();
+    h.b_over_dx = 5e-324;
+    add(
+        "b_inconsistent.sphop",
+        "Header b_over_dx set to 5e-324, so b_over_dx · dx (the model's b) underflows to 0 and \
+         differs from the stored b; re-checksummed."
+            .into(),
+        assemble(1, &encode(&h), v.payload()),
+    );
+    let mut h = v.header.clone();
+    h.kernel = "gaussian".into();
+    h.sigma = 0.0;
+    add(
+        "gaussian_sigma_zero.sphop",
+        "Header kernel `gaussian` with sigma 0; re-checksummed. Loaded before as a Gaussian of \
+         sigma 4."
+            .into(),
+        assemble(1, &encode(&h), v.payload()),
+    );
+    let mut h = v.header.clone();
+    {
+        use sph_op::maxwell::ComponentBlock;
+        use sph_op::particles::{Component, Layout, Polarization};
+        let big = 1usize << 63;
+        let hz = h.set_sizes[0];
+        h.polarization = Polarization::TEz;
+        h.layout = Some(Layout::Yee);
+        h.dim = 2;
+        h.set_sizes = vec![hz, big as u64, big as u64];
+        h.component_set = vec![(Component::Hz, 0), (Component::Ex, 1), (Component::Ey, 2)];
+        let blk = |component, set, offset, len| ComponentBlock {
+            component,
+            set,
+            offset,
+            len,
+        };
+        h.e_blocks = vec![
+            blk(Component::Ex, 1, 0, big),
+            blk(Component::Ey, 2, big, big),
+        ];
+        h.h_blocks = vec![blk(Component::Hz, 0, 0, hz as usize)];
+        (h.matrices[0].rows, h.matrices[0].cols) = (0, hz);
+        (h.matrices[1].rows, h.matrices[1].cols) = (hz, 0);
+    }
+    add(
+        "blocks_overflow.sphop",
+        "Header turned into TEz with two E blocks of 2^63 entries, whose lengths sum to 2^64 \
+         (0 when wrapped, matching 0-row C_EH); re-checksummed. Passed the header check \
+         (and panicked in debug builds) before the sum was checked."
+            .into(),
+        assemble(1, &encode(&h), v.payload()),
+    );
+
     let mut readme = String::from(
         "# Bad operator files\n\n\
          Each file is refused by `sph_op::store::read_operator_file` with `Error::BadFile`\n\

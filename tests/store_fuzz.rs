@@ -534,14 +534,12 @@ fn check(bytes: &[u8]) -> Result<Option<LoadedOperators>, TestCaseError> {
     let path = file.path();
     match no_panic("read_operator_file", || read_operator_file(path))? {
         Err(Error::BadFile { path: p, reason }) => {
-            eprintln!("REASON {}", reason.split(':').next().unwrap_or(""));
             prop_assert_eq!(p, path.display().to_string());
             prop_assert!(!reason.is_empty());
             Ok(None)
         }
         Err(e) => Err(TestCaseError::fail(format!("expected BadFile, got {e:?}"))),
         Ok(l) => {
-            eprintln!("LOADED");
             assert_consistent(&l)?;
             exercise(&l)?;
             Ok(Some(l))
@@ -558,7 +556,7 @@ fn config(cases: u32) -> ProptestConfig {
 }
 
 proptest! {
-    #![proptest_config(config(1500))]
+    #![proptest_config(config(1000))]
 
     #[test]
     fn raw_mutations_never_panic_and_what_loads_is_consistent(

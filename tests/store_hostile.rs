@@ -185,13 +185,11 @@ fn build(scene: &'static str, file: &str) -> Fixture {
     let mut model = Model::build(&s).expect("model builds");
     let dt = 0.9 * model.dt_max();
     model.operators.set_dt(dt);
-    let dir = std::env::temp_dir().join(format!("sph_op_store_hostile_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(file);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join(file);
     write_operator_file(&path, &model, scene).expect("write");
     let bytes = std::fs::read(&path).unwrap();
     let header = read_operator_file(&path).expect("valid file loads").header;
-    let _ = std::fs::remove_file(&path);
     let hlen = u64::from_le_bytes(bytes[12..20].try_into().unwrap()) as usize;
     let fields = walk(&bytes, &header, hlen);
     Fixture {
@@ -795,7 +793,14 @@ fn inconsistent_row_pointers_are_refused() {
                 put_u64(&mut b, at(k), p + 1);
             }
             rechecksum(&mut b);
-            expect_bad(&s, "indptr not starting at 0", &b, &[m]);
+            expect_bad(
+                &s,
+                "indptr not starting at 0",
+                &b,
+                &[&format!(
+                    "{m}: invalid CSR structure: indptr starts at 1, not 0"
+                )],
+            );
         }
     }
 }
@@ -1104,7 +1109,10 @@ const CORPUS: &[(&str, &str)] = &[
     ("nnz_2pow60.sphop", "needs more bytes than the"),
     ("index_out_of_range.sphop", "C_EH: invalid CSR structure"),
     ("unsorted_indices.sphop", "C_HE: invalid CSR structure"),
-    ("indptr_shifted.sphop", "C_EH"),
+    (
+        "indptr_shifted.sphop",
+        "C_EH: invalid CSR structure: indptr starts at 1, not 0",
+    ),
     ("nan_data.sphop", "C_EH: non-finite value"),
     ("zero_volume.sphop", "a volume is not a positive number"),
     (
@@ -1112,7 +1120,19 @@ const CORPUS: &[(&str, &str)] = &[
         "unexpected bytes after the payload",
     ),
     ("header_garbage.sphop", "malformed header"),
-    ("dt_max_infinite.sphop", "dt_max"),
+    (
+        "dt_max_infinite.sphop",
+        "dt_max = inf is not a positive number",
+    ),
+    ("b_inconsistent.sphop", "is not b_over_dx · dx"),
+    (
+        "gaussian_sigma_zero.sphop",
+        "gaussian sigma must be a positive number",
+    ),
+    (
+        "blocks_overflow.sphop",
+        "block of Ey does not tile its vector",
+    ),
 ];
 
 fn corpus_dir() -> PathBuf {

@@ -184,11 +184,18 @@ fn check_direction_and_speed(direction: f64) {
     } else {
         length - 8.0 * W
     };
+    // Two legs, 2 w and then 10 w more: 12 w in all. The pulse starts 8 w from one
+    // end with 22 w of line ahead and ends 10 w from the far end: no reflection.
     let mut sim = simulation(&pulse_scene(
-        "cubic", "\"auto\"", ppw, length, center, direction, 1.0,
+        "cubic",
+        "\"auto\"",
+        ppw,
+        length,
+        center,
+        direction,
+        12.0 * W / C0,
     ));
     let dt = sim.stepper.dt();
-    // Leg 1: 2 w, leg 2: 10 w more.
     let n1 = (2.0 * W / (C0 * dt)).round() as usize;
     let n2 = (10.0 * W / (C0 * dt)).round() as usize;
     sim.run(&RunOptions {

@@ -54,7 +54,7 @@ impl Arrangement {
                 format!("expected {dim} cell counts and origin coordinates"),
             ));
         }
-        if cells.iter().any(|&n| n == 0) {
+        if cells.contains(&0) {
             return Err(Error::arg("cells", "every axis needs at least one cell"));
         }
         if !(dx.is_finite() && dx > 0.0) {

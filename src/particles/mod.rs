@@ -5,9 +5,11 @@ mod component;
 mod jitter;
 mod layout;
 mod particle_set;
+mod volumes;
 
 pub use arrangement::Arrangement;
 pub use component::{Component, Polarization};
 pub use jitter::jitter;
 pub use layout::Layout;
 pub use particle_set::ParticleSet;
+pub use volumes::{sph_volumes, VolumeRule};

@@ -216,12 +216,12 @@ pub fn scan(config: &ScanConfig) -> Result<ScanResult> {
         let lo_out = (root - config.step).max(config.from);
         let hi_out = (root + config.step).min(config.to);
         let lo = if f(lo_out)? > 0.0 {
-            bisect(lo_out, root, f(lo_out)?, &f)?
+            bisect(lo_out, root, f(lo_out)?, f)?
         } else {
             lo_out
         };
         let hi = if f(hi_out)? > 0.0 {
-            bisect(root, hi_out, at_root - tol, &f)?
+            bisect(root, hi_out, at_root - tol, f)?
         } else {
             hi_out
         };

@@ -9,7 +9,7 @@ mod validate;
 pub use default_scene::DEFAULT_SCENE;
 pub use load::{load_scene, parse_scene};
 pub use spec::{
-    DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
+    AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
     ReferenceSpec, Scene, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
 };
 pub use validate::component_of;

@@ -2,7 +2,8 @@
 //! Unknown keys are rejected (`deny_unknown_fields`), so a mistyped key is an error,
 //! not a silently ignored setting.
 
-use crate::particles::{Layout, Polarization};
+use crate::maxwell::{Correction, Pairing};
+use crate::particles::{Layout, Polarization, VolumeRule};
 use crate::source::TimeProfile;
 use serde::{Deserialize, Serialize};
 
@@ -69,6 +70,14 @@ pub struct DomainSpec {
     /// Seed of the jitter (default 1).
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// Particle volumes: `"nominal"` (Δx^d, default) or `"sph"`
+    /// (`V_i = 1/Σ_j W(x_i − x_j, b_V)` over the particle's own set, after the jitter;
+    /// see [`crate::particles::sph_volumes`]).
+    #[serde(default)]
+    pub volumes: VolumeRule,
+    /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).
+    #[serde(default = "one")]
+    pub volume_b: f64,
 }
 
 fn default_seed() -> u64 {
@@ -115,6 +124,14 @@ pub struct KernelSpec {
     /// Relative drop threshold of assembled entries (default 0: keep all).
     #[serde(default)]
     pub drop_tolerance: f64,
+    /// Row-wise correction of the derivatives: `"none"` (default) or `"linear"`
+    /// (exact (8) and diagonal (9) on every row; see [`crate::maxwell::correct_curl`]).
+    #[serde(default)]
+    pub correction: Correction,
+    /// `"independent"` (default), `"skew"` (C_HE = −M_H⁻¹ C_EHᵀ M_E) or `"skew_mean"`
+    /// (the skew-adjoint part of the pair); see [`crate::maxwell::Pairing`].
+    #[serde(default)]
+    pub pairing: Pairing,
 }
 
 fn default_kernel() -> String {
@@ -132,6 +149,8 @@ impl Default for KernelSpec {
             sigma: default_sigma(),
             b: SmoothingSpec::default(),
             drop_tolerance: 0.0,
+            correction: Correction::None,
+            pairing: Pairing::Independent,
         }
     }
 }

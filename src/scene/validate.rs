@@ -175,6 +175,7 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
             format!("must be in [0, 0.5) (fraction of dx), got {}", d.jitter),
         ));
     }
+    positive("domain.volume_b", d.volume_b)?;
     scene
         .layout()
         .check_dim(dim, "domain.layout")

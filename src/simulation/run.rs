@@ -154,6 +154,12 @@ impl Simulation {
             }
             None => t.courant * dt_max,
         };
+        if !(dt.is_normal() && dt > 0.0) {
+            return Err(Error::Unstable(format!(
+                "the time step {dt:e} s (from dt_max = {dt_max:e} s) is not a positive normal \
+                 number; the operators cannot be stepped"
+            )));
+        }
         let steps = match (t.steps, t.duration) {
             (Some(n), _) => n,
             (None, Some(d)) => (d / dt).round() as usize,

@@ -131,21 +131,24 @@ fn tail_cutoff(p: impl Fn(f64) -> f64) -> f64 {
     hi
 }
 
-/// x_c for the Gaussian and the modulated Gaussian: (1 + 2x) e^{−x²} = 1e-12
-/// (|s|/A + w|s'|/A ≤ (1 + 2x) e^{−x²}; for the carrier the 2πf w cos term is
-/// bounded relative to its own peak scale the same way). ≈ 5.48.
+/// x_c for the Gaussian and the modulated Gaussian: (1 + 2x) e^{−x²} = 1e-12, ≈ 5.48.
+/// Beyond it |s|/A ≤ e^{−x²} and |s'|/S ≤ (1 + 2x) e^{−x²}, with the slope scale
+/// S = A/w (Gaussian: |s'| = (2x/w) A e^{−x²}) or S = A max(2πf, 1/w) (modulated:
+/// |s'| ≤ A (2πf + 2x/w) e^{−x²}).
 fn gaussian_cutoff() -> f64 {
     static X: OnceLock<f64> = OnceLock::new();
     *X.get_or_init(|| tail_cutoff(|x| 1.0 + 2.0 * x))
 }
 
-/// x_c for the Gaussian derivative: √(2e)(x + 2x²) e^{−x²} = 1e-12. ≈ 5.77.
+/// x_c for the Gaussian derivative: √(2e)(x + 2x²) e^{−x²} = 1e-12, ≈ 5.72; beyond it
+/// |s|/A = √(2e) x e^{−x²} and w|s'|/A = √(2e)|1 − 2x²| e^{−x²} are both below 1e-12.
 fn gaussian_derivative_cutoff() -> f64 {
     static X: OnceLock<f64> = OnceLock::new();
     *X.get_or_init(|| tail_cutoff(|x| (2.0 * std::f64::consts::E).sqrt() * (x + 2.0 * x * x)))
 }
 
-/// a_c for the Ricker wavelet: (2a² + 4a³) e^{−a²} = 1e-12. ≈ 5.87.
+/// a_c for the Ricker wavelet: (2a² + 4a³) e^{−a²} = 1e-12, ≈ 5.87; beyond it
+/// |s|/A = (2a² − 1) e^{−a²} and |s'|/(π f A) = (4a³ − 6a) e^{−a²} are both below 1e-12.
 fn ricker_cutoff() -> f64 {
     static X: OnceLock<f64> = OnceLock::new();
     *X.get_or_init(|| tail_cutoff(|a| 2.0 * a * a + 4.0 * a * a * a))
@@ -498,11 +501,14 @@ impl TimeProfile {
         }
     }
 
-    /// Time (s) after which s and s' are identically zero or below 1e-12 relative:
-    /// `∞` (sine), `1/f` (half-sine), `t0 + x_c w` (Gaussian family, x_c from the
-    /// bounds documented on the private cutoff functions: ≈ 5.48 for the Gaussian
-    /// and the modulated Gaussian, ≈ 5.77 for the Gaussian derivative),
-    /// `t0 + a_c/(π f)` (Ricker, a_c ≈ 5.87), the last sample (tabulated).
+    /// Time (s) after which s and s' are identically zero or below 1e-12 of their
+    /// scales (|s| ≤ 1e-12 A; |s'| ≤ 1e-12 A/w for the Gaussian family,
+    /// 1e-12 A max(2πf, 1/w) for the modulated Gaussian, 1e-12 π f A for the Ricker):
+    /// `∞` (sine), `1/f` (half-sine), `t0 + x_c w` with x_c solving
+    /// P(x) e^{−x²} = 1e-12 for a polynomial bound P of both (x_c ≈ 5.48 for the
+    /// Gaussian and the modulated Gaussian, P = 1 + 2x; ≈ 5.72 for the Gaussian
+    /// derivative, P = √(2e)(x + 2x²)), `t0 + a_c/(π f)` (Ricker, a_c ≈ 5.87,
+    /// P = 2a² + 4a³), the last sample (tabulated).
     pub fn active_until(&self) -> f64 {
         let t0 = self.delay();
         match *self {

@@ -1,0 +1,341 @@
+//! Run time against error: the sweep over kernel × b × particles per wavelength on a
+//! validation scene, and its Pareto front.
+
+use super::{BSpec, LatticeSymbol, OperatorVariant, SceneSettings, ValidationScene};
+use crate::error::{Error, Result};
+use crate::kernel::KernelKind;
+use crate::perf::median;
+use crate::plot::{palette, LinePlot, Series, SeriesStyle};
+use crate::simulation::{RunOptions, Simulation};
+use crate::units::C0;
+use serde::Serialize;
+
+/// What the sweep spans.
+#[derive(Debug, Clone)]
+pub struct SweepConfig {
+    /// The scene.
+    pub scene: ValidationScene,
+    /// Kernels.
+    pub kernels: Vec<KernelKind>,
+    /// Smoothing lengths.
+    pub b: Vec<BSpec>,
+    /// Particles per wavelength.
+    pub ppw: Vec<f64>,
+    /// dt as fractions of dt_max.
+    pub courant: Vec<f64>,
+    /// Timed runs per point (the median is reported).
+    pub repeats: usize,
+    /// Points whose predicted work (nonzeros × steps) exceeds this are skipped.
+    pub max_work: f64,
+}
+
+/// One point: a solver at one setting.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepPoint {
+    /// `1d` or `2d`.
+    pub scene: String,
+    /// `sph-op` or `meep`.
+    pub solver: String,
+    /// Kernel (`yee` for MEEP).
+    pub kernel: String,
+    /// `auto`, `root2`, `0.92` (`-` for MEEP).
+    pub b: String,
+    /// Resolved b/Δx (NaN for MEEP).
+    pub b_over_dx: f64,
+    /// Particles per wavelength.
+    pub ppw: f64,
+    /// Δx (m).
+    pub dx: f64,
+    /// dt / dt_max (sph-op), or MEEP's c·dt/Δx over its 2-D limit 1/√2 (1 in 1-D).
+    pub courant: f64,
+    /// Field unknowns (for MEEP: grid points × components).
+    pub unknowns: usize,
+    /// Nonzeros of both operators (0 for MEEP).
+    pub nnz: usize,
+    /// Steps.
+    pub steps: usize,
+    /// Relative L2 error against the exact reference.
+    pub rel_l2: f64,
+    /// Median wall time of the time stepping (s).
+    pub step_s: f64,
+    /// Median wall time of assembly and dt_max (s); NaN for MEEP.
+    pub build_s: f64,
+    /// Timed runs.
+    pub repeats: usize,
+    /// Why a point is missing or what is special about it.
+    pub note: String,
+}
+
+/// Predicted work `nnz × steps` of a sph-op point, from the lattice symbol: nonzeros
+/// per particle of the central rows times the particle counts, steps from the lattice
+/// dt_max.
+pub fn predicted_work(
+    scene: ValidationScene,
+    kernel: KernelKind,
+    b_over_dx: f64,
+    ppw: f64,
+    courant: f64,
+) -> f64 {
+    let s = scene.base();
+    let geometry = scene.default_geometry();
+    let sym = LatticeSymbol::new(geometry, kernel, b_over_dx);
+    let dx = scene.wavelength() / ppw;
+    let cells: f64 = s.domain.size.iter().map(|l| (l / dx).round()).product();
+    let per_cell = sym.nnz_per_cell() as f64;
+    let duration = s.time.duration.unwrap_or(0.0);
+    let steps = duration / (courant * sym.dt_max(33) * dx);
+    cells * per_cell * steps
+}
+
+/// Runs one sph-op point `repeats` times (the error from the first run, the medians of
+/// the stepping and build times over all of them).
+pub fn run_point(
+    config: &SweepConfig,
+    kernel: KernelKind,
+    b: BSpec,
+    ppw: f64,
+    courant: f64,
+) -> Result<SweepPoint> {
+    let geometry = config.scene.default_geometry();
+    let b_over_dx = b.resolve(kernel, geometry.layout, geometry.dim())?;
+    let settings = SceneSettings {
+        geometry,
+        kernel,
+        b: b.smoothing_length(kernel, geometry.layout, geometry.dim())?,
+        jitter: 0.0,
+        variant: OperatorVariant::default(),
+        courant,
+        ppw: Some(ppw),
+    };
+    let base = SweepPoint {
+        scene: config.scene.name().into(),
+        solver: "sph-op".into(),
+        kernel: kernel.name().into(),
+        b: b.label(),
+        b_over_dx,
+        ppw,
+        dx: config.scene.wavelength() / ppw,
+        courant,
+        unknowns: 0,
+        nnz: 0,
+        steps: 0,
+        rel_l2: f64::NAN,
+        step_s: f64::NAN,
+        build_s: f64::NAN,
+        repeats: 0,
+        note: String::new(),
+    };
+    let work = predicted_work(config.scene, kernel, b_over_dx, ppw, courant);
+    if work > config.max_work {
+        return Ok(SweepPoint {
+            note: format!(
+                "skipped: predicted work {work:.2e} nonzero-steps > budget {:.2e}",
+                config.max_work
+            ),
+            ..base
+        });
+    }
+    let mut step_times = Vec::new();
+    let mut build_times = Vec::new();
+    let mut point = base;
+    for r in 0..config.repeats.max(1) {
+        let mut scene = config.scene.scene(&settings)?;
+        if r > 0 {
+            // The error is the same every time; evaluating it again only costs time.
+            scene.reference = None;
+        }
+        let mut sim = Simulation::new(scene)?;
+        let summary = match sim.run(&RunOptions::default()) {
+            Ok(s) => s,
+            Err(Error::NonFinite(m)) => {
+                point.rel_l2 = f64::INFINITY;
+                point.note = format!("non-finite: {m}");
+                return Ok(point);
+            }
+            Err(e) => return Err(e),
+        };
+        if r == 0 {
+            point.rel_l2 = summary.error.map_or(f64::NAN, |e| e.rel_l2);
+            point.unknowns = summary.unknowns;
+            point.nnz = summary.nnz;
+            point.steps = summary.steps;
+            point.dx = sim.arrangement.dx;
+        }
+        step_times.push(summary.step_s);
+        build_times.push(summary.build_s);
+    }
+    point.repeats = step_times.len();
+    point.step_s = median(&mut step_times);
+    point.build_s = median(&mut build_times);
+    Ok(point)
+}
+
+/// Which points lie on the Pareto front of (time, error): no other point is at least
+/// as fast and at least as accurate and strictly better in one. Points with a
+/// non-finite coordinate are never on it.
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
+    let ok = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    points
+        .iter()
+        .map(|p| {
+            ok(p)
+                && !points.iter().any(|q| {
+                    ok(q) && q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1)
+                })
+        })
+        .collect()
+}
+
+/// The CSV header of [`sweep_csv`].
+pub const SWEEP_CSV_HEADER: &str = "scene,solver,kernel,b,b_over_dx,ppw,dx,courant,unknowns,\
+nnz,steps,rel_l2,step_s,build_s,repeats,note";
+
+/// The points as CSV.
+pub fn sweep_csv(points: &[SweepPoint]) -> String {
+    let mut s = String::from(SWEEP_CSV_HEADER);
+    s.push('\n');
+    for p in points {
+        s.push_str(&format!(
+            "{},{},{},{},{:.6},{},{:.6e},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{}\n",
+            p.scene,
+            p.solver,
+            p.kernel,
+            p.b,
+            p.b_over_dx,
+            p.ppw,
+            p.dx,
+            p.courant,
+            p.unknowns,
+            p.nnz,
+            p.steps,
+            p.rel_l2,
+            p.step_s,
+            p.build_s,
+            p.repeats,
+            p.note.replace([',', '\n'], ";"),
+        ));
+    }
+    s
+}
+
+/// Reads CSV written by [`sweep_csv`] (for merging runs of different scenes).
+pub fn parse_sweep_csv(text: &str) -> Result<Vec<SweepPoint>> {
+    let mut lines = text.lines();
+    match lines.next() {
+        Some(h) if h.trim() == SWEEP_CSV_HEADER => {}
+        _ => return Err(Error::arg("csv", "not a sweep CSV (header differs)")),
+    }
+    let f = |s: &str| s.parse::<f64>().unwrap_or(f64::NAN);
+    let u = |s: &str| s.parse::<usize>().unwrap_or(0);
+    lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let c: Vec<&str> = l.splitn(16, ',').collect();
+            if c.len() != 16 {
+                return Err(Error::arg("csv", format!("bad sweep CSV line `{l}`")));
+            }
+            Ok(SweepPoint {
+                scene: c[0].into(),
+                solver: c[1].into(),
+                kernel: c[2].into(),
+                b: c[3].into(),
+                b_over_dx: f(c[4]),
+                ppw: f(c[5]),
+                dx: f(c[6]),
+                courant: f(c[7]),
+                unknowns: u(c[8]),
+                nnz: u(c[9]),
+                steps: u(c[10]),
+                rel_l2: f(c[11]),
+                step_s: f(c[12]),
+                build_s: f(c[13]),
+                repeats: u(c[14]),
+                note: c[15].into(),
+            })
+        })
+        .collect()
+}
+
+/// Error against stepping time, log–log: one line per solver setting (kernel, b,
+/// Courant) through its ppw values, the Pareto front of the sph-op points circled in
+/// black.
+pub fn pareto_plot(points: &[SweepPoint], title: &str) -> LinePlot {
+    let mut plot = LinePlot::new(
+        title,
+        "median wall time of the time stepping (s)",
+        "relative L2 error",
+    )
+    .log_x(true)
+    .log_y(true);
+    let mut keys: Vec<(String, String, String, String)> = Vec::new();
+    for p in points {
+        let k = (
+            p.solver.clone(),
+            p.kernel.clone(),
+            p.b.clone(),
+            format!("{}", p.courant),
+        );
+        if !keys.contains(&k) {
+            keys.push(k);
+        }
+    }
+    let many_courants = {
+        let mut c: Vec<String> = keys.iter().map(|k| k.3.clone()).collect();
+        c.sort();
+        c.dedup();
+        c.len() > 1
+    };
+    for (n, k) in keys.iter().enumerate() {
+        let mut sel: Vec<&SweepPoint> = points
+            .iter()
+            .filter(|p| {
+                (&p.solver, &p.kernel, &p.b, &format!("{}", p.courant)) == (&k.0, &k.1, &k.2, &k.3)
+                    && p.step_s.is_finite()
+                    && p.rel_l2.is_finite()
+            })
+            .collect();
+        if sel.is_empty() {
+            continue;
+        }
+        sel.sort_by(|a, b| a.ppw.total_cmp(&b.ppw));
+        let name = if k.0 == "meep" {
+            format!("MEEP (Yee FDTD), S = {}", k.3)
+        } else if many_courants {
+            format!("{} b={} q={}", k.1, k.2, k.3)
+        } else {
+            format!("{} b={}", k.1, k.2)
+        };
+        let style = if k.0 == "meep" {
+            SeriesStyle::Dashed
+        } else {
+            SeriesStyle::Line
+        };
+        let color = if k.0 == "meep" { [0, 0, 0] } else { palette(n) };
+        plot = plot.series(
+            Series::new(
+                name,
+                sel.iter().map(|p| p.step_s).collect(),
+                sel.iter().map(|p| p.rel_l2).collect(),
+                style,
+            )
+            .color(color),
+        );
+        plot = plot.series(
+            Series::points(
+                "",
+                sel.iter().map(|p| p.step_s).collect(),
+                sel.iter().map(|p| p.rel_l2).collect(),
+            )
+            .color(color),
+        );
+    }
+    let sph: Vec<&SweepPoint> = points.iter().filter(|p| p.solver == "sph-op").collect();
+    let front = pareto_front(&sph.iter().map(|p| (p.step_s, p.rel_l2)).collect::<Vec<_>>());
+    let (fx, fy): (Vec<f64>, Vec<f64>) = sph
+        .iter()
+        .zip(&front)
+        .filter(|(_, &f)| f)
+        .map(|(p, _)| (p.step_s, p.rel_l2))
+        .unzip();
+    plot.series(Series::points("sph-op Pareto front", fx, fy).color([0, 0, 0]))
+}

@@ -1,0 +1,385 @@
+//! The stability stress matrix: kernel × b × geometry × jitter × operator variant ×
+//! Courant fraction.
+
+use super::{
+    measure_energy_growth, randomize_fields, BSpec, Geometry, LeapfrogSpectrum, OperatorVariant,
+    SceneSettings, ValidationScene, VOLUME_B,
+};
+use crate::error::{Error, Result};
+use crate::kernel::KernelKind;
+use crate::maxwell::Medium;
+use crate::particles::{jitter, sph_volumes, Arrangement, VolumeRule};
+use crate::simulation::{Model, RunOptions, Simulation};
+use crate::stepper::Stepper;
+use crate::units::C0;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// What the stress matrix spans. [`StressConfig::default`] is the matrix of the
+/// project issue: cubic and Gaussian; b/Δx ∈ {0.6, 0.92, 1.2, auto}; all five
+/// geometries; jitter 0, 10, 20, 30 % of Δx; Courant fractions 0.5, 0.9, 0.99, 1.01;
+/// plain operators.
+#[derive(Debug, Clone)]
+pub struct StressConfig {
+    /// Kernels.
+    pub kernels: Vec<KernelKind>,
+    /// Smoothing lengths.
+    pub b: Vec<BSpec>,
+    /// Geometries.
+    pub geometries: Vec<Geometry>,
+    /// Jitter fractions of Δx.
+    pub jitter: Vec<f64>,
+    /// Operator variants.
+    pub variants: Vec<OperatorVariant>,
+    /// dt as fractions of the estimated dt_max.
+    pub courant: Vec<f64>,
+    /// Steps of each measured energy run.
+    pub steps: usize,
+    /// Cells of the 1-D patch.
+    pub cells_1d: usize,
+    /// Cells per axis of the 2-D patch.
+    pub cells_2d: usize,
+    /// Seed of jitter and random fields.
+    pub seed: u64,
+    /// Also measure the error on the validation scene of the geometry's dimension.
+    pub accuracy: bool,
+}
+
+impl Default for StressConfig {
+    fn default() -> Self {
+        StressConfig {
+            kernels: vec![KernelKind::Cubic, KernelKind::Gaussian { sigma: 4.0 }],
+            b: vec![
+                BSpec::Ratio(0.6),
+                BSpec::Ratio(0.92),
+                BSpec::Ratio(1.2),
+                BSpec::Root(1),
+            ],
+            geometries: Geometry::ALL.to_vec(),
+            jitter: vec![0.0, 0.1, 0.2, 0.3],
+            variants: vec![OperatorVariant::default()],
+            courant: vec![0.5, 0.9, 0.99, 1.01],
+            steps: 4000,
+            cells_1d: 100,
+            cells_2d: 16,
+            seed: 1,
+            accuracy: false,
+        }
+    }
+}
+
+/// One operator pair of the matrix.
+#[derive(Debug, Clone, Copy)]
+pub struct StressCase {
+    /// Geometry.
+    pub geometry: Geometry,
+    /// Kernel.
+    pub kernel: KernelKind,
+    /// Smoothing length as asked.
+    pub b: BSpec,
+    /// Jitter fraction.
+    pub jitter: f64,
+    /// Variant.
+    pub variant: OperatorVariant,
+}
+
+/// One row: an operator pair at one Courant fraction.
+///
+/// Times are given as Courant numbers `c·dt/Δx`.
+#[derive(Debug, Clone, Serialize)]
+pub struct StressRow {
+    /// `1d-staggered`, ….
+    pub geometry: String,
+    /// Kernel name.
+    pub kernel: String,
+    /// `auto` or the asked b/Δx.
+    pub b: String,
+    /// Resolved b/Δx (NaN when `auto` has no root).
+    pub b_over_dx: f64,
+    /// Jitter fraction of Δx.
+    pub jitter: f64,
+    /// Variant name.
+    pub variant: String,
+    /// Field unknowns of the patch.
+    pub unknowns: usize,
+    /// `‖C_HE + M_H⁻¹ C_EHᵀ M_E‖_F / ‖C_HE‖_F`.
+    pub skew_defect: f64,
+    /// c·dt_max/Δx from [`crate::stepper::stable_dt`].
+    pub dt_max_estimate: f64,
+    /// `lanczos` or `power`.
+    pub estimate_method: String,
+    /// c·dt_max/Δx from the full spectrum; NaN when no dt is stable.
+    pub dt_max_exact: f64,
+    /// Largest |Im λ|/max|λ| of the leapfrog matrix.
+    pub imag_ratio: f64,
+    /// dt / estimated dt_max.
+    pub courant: f64,
+    /// Stable by the exact criterion: real non-negative spectrum and dt ≤ exact dt_max.
+    pub stable: bool,
+    /// Predicted energy growth per 1000 steps, `max|z|^2000 − 1`.
+    pub predicted_growth_per_1000: f64,
+    /// Measured energy growth per 1000 steps ([`measure_energy_growth`]).
+    pub measured_growth_per_1000: f64,
+    /// Largest |U_n − U_0|/|U_0| of the measured run.
+    pub measured_max_change: f64,
+    /// Steps of the measured run.
+    pub measured_steps: usize,
+    /// Relative L2 error on the validation scene at this Courant fraction (NaN if not
+    /// asked; +∞ if that run became non-finite).
+    pub rel_l2: f64,
+    /// Why a number is missing.
+    pub note: String,
+}
+
+/// Every case of `config`, in the order geometry, kernel, b, jitter, variant.
+pub fn stress_cases(config: &StressConfig) -> Vec<StressCase> {
+    let mut out = Vec::new();
+    for &geometry in &config.geometries {
+        for &kernel in &config.kernels {
+            for &b in &config.b {
+                for &jitter in &config.jitter {
+                    for &variant in &config.variants {
+                        out.push(StressCase {
+                            geometry,
+                            kernel,
+                            b,
+                            jitter,
+                            variant,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The patch of a case: a lattice of Δx = 1 m with `cells_1d` or `cells_2d²` cells,
+/// closed (the particle sets simply end), jittered per set with seeds `seed + k` and
+/// given the case's volumes.
+pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Arrangement> {
+    let dim = case.geometry.dim();
+    let cells = vec![if dim == 1 { config.cells_1d } else { config.cells_2d }; dim];
+    let mut arr = Arrangement::lattice(
+        case.geometry.layout,
+        case.geometry.polarization,
+        &cells,
+        1.0,
+        &vec![0.0; dim],
+    )?;
+    let k = case.kernel.kernel();
+    for (n, set) in arr.sets.iter_mut().enumerate() {
+        *set = jitter(set, case.jitter, 1.0, config.seed.wrapping_add(n as u64));
+        if case.variant.volumes == VolumeRule::Sph {
+            *set = sph_volumes(set, k.as_ref(), VOLUME_B);
+        }
+    }
+    Ok(arr)
+}
+
+/// Runs one case: assembly, the estimated and the exact dt_max, and for each Courant
+/// fraction q the exact verdict at `dt = q · dt_max(estimate)` and a measured
+/// `config.steps`-step run from random fields (on the calling thread's rayon pool).
+pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRow> {
+    let row = |b_over_dx: f64, note: String| StressRow {
+        geometry: case.geometry.name(),
+        kernel: case.kernel.name().into(),
+        b: case.b.label(),
+        b_over_dx,
+        jitter: case.jitter,
+        variant: case.variant.name(),
+        unknowns: 0,
+        skew_defect: f64::NAN,
+        dt_max_estimate: f64::NAN,
+        estimate_method: String::new(),
+        dt_max_exact: f64::NAN,
+        imag_ratio: f64::NAN,
+        courant: f64::NAN,
+        stable: false,
+        predicted_growth_per_1000: f64::NAN,
+        measured_growth_per_1000: f64::NAN,
+        measured_max_change: f64::NAN,
+        measured_steps: 0,
+        rel_l2: f64::NAN,
+        note,
+    };
+    let b_over_dx = match case
+        .b
+        .resolve(case.kernel, case.geometry.layout, case.geometry.dim())
+    {
+        Ok(r) => r,
+        Err(e) => {
+            let note = match e {
+                Error::InvalidArgument { reason, .. } => reason,
+                other => other.to_string(),
+            };
+            return config
+                .courant
+                .iter()
+                .map(|&q| StressRow {
+                    courant: q,
+                    ..row(f64::NAN, note.clone())
+                })
+                .collect();
+        }
+    };
+    let arr = match stress_arrangement(case, config) {
+        Ok(a) => a,
+        Err(e) => return vec![row(b_over_dx, e.to_string())],
+    };
+    let medium = Medium::vacuum();
+    let v = case.variant;
+    let model = Model::assemble_with(
+        arr,
+        case.kernel,
+        b_over_dx,
+        medium,
+        v.drop_tolerance,
+        v.correction,
+        v.pairing,
+        Instant::now(),
+    );
+    let (ew, hw) = model.energy_weights();
+    let ops = &model.operators;
+    let dx = model.arrangement.dx;
+    let courant_number = |dt: f64| C0 * dt / dx;
+    let spectrum = LeapfrogSpectrum::of(ops);
+    let summary = spectrum.summary();
+    let est = model.stability;
+    let mut rows = Vec::new();
+    for (k, &q) in config.courant.iter().enumerate() {
+        let dt = q * est.dt_max;
+        let stable = summary.dt_max.is_some_and(|d| dt <= d);
+        let amp = spectrum.amplification(dt);
+        let predicted = if stable {
+            0.0
+        } else {
+            (2000.0 * amp.ln()).exp_m1()
+        };
+        let mut o = ops.clone();
+        o.set_dt(dt);
+        let mut st = Stepper::new(o, ew.clone(), hw.clone());
+        randomize_fields(&mut st, config.seed.wrapping_add(1000 + k as u64));
+        let growth = measure_energy_growth(&mut st, config.steps);
+        rows.push(StressRow {
+            unknowns: ops.e_len() + ops.h_len(),
+            skew_defect: est.skew_defect,
+            dt_max_estimate: courant_number(est.dt_max),
+            estimate_method: est.method.into(),
+            dt_max_exact: summary.dt_max.map_or(f64::NAN, courant_number),
+            imag_ratio: summary.max_imag_ratio,
+            courant: q,
+            stable,
+            predicted_growth_per_1000: predicted,
+            measured_growth_per_1000: growth.per_1000,
+            measured_max_change: growth.max_relative_change,
+            measured_steps: growth.steps,
+            ..row(b_over_dx, String::new())
+        });
+    }
+    rows
+}
+
+/// The relative L2 error of the case's settings on the validation scene of its
+/// dimension (1-D pulse, TMz line current) at Courant fraction `q`; `+∞` if the run
+/// became non-finite.
+pub fn stress_accuracy(case: &StressCase, q: f64) -> Result<f64> {
+    let scene = if case.geometry.dim() == 1 {
+        ValidationScene::Pulse1d
+    } else {
+        ValidationScene::LineCurrentTmz
+    };
+    let b = case
+        .b
+        .smoothing_length(case.kernel, case.geometry.layout, case.geometry.dim())?;
+    let s = scene.scene(&SceneSettings {
+        geometry: case.geometry,
+        kernel: case.kernel,
+        b,
+        jitter: case.jitter,
+        variant: case.variant,
+        courant: q,
+        ppw: None,
+    })?;
+    let mut sim = Simulation::new(s)?;
+    match sim.run(&RunOptions::default()) {
+        Ok(summary) => Ok(summary.error.map_or(f64::NAN, |e| e.rel_l2)),
+        Err(Error::NonFinite(_)) => Ok(f64::INFINITY),
+        Err(e) => Err(e),
+    }
+}
+
+/// Runs the whole matrix. Cases run in parallel, each on a one-thread pool (the
+/// patches are far too small to split a product across threads); the accuracy runs,
+/// if asked, follow one at a time on the global pool. `progress` is called after each
+/// case with (done, total).
+pub fn run_stress(
+    config: &StressConfig,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<StressRow>> {
+    let cases = stress_cases(config);
+    let total = cases.len();
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let mut per_case: Vec<Vec<StressRow>> = cases
+        .par_iter()
+        .map(|c| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .expect("pool");
+            let rows = pool.install(|| run_stress_case(c, config));
+            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n, total);
+            rows
+        })
+        .collect();
+    if config.accuracy {
+        for (c, rows) in cases.iter().zip(per_case.iter_mut()) {
+            for r in rows.iter_mut() {
+                if r.note.is_empty() && r.courant < 1.0 {
+                    r.rel_l2 = stress_accuracy(c, r.courant)?;
+                }
+            }
+        }
+    }
+    Ok(per_case.into_iter().flatten().collect())
+}
+
+/// The CSV header of [`stress_csv`].
+pub const STRESS_CSV_HEADER: &str = "geometry,kernel,b,b_over_dx,jitter,variant,unknowns,\
+skew_defect,dt_max_estimate,estimate_method,dt_max_exact,imag_ratio,courant,stable,\
+predicted_growth_per_1000,measured_growth_per_1000,measured_max_change,measured_steps,\
+rel_l2,note";
+
+/// The rows as CSV (header [`STRESS_CSV_HEADER`]; Courant numbers c·dt/Δx).
+pub fn stress_csv(rows: &[StressRow]) -> String {
+    let mut s = String::from(STRESS_CSV_HEADER);
+    s.push('\n');
+    for r in rows {
+        s.push_str(&format!(
+            "{},{},{},{:.6},{},{},{},{:.3e},{:.6},{},{:.6},{:.3e},{},{},{:.3e},{:.3e},{:.3e},{},{:.4e},\"{}\"\n",
+            r.geometry,
+            r.kernel,
+            r.b,
+            r.b_over_dx,
+            r.jitter,
+            r.variant,
+            r.unknowns,
+            r.skew_defect,
+            r.dt_max_estimate,
+            r.estimate_method,
+            r.dt_max_exact,
+            r.imag_ratio,
+            r.courant,
+            r.stable,
+            r.predicted_growth_per_1000,
+            r.measured_growth_per_1000,
+            r.measured_max_change,
+            r.measured_steps,
+            r.rel_l2,
+            r.note.replace('"', "'"),
+        ));
+    }
+    s
+}

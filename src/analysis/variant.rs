@@ -1,0 +1,105 @@
+//! How an operator pair is built beyond kernel and b: volumes, drop tolerance,
+//! correction and pairing.
+
+use crate::error::{Error, Result};
+use crate::maxwell::{Correction, Pairing};
+use crate::particles::VolumeRule;
+use crate::scene::Scene;
+use serde::Serialize;
+
+/// The construction options of an operator pair, written as `+`-joined tokens:
+/// `plain` (nothing), `sph` (SPH volumes), `drop=1e-3` (row-relative drop tolerance),
+/// `linear` (row-wise correction), `skew` / `skew_mean` (pairing), e.g.
+/// `sph+linear+skew_mean`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct OperatorVariant {
+    /// Particle volumes.
+    pub volumes: VolumeRule,
+    /// Relative drop threshold of assembled entries.
+    pub drop_tolerance: f64,
+    /// Row-wise correction of the derivatives.
+    pub correction: Correction,
+    /// How C_HE is related to C_EH.
+    pub pairing: Pairing,
+}
+
+impl Default for OperatorVariant {
+    fn default() -> Self {
+        OperatorVariant {
+            volumes: VolumeRule::Nominal,
+            drop_tolerance: 0.0,
+            correction: Correction::None,
+            pairing: Pairing::Independent,
+        }
+    }
+}
+
+/// b_V/Δx of the SPH volume estimate used by the analyses (the scene default).
+pub const VOLUME_B: f64 = 1.0;
+
+impl OperatorVariant {
+    /// Parses `plain` or `+`-joined tokens (see the type docs).
+    pub fn parse(text: &str, flag: &str) -> Result<Self> {
+        let mut v = OperatorVariant::default();
+        for tok in text.split('+').map(str::trim) {
+            match tok {
+                "plain" | "" => {}
+                "sph" => v.volumes = VolumeRule::Sph,
+                "linear" => v.correction = Correction::Linear,
+                "skew" => v.pairing = Pairing::Skew,
+                "skew_mean" => v.pairing = Pairing::SkewMean,
+                t if t.starts_with("drop=") => {
+                    let x: f64 = t[5..].parse().map_err(|_| {
+                        Error::arg(flag, format!("bad drop tolerance in `{t}`"))
+                    })?;
+                    if !(x.is_finite() && (0.0..1.0).contains(&x)) {
+                        return Err(Error::arg(flag, format!("drop tolerance {x} not in [0, 1)")));
+                    }
+                    v.drop_tolerance = x;
+                }
+                other => {
+                    return Err(Error::arg(
+                        flag,
+                        format!(
+                            "unknown variant token `{other}` (expected plain, sph, drop=TOL, \
+                             linear, skew or skew_mean, joined by +)"
+                        ),
+                    ))
+                }
+            }
+        }
+        Ok(v)
+    }
+
+    /// The canonical name (`plain` when nothing is set).
+    pub fn name(&self) -> String {
+        let mut parts: Vec<String> = Vec::new();
+        if self.volumes == VolumeRule::Sph {
+            parts.push("sph".into());
+        }
+        if self.drop_tolerance > 0.0 {
+            parts.push(format!("drop={:e}", self.drop_tolerance));
+        }
+        if self.correction == Correction::Linear {
+            parts.push("linear".into());
+        }
+        if self.pairing != Pairing::Independent {
+            parts.push(self.pairing.name().into());
+        }
+        if parts.is_empty() {
+            "plain".into()
+        } else {
+            parts.join("+")
+        }
+    }
+
+    /// Writes the variant into a scene's keys (`domain.volumes`, `domain.volume_b`,
+    /// `kernel.drop_tolerance`, `kernel.correction`, `kernel.pairing`).
+    pub fn apply_to_scene(&self, scene: &mut Scene) {
+        scene.domain.volumes = self.volumes;
+        scene.domain.volume_b = VOLUME_B;
+        scene.kernel.drop_tolerance = self.drop_tolerance;
+        scene.kernel.correction = self.correction;
+        scene.kernel.pairing = self.pairing;
+    }
+}

@@ -1,0 +1,69 @@
+//! Particle volumes: nominal lattice volumes or the SPH density estimate.
+
+use super::ParticleSet;
+use crate::kernel::SmoothingKernel;
+use crate::neighbours::neighbour_pairs;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// How the volume V_j of every particle is set (scene key `domain.volumes`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VolumeRule {
+    /// `V_j = Δx^d`, the lattice cell volume, whatever the positions (default).
+    #[default]
+    Nominal,
+    /// The SPH number-density estimate `V_i = 1 / Σ_j W(x_i − x_j, b_V)` over the
+    /// particle's own set, j = i included (see [`sph_volumes`]).
+    Sph,
+}
+
+impl VolumeRule {
+    /// Name as written in scenes.
+    pub fn name(self) -> &'static str {
+        match self {
+            VolumeRule::Nominal => "nominal",
+            VolumeRule::Sph => "sph",
+        }
+    }
+}
+
+/// The set with its volumes replaced by the SPH estimate
+///
+/// ```text
+/// V_i = 1 / Σ_j W(x_i − x_j, b_V),   j over the same set, j = i included,
+/// ```
+/// the usual SPH choice for irregular particles (Monaghan, *Smoothed particle
+/// hydrodynamics*, Rep. Prog. Phys. 68 (2005) 1703, §2.2, with unit mass density:
+/// `ρ_i = Σ_j m_j W_ij`, `V_i = m_i/ρ_i`). It makes the zeroth-order condition (7),
+/// `Σ_j V_j W(x_i − x_j) = 1`, hold approximately wherever the density is smooth on the
+/// scale b_V; at the edge of a set the sum misses the outside half of the kernel and
+/// the estimate grows towards twice the nominal volume.
+///
+/// `b_v` must be large enough that every particle sees several neighbours (about Δx for
+/// the cubic spline); with b_V ≪ Δx only the self term remains and `V_i = 1/W(0)`.
+///
+/// # Panics
+/// If `b_v` is not positive and finite.
+pub fn sph_volumes(set: &ParticleSet, kernel: &dyn SmoothingKernel, b_v: f64) -> ParticleSet {
+    assert!(b_v.is_finite() && b_v > 0.0, "sph volumes: b_V = {b_v}");
+    let dim = set.dim();
+    let pairs = neighbour_pairs(set, set, kernel.support() * b_v);
+    let volumes: Vec<f64> = (0..set.len())
+        .into_par_iter()
+        .map(|i| {
+            let p = set.position(i);
+            let density: f64 = pairs
+                .row(i)
+                .iter()
+                .map(|&j| {
+                    let q = set.position(j as usize);
+                    let r2: f64 = (0..dim).map(|a| (p[a] - q[a]) * (p[a] - q[a])).sum();
+                    kernel.value(r2.sqrt(), b_v, dim)
+                })
+                .sum();
+            1.0 / density
+        })
+        .collect();
+    ParticleSet::new((0..dim).map(|a| set.axis(a).to_vec()).collect(), volumes)
+}
