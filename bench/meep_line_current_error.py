@@ -44,6 +44,9 @@ Ez at MEEP's own Yee points: in 2-D MEEP puts Ez on the integer grid points, but
 points), so the script reads each Ez grid point with `sim.get_field_point` (exact at a
 grid point; ~4 µs each).
 
+Output: one JSON line; "wall_s" is the time of the K MEEP steps (with the one probe read
+per step and MEEP's per-step call of the Python source function), "steps" is K.
+
 Exact solution: the integral by scipy.integrate.quad in u (breakpoints at the retarded
 images of the Ricker's start, peak and end), once per distinct radius, checked against a
 second, independent quadrature: composite Gauss–Legendre in s with τ = r/c + s²

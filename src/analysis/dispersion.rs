@@ -2,7 +2,7 @@
 
 use super::Geometry;
 use crate::kernel::KernelKind;
-use crate::maxwell::{assemble_curl, CurlOperators, Medium};
+use crate::maxwell::{assemble_curl, Medium};
 use crate::particles::{Arrangement, ParticleSet};
 use nalgebra::Complex;
 use serde::Serialize;
@@ -108,19 +108,19 @@ impl LatticeSymbol {
                 })
                 .collect::<Vec<_>>()
         };
-        let central = |ops: &CurlOperators, blk: &crate::maxwell::ComponentBlock| {
+        let central = |blk: &crate::maxwell::ComponentBlock| {
             let set = &arr.sets[blk.set];
             let i = set.nearest(centre).expect("non-empty");
             (set, i, blk.offset + i)
         };
         let eb = ops.e_blocks[0];
-        let (eset, ei, erow) = central(&ops, &eb);
+        let (eset, ei, erow) = central(&eb);
         let e_row = row_of(&ops.c_eh, &ops.h_blocks, eset, ei, erow);
         let h_rows = ops
             .h_blocks
             .iter()
             .map(|hb| {
-                let (hset, hi, hrow) = central(&ops, hb);
+                let (hset, hi, hrow) = central(hb);
                 row_of(&ops.c_he, &ops.e_blocks, hset, hi, hrow)
                     .pop()
                     .expect("one E block")

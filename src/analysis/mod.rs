@@ -26,7 +26,7 @@ pub use pareto::{
 pub use spectrum::{LeapfrogSpectrum, SpectrumSummary, REAL_TOLERANCE};
 pub use stress::{
     run_stress, run_stress_case, stress_accuracy, stress_arrangement, stress_cases, stress_csv,
-    StressCase, StressConfig, StressRow, STRESS_CSV_HEADER,
+    StressCase, StressConfig, StressRow, SECULAR_THRESHOLD, STRESS_CSV_HEADER,
 };
 pub use validation::{SceneSettings, ValidationScene};
 pub use variant::{OperatorVariant, VOLUME_B};

@@ -7,7 +7,6 @@ use crate::kernel::KernelKind;
 use crate::perf::median;
 use crate::plot::{palette, LinePlot, Series, SeriesStyle};
 use crate::simulation::{RunOptions, Simulation};
-use crate::units::C0;
 use serde::Serialize;
 
 /// What the sweep spans.

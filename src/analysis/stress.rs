@@ -69,6 +69,11 @@ impl Default for StressConfig {
     }
 }
 
+/// Measured energy growth per 1000 steps above which a pair whose spectrum lies on
+/// the unit circle is called unstable (`secular`): 0.1 % per 1000 steps, an e-fold in
+/// 10⁶ steps. Energy-conserving pairs measure at rounding level (≈ 1e-15).
+pub const SECULAR_THRESHOLD: f64 = 1e-3;
+
 /// One operator pair of the matrix.
 #[derive(Debug, Clone, Copy)]
 pub struct StressCase {
@@ -115,8 +120,17 @@ pub struct StressRow {
     pub imag_ratio: f64,
     /// dt / estimated dt_max.
     pub courant: f64,
-    /// Stable by the exact criterion: real non-negative spectrum and dt ≤ exact dt_max.
+    /// No eigenvalue off the unit circle: real non-negative leapfrog spectrum and
+    /// dt ≤ exact dt_max.
+    pub spectrum_stable: bool,
+    /// `spectrum_stable` and a measured energy growth of at most
+    /// [`SECULAR_THRESHOLD`] per 1000 steps.
     pub stable: bool,
+    /// `ok`, `exponential` (an eigenvalue off the unit circle) or `secular` (spectrum
+    /// on the unit circle but the energy grows: a defective eigenvalue, e.g. the
+    /// λ = 0 Jordan block of a pair that reproduces constant and linear fields exactly
+    /// on a closed line, whose fields then grow polynomially).
+    pub verdict: String,
     /// Predicted energy growth per 1000 steps, `max|z|^2000 − 1`.
     pub predicted_growth_per_1000: f64,
     /// Measured energy growth per 1000 steps ([`measure_energy_growth`]).
@@ -196,7 +210,9 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
         dt_max_exact: f64::NAN,
         imag_ratio: f64::NAN,
         courant: f64::NAN,
+        spectrum_stable: false,
         stable: false,
+        verdict: "n/a".into(),
         predicted_growth_per_1000: f64::NAN,
         measured_growth_per_1000: f64::NAN,
         measured_max_change: f64::NAN,
@@ -250,9 +266,9 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
     let mut rows = Vec::new();
     for (k, &q) in config.courant.iter().enumerate() {
         let dt = q * est.dt_max;
-        let stable = summary.dt_max.is_some_and(|d| dt <= d);
+        let spectrum_stable = summary.dt_max.is_some_and(|d| dt <= d);
         let amp = spectrum.amplification(dt);
-        let predicted = if stable {
+        let predicted = if spectrum_stable {
             0.0
         } else {
             (2000.0 * amp.ln()).exp_m1()
@@ -262,6 +278,13 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
         let mut st = Stepper::new(o, ew.clone(), hw.clone());
         randomize_fields(&mut st, config.seed.wrapping_add(1000 + k as u64));
         let growth = measure_energy_growth(&mut st, config.steps);
+        let verdict = if !spectrum_stable {
+            "exponential"
+        } else if growth.per_1000 > SECULAR_THRESHOLD {
+            "secular"
+        } else {
+            "ok"
+        };
         rows.push(StressRow {
             unknowns: ops.e_len() + ops.h_len(),
             skew_defect: est.skew_defect,
@@ -270,7 +293,9 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
             dt_max_exact: summary.dt_max.map_or(f64::NAN, courant_number),
             imag_ratio: summary.max_imag_ratio,
             courant: q,
-            stable,
+            spectrum_stable,
+            stable: verdict == "ok",
+            verdict: verdict.into(),
             predicted_growth_per_1000: predicted,
             measured_growth_per_1000: growth.per_1000,
             measured_max_change: growth.max_relative_change,
@@ -348,8 +373,8 @@ pub fn run_stress(
 
 /// The CSV header of [`stress_csv`].
 pub const STRESS_CSV_HEADER: &str = "geometry,kernel,b,b_over_dx,jitter,variant,unknowns,\
-skew_defect,dt_max_estimate,estimate_method,dt_max_exact,imag_ratio,courant,stable,\
-predicted_growth_per_1000,measured_growth_per_1000,measured_max_change,measured_steps,\
+skew_defect,dt_max_estimate,estimate_method,dt_max_exact,imag_ratio,courant,spectrum_stable,\
+stable,verdict,predicted_growth_per_1000,measured_growth_per_1000,measured_max_change,measured_steps,\
 rel_l2,note";
 
 /// The rows as CSV (header [`STRESS_CSV_HEADER`]; Courant numbers c·dt/Δx).
@@ -358,7 +383,7 @@ pub fn stress_csv(rows: &[StressRow]) -> String {
     s.push('\n');
     for r in rows {
         s.push_str(&format!(
-            "{},{},{},{:.6},{},{},{},{:.3e},{:.6},{},{:.6},{:.3e},{},{},{:.3e},{:.3e},{:.3e},{},{:.4e},\"{}\"\n",
+            "{},{},{},{:.6},{},{},{},{:.3e},{:.6},{},{:.6},{:.3e},{},{},{},{},{:.3e},{:.3e},{:.3e},{},{:.4e},\"{}\"\n",
             r.geometry,
             r.kernel,
             r.b,
@@ -372,7 +397,9 @@ pub fn stress_csv(rows: &[StressRow]) -> String {
             r.dt_max_exact,
             r.imag_ratio,
             r.courant,
+            r.spectrum_stable,
             r.stable,
+            r.verdict,
             r.predicted_growth_per_1000,
             r.measured_growth_per_1000,
             r.measured_max_change,

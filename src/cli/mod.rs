@@ -3,9 +3,12 @@
 mod bench;
 mod build;
 mod check;
+mod dispersion;
 mod export;
 mod scan;
 mod step;
+mod stress;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 use sph_op::Result;
@@ -33,6 +36,14 @@ enum Command {
     Check(check::CheckArgs),
     /// Benchmarks: triad bandwidth, step throughput, scipy and MEEP, active set.
     Bench(bench::BenchArgs),
+    /// Stability stress matrix (kernel × b × layout × jitter × variant × Courant);
+    /// `--long-run`: 10⁶ steps of a closed 1-D line with the energy bound.
+    Stress(stress::StressArgs),
+    /// Error against run time on a validation scene, with MEEP, and the Pareto front.
+    Sweep(sweep::SweepArgs),
+    /// Numerical phase velocity of the lattice operators against particles per
+    /// wavelength.
+    Dispersion(dispersion::DispersionArgs),
 }
 
 /// Runs the parsed command.
@@ -44,5 +55,8 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Export(a) => export::run(a),
         Command::Check(a) => check::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Stress(a) => stress::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Dispersion(a) => dispersion::run(a),
     }
 }

@@ -28,6 +28,8 @@ pub struct Case {
     pub b_over_dx: f64,
     /// `nearest` (Yee-equivalent, first (9) root) or `wide`.
     pub width: String,
+    /// Operator values stored as f32 in the stepping kernel.
+    pub f32_values: bool,
 }
 
 /// Result of one case.
@@ -72,6 +74,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         kernel: cubic,
         b_over_dx: nearest(cubic, Layout::Staggered, 1)?,
         width: "nearest".into(),
+        f32_values: false,
     });
     out.push(Case {
         name: format!("1d-{n1}-wide"),
@@ -80,6 +83,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         kernel: cubic,
         b_over_dx: 1.0,
         width: "wide".into(),
+        f32_values: false,
     });
     let sizes: &[usize] = if quick {
         &[200, 400]
@@ -94,6 +98,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             kernel: cubic,
             b_over_dx: nearest(cubic, Layout::Yee, 2)?,
             width: "nearest".into(),
+            f32_values: false,
         });
         out.push(Case {
             name: format!("tmz-{n}-wide"),
@@ -103,8 +108,20 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             // Second root of the (9) residual on the Yee layout (see `sph-op scan`).
             b_over_dx: 0.902892,
             width: "wide".into(),
+            f32_values: false,
         });
     }
+    // The f32 storage mode on the largest 2-D sizes.
+    let f32_cases: Vec<Case> = out
+        .iter()
+        .filter(|c| c.cells.len() == 2 && c.cells[0] == sizes[sizes.len().min(2) - 1])
+        .map(|c| Case {
+            name: format!("{}-f32", c.name),
+            f32_values: true,
+            ..c.clone()
+        })
+        .collect();
+    out.extend(f32_cases);
     Ok(out)
 }
 
@@ -140,7 +157,11 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     let hw = weights(&arr, &ops.h_blocks, medium.mu);
     let nnz = ops.nnz();
     let unknowns = ops.e_len() + ops.h_len();
-    let bytes = traffic_bytes_per_step(&ops);
+    let mut bytes = traffic_bytes_per_step(&ops);
+    if case.f32_values {
+        // 4 bytes less per stored value.
+        bytes -= 4.0 * nnz as f64;
+    }
     let ideal = (12 * nnz + 8 * (unknowns + 2) + 8 * unknowns) as u64
         + arr
             .sets
@@ -148,6 +169,9 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
             .map(|s| (8 * (s.dim() + 1) * s.len()) as u64)
             .sum::<u64>();
     let mut st = Stepper::new(ops, ew, hw);
+    if case.f32_values {
+        st.use_f32_values();
+    }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     st.e_mut()
         .iter_mut()

@@ -11,5 +11,6 @@ pub use load::{load_scene, parse_scene};
 pub use spec::{
     AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
     ReferenceSpec, Scene, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
+    ValuePrecision,
 };
 pub use validate::component_of;

@@ -204,6 +204,21 @@ pub struct TimeSpec {
     /// same either way).
     #[serde(default = "yes")]
     pub active_set: bool,
+    /// Store the operator values as `"f64"` (default) or `"f32"` in the stepping
+    /// kernel (fields and sums stay f64; see `sph-op bench` for speed and accuracy).
+    #[serde(default)]
+    pub operator_values: ValuePrecision,
+}
+
+/// Storage precision of the operator values in the stepping kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ValuePrecision {
+    /// 8-byte values (12 bytes per nonzero with the index).
+    #[default]
+    F64,
+    /// 4-byte values (8 bytes per nonzero).
+    F32,
 }
 
 fn default_courant() -> f64 {

@@ -233,6 +233,9 @@ impl Simulation {
                 f[blk.offset..blk.offset + blk.len].copy_from_slice(&vals);
             }
         }
+        if scene.time.operator_values == crate::scene::ValuePrecision::F32 {
+            stepper.use_f32_values();
+        }
         if scene.time.active_set {
             stepper.enable_active_set();
         }
@@ -492,7 +495,12 @@ impl Simulation {
         let Some((exact, c)) = &self.exact else {
             return Vec::new();
         };
-        let Some(f) = self.scene.sources.first().and_then(|s| profile_frequency(&s.profile)) else {
+        let Some(f) = self
+            .scene
+            .sources
+            .first()
+            .and_then(|s| profile_frequency(&s.profile))
+        else {
             return Vec::new();
         };
         self.probes
@@ -500,7 +508,10 @@ impl Simulation {
             .zip(records)
             .filter(|(p, r)| p.component == *c && r.t.len() >= 3)
             .filter_map(|(p, r)| {
-                let ex: Vec<f64> = r.t.iter().map(|&t| exact.value(*c, &p.position, t)).collect();
+                let ex: Vec<f64> =
+                    r.t.iter()
+                        .map(|&t| exact.value(*c, &p.position, t))
+                        .collect();
                 crate::metrics::phase_error(&r.t, &r.v, &ex, f)
                     .ok()
                     .map(|pe| ProbePhase {

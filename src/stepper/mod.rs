@@ -6,6 +6,6 @@ mod stability;
 mod state;
 
 pub use active_set::{ActiveRows, ActiveSet};
-pub use spmv::{RowPartition, SpmvKernel};
+pub use spmv::{RowPartition, SpmvKernel, StoredValue};
 pub use stability::{skew_defect, stable_dt, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};

@@ -6,6 +6,27 @@
 
 use crate::operator::SparseMatrix;
 
+/// A stored matrix value: `f64`, or `f32` to cut the matrix traffic from 12 to 8 bytes
+/// per nonzero (the products are still summed in f64).
+pub trait StoredValue: Copy + Send + Sync {
+    /// The value as f64.
+    fn widen(self) -> f64;
+}
+
+impl StoredValue for f64 {
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        self
+    }
+}
+
+impl StoredValue for f32 {
+    #[inline(always)]
+    fn widen(self) -> f64 {
+        f64::from(self)
+    }
+}
+
 /// Row ranges of roughly equal nonzero counts.
 ///
 /// # Invariants
@@ -70,6 +91,22 @@ impl SpmvKernel {
     /// # Panics
     /// If the shapes do not match.
     pub fn apply_add(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64]) -> f64 {
+        self.apply_add_values(a, a.data(), x, y)
+    }
+
+    /// [`SpmvKernel::apply_add`] with the pattern of `a` and the values `values`
+    /// (e.g. an `f32` copy of `a.data()`, see [`StoredValue`]).
+    ///
+    /// # Panics
+    /// If the shapes do not match or `values.len() != a.nnz()`.
+    pub fn apply_add_values<V: StoredValue>(
+        &self,
+        a: &SparseMatrix,
+        values: &[V],
+        x: &[f64],
+        y: &mut [f64],
+    ) -> f64 {
+        assert_eq!(values.len(), a.nnz(), "spmv: values length");
         assert_eq!(
             a.cols(),
             x.len(),
@@ -87,7 +124,7 @@ impl SpmvKernel {
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
         let idx = a.indices();
-        let val = a.data();
+        let val = values;
         split(self.partition.bounds(), y, &|first, ys| {
             rows_add(ptr, idx, val, x, first, ys)
         })
@@ -109,6 +146,21 @@ impl SpmvKernel {
         rows: &[u32],
         cuts: &[usize],
     ) -> f64 {
+        self.apply_add_listed_values(a, a.data(), x, y, rows, cuts)
+    }
+
+    /// [`SpmvKernel::apply_add_listed`] with separate values (see
+    /// [`SpmvKernel::apply_add_values`]).
+    pub fn apply_add_listed_values<V: StoredValue>(
+        &self,
+        a: &SparseMatrix,
+        values: &[V],
+        x: &[f64],
+        y: &mut [f64],
+        rows: &[u32],
+        cuts: &[usize],
+    ) -> f64 {
+        assert_eq!(values.len(), a.nnz(), "spmv: values length");
         assert_eq!(a.cols(), x.len(), "spmv: x length");
         assert_eq!(a.rows(), y.len(), "spmv: y length");
         if rows.is_empty() {
@@ -116,7 +168,7 @@ impl SpmvKernel {
         }
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
-        let (idx, val) = (a.indices(), a.data());
+        let (idx, val) = (a.indices(), values);
         listed(rows, cuts, 0, y, &|list, first, ys| {
             let mut sum = 0.0;
             for &r in list {
@@ -136,13 +188,7 @@ type ListedRows<'a> = dyn Fn(&[u32], usize, &mut [f64]) -> f64 + Sync + 'a;
 
 /// Splits the listed rows at the middle cut and `y` at the first row of the right
 /// half, recursively; leaves process their rows with `y` offset by `first`.
-fn listed(
-    rows: &[u32],
-    cuts: &[usize],
-    first: usize,
-    y: &mut [f64],
-    f: &ListedRows<'_>,
-) -> f64 {
+fn listed(rows: &[u32], cuts: &[usize], first: usize, y: &mut [f64], f: &ListedRows<'_>) -> f64 {
     let parts = cuts.len() - 1;
     if parts == 1 {
         return f(&rows[cuts[0]..cuts[1]], first, y);
@@ -175,10 +221,10 @@ fn split(bounds: &[usize], y: &mut [f64], f: &(dyn Fn(usize, &mut [f64]) -> f64 
 
 /// Serial CSR rows `first..first + ys.len()`.
 #[inline]
-fn rows_add(
+fn rows_add<V: StoredValue>(
     ptr: &[usize],
     idx: &[u32],
-    val: &[f64],
+    val: &[V],
     x: &[f64],
     first: usize,
     ys: &mut [f64],
@@ -196,9 +242,10 @@ fn rows_add(
 /// `Σ_k val[k] · x[idx[k]]`, summed in index order (the same order as a plain loop,
 /// so results do not depend on this kernel).
 #[inline(always)]
-fn row_dot(idx: &[u32], val: &[f64], x: &[f64]) -> f64 {
+fn row_dot<V: StoredValue>(idx: &[u32], val: &[V], x: &[f64]) -> f64 {
     let mut acc = 0.0;
     for (&j, &v) in idx.iter().zip(val) {
+        let v = v.widen();
         debug_assert!((j as usize) < x.len());
         // SAFETY: every stored column index of a `SparseMatrix` is below its column
         // count (checked when the matrix is built or loaded), and the callers assert

@@ -115,6 +115,7 @@ pub struct Stepper {
     dt_max: Option<f64>,
     active: Option<ActiveSet>,
     active_stale: bool,
+    values32: Option<(Vec<f32>, Vec<f32>)>,
     scratch: Vec<u32>,
 }
 
@@ -140,6 +141,7 @@ impl Stepper {
             dt_max: None,
             active: None,
             active_stale: false,
+            values32: None,
             scratch: Vec::new(),
         }
     }
@@ -164,6 +166,21 @@ impl Stepper {
             &self.e,
             &self.h,
         ));
+    }
+
+    /// Steps with `f32` copies of the operator values (8 instead of 12 bytes per
+    /// nonzero; products and fields stay f64). Each value is rounded by up to 6e-8
+    /// relative, which perturbs the wave speed by the same order.
+    pub fn use_f32_values(&mut self) {
+        let narrow = |m: &crate::operator::SparseMatrix| -> Vec<f32> {
+            m.data().iter().map(|&v| v as f32).collect()
+        };
+        self.values32 = Some((narrow(&self.ops.c_eh), narrow(&self.ops.c_he)));
+    }
+
+    /// Whether the operator values are stepped as f32.
+    pub fn f32_values(&self) -> bool {
+        self.values32.is_some()
     }
 
     /// Rows updated in the last step, `(E rows, H rows)` (all rows without an active
@@ -259,14 +276,25 @@ impl Stepper {
         if let Some(act) = &mut self.active {
             act.settle_e(&self.ops.c_eh);
         }
-        let se = match &self.active {
-            Some(act) if !act.e.all => self.ke.apply_add_listed(
+        let se = match (&self.active, &self.values32) {
+            (Some(act), None) if !act.e.all => self.ke.apply_add_listed(
                 &self.ops.c_eh,
                 &self.h,
                 &mut self.e,
                 &act.e.rows,
                 &act.e.cuts,
             ),
+            (Some(act), Some((v, _))) if !act.e.all => self.ke.apply_add_listed_values(
+                &self.ops.c_eh,
+                v,
+                &self.h,
+                &mut self.e,
+                &act.e.rows,
+                &act.e.cuts,
+            ),
+            (_, Some((v, _))) => self
+                .ke
+                .apply_add_values(&self.ops.c_eh, v, &self.h, &mut self.e),
             _ => self.ke.apply_add(&self.ops.c_eh, &self.h, &mut self.e),
         };
         for d in self.drives.iter().filter(|d| d.on_e) {
@@ -309,14 +337,25 @@ impl Stepper {
         if let Some(act) = &mut self.active {
             act.settle_h(&self.ops.c_he);
         }
-        let sh = match &self.active {
-            Some(act) if !act.h.all => self.kh.apply_add_listed(
+        let sh = match (&self.active, &self.values32) {
+            (Some(act), None) if !act.h.all => self.kh.apply_add_listed(
                 &self.ops.c_he,
                 &self.e,
                 &mut self.h,
                 &act.h.rows,
                 &act.h.cuts,
             ),
+            (Some(act), Some((_, v))) if !act.h.all => self.kh.apply_add_listed_values(
+                &self.ops.c_he,
+                v,
+                &self.e,
+                &mut self.h,
+                &act.h.rows,
+                &act.h.cuts,
+            ),
+            (_, Some((_, v))) => self
+                .kh
+                .apply_add_values(&self.ops.c_he, v, &self.e, &mut self.h),
             _ => self.kh.apply_add(&self.ops.c_he, &self.e, &mut self.h),
         };
         for d in self.drives.iter().filter(|d| !d.on_e) {

@@ -1,0 +1,186 @@
+//! `sph-op dispersion`: numerical phase velocity of the lattice operators against
+//! particles per wavelength.
+
+use clap::Args;
+use sph_op::analysis::{BSpec, Geometry, LatticeSymbol};
+use sph_op::kernel::KernelKind;
+use sph_op::plot::{palette, LinePlot, Series};
+use sph_op::{Error, Result};
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct DispersionArgs {
+    /// Geometry: 1d-staggered, 1d-same, tmz-yee, tmz-collocated, tmz-same.
+    #[arg(long, default_value = "1d-staggered")]
+    geometry: String,
+    /// Kernels, comma-separated.
+    #[arg(long, default_value = "cubic,gaussian")]
+    kernels: String,
+    /// Truncation radius of the Gaussian in units of b.
+    #[arg(long, default_value_t = 4.0)]
+    sigma: f64,
+    /// Smoothing lengths b/Δx: numbers, `auto`, `rootN`.
+    #[arg(long, default_value = "auto,root2,0.6,0.92,1.2")]
+    b: String,
+    /// dt as a fraction of the lattice dt_max (leapfrog curves).
+    #[arg(long, default_value_t = 0.9)]
+    courant: f64,
+    /// Propagation direction in degrees from the x axis (2-D only).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    direction: f64,
+    /// Smallest particles per wavelength plotted.
+    #[arg(long, default_value_t = 2.5)]
+    ppw_min: f64,
+    /// Largest particles per wavelength plotted.
+    #[arg(long, default_value_t = 100.0)]
+    ppw_max: f64,
+    /// Also draw the semi-discrete (exact-in-time) curves, dashed.
+    #[arg(long)]
+    semi: bool,
+    /// Draw |v_p/c − 1| against ppw (log–log) to this PNG file.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+const TABLE_PPW: [f64; 5] = [5.0, 10.0, 20.0, 40.0, 80.0];
+
+pub fn run(a: DispersionArgs) -> Result<()> {
+    let geometry = Geometry::parse(&a.geometry, "--geometry")?;
+    if geometry.polarization == sph_op::particles::Polarization::TEz {
+        return Err(Error::arg("--geometry", "1-D and TMz only"));
+    }
+    if !(a.courant > 0.0 && a.courant <= 1.0) {
+        return Err(Error::arg("--courant", "must be in (0, 1]"));
+    }
+    if !(a.ppw_min >= 2.0 && a.ppw_max > a.ppw_min) {
+        return Err(Error::arg("--ppw-min", "need 2 ≤ ppw-min < ppw-max"));
+    }
+    let theta = a.direction.to_radians();
+    let mut kernels = Vec::new();
+    for k in a.kernels.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        kernels.push(KernelKind::parse(k, a.sigma, "--kernels")?);
+    }
+    let mut bs = Vec::new();
+    for b in a.b.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        bs.push(BSpec::parse(b, "--b")?);
+    }
+    let n = 200;
+    let ppw: Vec<f64> = (0..n)
+        .map(|i| a.ppw_min * (a.ppw_max / a.ppw_min).powf(i as f64 / (n - 1) as f64))
+        .collect();
+    let title = format!(
+        "Phase velocity error, {}{}, leapfrog at {} dt_max",
+        geometry.name(),
+        if geometry.dim() == 2 {
+            format!(", {}° from x", a.direction)
+        } else {
+            String::new()
+        },
+        a.courant
+    );
+    let mut plot = LinePlot::new(title, "particles per wavelength", "|v_phase / c − 1|")
+        .log_x(true)
+        .log_y(true)
+        .log_floor(1e-9);
+    let mut report = Vec::new();
+    let mut out = std::io::stdout().lock();
+    if !a.json {
+        let _ = writeln!(
+            out,
+            "{} (direction {}°), leapfrog at {} × lattice dt_max; v_p/c − 1 at ppw:",
+            geometry.name(),
+            a.direction,
+            a.courant
+        );
+        let _ = writeln!(
+            out,
+            "{:<9} {:<6} {:>9} {:>11} {}",
+            "kernel",
+            "b",
+            "b/dx",
+            "c dt_max/dx",
+            TABLE_PPW
+                .iter()
+                .map(|p| format!("{:>12}", format!("ppw={p}")))
+                .collect::<String>()
+        );
+    }
+    let mut colour = 0;
+    for &k in &kernels {
+        for &b in &bs {
+            let r = match b.resolve(k, geometry.layout, geometry.dim()) {
+                Ok(r) => r,
+                Err(e) => {
+                    if !a.json {
+                        let _ = writeln!(out, "{:<9} {:<6} skipped: {e}", k.name(), b.label());
+                    }
+                    continue;
+                }
+            };
+            let sym = LatticeSymbol::new(geometry, k, r);
+            let dt_max = sym.dt_max(65);
+            let dt = a.courant * dt_max;
+            let pts: Vec<_> = ppw.iter().map(|&p| sym.point(p, theta, dt)).collect();
+            let table: Vec<_> = TABLE_PPW.iter().map(|&p| sym.point(p, theta, dt)).collect();
+            let c = palette(colour);
+            colour += 1;
+            let name = format!("{} b={} ({r:.3})", k.name(), b.label());
+            plot = plot.series(
+                Series::line(
+                    name.clone(),
+                    ppw.clone(),
+                    pts.iter().map(|p| (p.leapfrog - 1.0).abs()).collect(),
+                )
+                .color(c),
+            );
+            if a.semi {
+                plot = plot.series(
+                    Series::dashed(
+                        "",
+                        ppw.clone(),
+                        pts.iter().map(|p| (p.semi_discrete - 1.0).abs()).collect(),
+                    )
+                    .color(c),
+                );
+            }
+            let cdt = sph_op::units::C0 * dt_max / sym.dx;
+            if !a.json {
+                let _ = writeln!(
+                    out,
+                    "{:<9} {:<6} {:>9.6} {:>11.6} {}",
+                    k.name(),
+                    b.label(),
+                    r,
+                    cdt,
+                    table
+                        .iter()
+                        .map(|p| format!("{:>12.3e}", p.leapfrog - 1.0))
+                        .collect::<String>()
+                );
+            }
+            report.push(serde_json::json!({
+                "kernel": k.name(), "b": b.label(), "b_over_dx": r,
+                "courant_number_max": cdt, "nnz_per_cell": sym.nnz_per_cell(),
+                "table": table,
+            }));
+        }
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "geometry": geometry.name(), "direction_deg": a.direction,
+                "courant": a.courant, "curves": report,
+            }))
+            .expect("json")
+        );
+    }
+    if let Some(path) = &a.plot {
+        plot.render_png(path, 1100, 700)?;
+    }
+    Ok(())
+}

@@ -1,0 +1,329 @@
+//! `sph-op stress`: the stability stress matrix, and the 10⁶-step long run.
+
+use clap::Args;
+use sph_op::analysis::{
+    long_run, run_stress, stress_csv, BSpec, Geometry, LongRunConfig, OperatorVariant,
+    StressConfig, StressRow, SECULAR_THRESHOLD,
+};
+use sph_op::kernel::KernelKind;
+use sph_op::{Error, Result};
+use std::io::Write;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct StressArgs {
+    /// Kernels, comma-separated (cubic, gaussian).
+    #[arg(long, default_value = "cubic,gaussian")]
+    kernels: String,
+    /// Truncation radius of the Gaussian in units of b.
+    #[arg(long, default_value_t = 4.0)]
+    sigma: f64,
+    /// Smoothing lengths b/Δx, comma-separated: numbers, `auto` (first root of the (9)
+    /// residual) or `rootN` (its n-th root).
+    #[arg(long, default_value = "0.6,0.92,1.2,auto")]
+    b: String,
+    /// Geometries: 1d-staggered, 1d-same, tmz-yee, tmz-collocated, tmz-same.
+    #[arg(
+        long,
+        default_value = "1d-staggered,1d-same,tmz-yee,tmz-collocated,tmz-same"
+    )]
+    geometries: String,
+    /// Jitter as fractions of Δx, comma-separated.
+    #[arg(long, default_value = "0,0.1,0.2,0.3")]
+    jitter: String,
+    /// Operator variants, comma-separated; each is `plain` or `+`-joined tokens of
+    /// `sph` (SPH volumes), `drop=TOL`, `linear` (row-wise correction), `skew` or
+    /// `skew_mean` (pairing), e.g. `sph+linear+skew`.
+    #[arg(long, default_value = "plain")]
+    variants: String,
+    /// dt as fractions of the estimated dt_max, comma-separated.
+    #[arg(long, default_value = "0.5,0.9,0.99,1.01")]
+    courant: String,
+    /// Steps of each measured energy run.
+    #[arg(long, default_value_t = 4000)]
+    steps: usize,
+    /// Cells of the 1-D patch (Δx = 1 m).
+    #[arg(long, default_value_t = 100)]
+    cells_1d: usize,
+    /// Cells per axis of the 2-D patch.
+    #[arg(long, default_value_t = 16)]
+    cells_2d: usize,
+    /// Seed of the jitter and of the random fields.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Also run the validation scene of each geometry's dimension (1-D pulse, TMz line
+    /// current) with the case's settings and report its relative L2 error.
+    #[arg(long)]
+    accuracy: bool,
+    /// Write every row to this CSV file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Print a markdown table instead of the text table.
+    #[arg(long)]
+    markdown: bool,
+    /// Print the rows as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Run the long-run benchmark instead: `--long-steps` steps of a closed 1-D line.
+    #[arg(long)]
+    long_run: bool,
+    /// Long run: steps.
+    #[arg(long, default_value_t = 1_000_000)]
+    long_steps: usize,
+    /// Long run: cells of the line (Δx = 0.05 m).
+    #[arg(long, default_value_t = 400)]
+    long_cells: usize,
+    /// Long run: dt as a fraction of dt_max.
+    #[arg(long, default_value_t = 0.99)]
+    long_courant: f64,
+    /// Long run: kernel.
+    #[arg(long, default_value = "cubic")]
+    long_kernel: String,
+    /// Long run: b/Δx (`auto`, `rootN` or a number).
+    #[arg(long, default_value = "auto")]
+    long_b: String,
+    /// Long run: jitter fraction of Δx.
+    #[arg(long, default_value_t = 0.0)]
+    long_jitter: f64,
+    /// Long run: operator variant.
+    #[arg(long, default_value = "plain")]
+    long_variant: String,
+}
+
+fn list<T>(text: &str, flag: &str, f: impl Fn(&str, &str) -> Result<T>) -> Result<Vec<T>> {
+    let v: Vec<T> = text
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| f(s, flag))
+        .collect::<Result<_>>()?;
+    if v.is_empty() {
+        return Err(Error::arg(flag, "needs at least one value"));
+    }
+    Ok(v)
+}
+
+fn number(s: &str, flag: &str) -> Result<f64> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| Error::arg(flag, format!("`{s}` is not a number")))
+}
+
+pub fn run(a: StressArgs) -> Result<()> {
+    if a.long_run {
+        return run_long(&a);
+    }
+    let sigma = a.sigma;
+    let config = StressConfig {
+        kernels: list(&a.kernels, "--kernels", |s, f| KernelKind::parse(s, sigma, f))?,
+        b: list(&a.b, "--b", BSpec::parse)?,
+        geometries: list(&a.geometries, "--geometries", Geometry::parse)?,
+        jitter: list(&a.jitter, "--jitter", |s, f| {
+            let x = number(s, f)?;
+            if (0.0..0.5).contains(&x) {
+                Ok(x)
+            } else {
+                Err(Error::arg(f, format!("jitter {x} not in [0, 0.5)")))
+            }
+        })?,
+        variants: list(&a.variants, "--variants", OperatorVariant::parse)?,
+        courant: list(&a.courant, "--courant", |s, f| {
+            let x = number(s, f)?;
+            if x > 0.0 {
+                Ok(x)
+            } else {
+                Err(Error::arg(f, "Courant fractions must be positive"))
+            }
+        })?,
+        steps: a.steps,
+        cells_1d: a.cells_1d,
+        cells_2d: a.cells_2d,
+        seed: a.seed,
+        accuracy: a.accuracy,
+    };
+    if config.steps < 8 || config.cells_1d < 4 || config.cells_2d < 4 {
+        return Err(Error::arg(
+            "--steps",
+            "need at least 8 steps and 4 cells per axis",
+        ));
+    }
+    let t0 = std::time::Instant::now();
+    let quiet = a.json;
+    let rows = run_stress(&config, &|done, total| {
+        if !quiet && (done % 10 == 0 || done == total) {
+            eprint!("\rstress: {done}/{total} cases");
+            if done == total {
+                eprintln!();
+            }
+        }
+    })?;
+    if let Some(path) = &a.csv {
+        sph_op::io::write_atomic(path, stress_csv(&rows).as_bytes())?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows).expect("json"));
+    } else {
+        print_table(&rows, &config, a.markdown);
+        eprintln!(
+            "stress: {} rows in {:.1} s (1-D patch {} cells, 2-D patch {}² cells, Δx = 1 m, \
+             {} steps per energy run, random initial fields)",
+            rows.len(),
+            t0.elapsed().as_secs_f64(),
+            config.cells_1d,
+            config.cells_2d,
+            config.steps
+        );
+    }
+    Ok(())
+}
+
+/// One line per operator pair, one column per Courant fraction:
+/// `✓`/`✗` (exact verdict) and the measured energy growth per 1000 steps.
+fn print_table(rows: &[StressRow], config: &StressConfig, markdown: bool) {
+    let nq = config.courant.len();
+    let mut out = std::io::stdout().lock();
+    let heads: Vec<String> = config.courant.iter().map(|q| format!("q = {q}")).collect();
+    if markdown {
+        let _ = writeln!(
+            out,
+            "| geometry | kernel | b | b/Δx | jitter | variant | skew defect | c·dt_max/Δx (estimate) | c·dt_max/Δx (exact) | {} |",
+            heads.join(" | ")
+        );
+        let _ = writeln!(out, "|{}", "---|".repeat(9 + nq));
+    } else {
+        let _ = writeln!(
+            out,
+            "{:<15} {:<8} {:<5} {:>7} {:>6} {:<22} {:>9} {:>17} {:>9}   {}",
+            "geometry",
+            "kernel",
+            "b",
+            "b/dx",
+            "jitter",
+            "variant",
+            "defect",
+            "cdt_max/dx est",
+            "exact",
+            heads
+                .iter()
+                .map(|h| format!("{h:<22}"))
+                .collect::<String>()
+        );
+    }
+    for chunk in rows.chunks(nq) {
+        let r = &chunk[0];
+        let cells: Vec<String> = chunk
+            .iter()
+            .map(|c| {
+                if !c.note.is_empty() {
+                    return "n/a".into();
+                }
+                let mark = match c.verdict.as_str() {
+                    "ok" => "✓",
+                    "secular" => "✗s",
+                    _ => "✗",
+                };
+                let mut s = format!("{mark} {:.1e}", c.measured_growth_per_1000);
+                if !c.rel_l2.is_nan() {
+                    s.push_str(&format!(" e={:.2e}", c.rel_l2));
+                }
+                s
+            })
+            .collect();
+        let exact = if r.dt_max_exact.is_finite() {
+            format!("{:.4}", r.dt_max_exact)
+        } else if r.note.is_empty() {
+            "none".into()
+        } else {
+            "n/a".into()
+        };
+        let est = if r.note.is_empty() {
+            format!("{:.4} ({})", r.dt_max_estimate, r.estimate_method)
+        } else {
+            r.note.chars().take(40).collect()
+        };
+        if markdown {
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {:.4} | {} | {} | {:.1e} | {} | {} | {} |",
+                r.geometry,
+                r.kernel,
+                r.b,
+                r.b_over_dx,
+                r.jitter,
+                r.variant,
+                r.skew_defect,
+                est,
+                exact,
+                cells.join(" | ")
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "{:<15} {:<8} {:<5} {:>7.4} {:>6} {:<22} {:>9.1e} {:>17} {:>9}   {}",
+                r.geometry,
+                r.kernel,
+                r.b,
+                r.b_over_dx,
+                r.jitter,
+                r.variant,
+                r.skew_defect,
+                est,
+                exact,
+                cells
+                    .iter()
+                    .map(|c| format!("{c:<22}"))
+                    .collect::<String>()
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "✓ stable at dt = q·dt_max(estimate); ✗ an eigenvalue of the leapfrog matrix off the \
+         unit circle (exact spectrum); ✗s spectrum on the unit circle but the energy grows by \
+         more than {SECULAR_THRESHOLD} per 1000 steps (defective eigenvalue, polynomial \
+         growth); the number is the measured energy growth per 1000 steps from random fields; \
+         e = relative L2 error on the validation scene."
+    );
+}
+
+fn run_long(a: &StressArgs) -> Result<()> {
+    let config = LongRunConfig {
+        cells: a.long_cells,
+        steps: a.long_steps,
+        courant: a.long_courant,
+        kernel: KernelKind::parse(&a.long_kernel, a.sigma, "--long-kernel")?,
+        b: BSpec::parse(&a.long_b, "--long-b")?,
+        jitter: a.long_jitter,
+        variant: OperatorVariant::parse(&a.long_variant, "--long-variant")?,
+        every: 1000,
+        seed: a.seed,
+    };
+    if !(config.courant > 0.0 && config.courant.is_finite()) {
+        return Err(Error::arg("--long-courant", "must be positive"));
+    }
+    let r = long_run(&config)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&r).expect("json"));
+        return Ok(());
+    }
+    println!(
+        "long run: {} cells (1-D staggered, closed ends), kernel {} b = {:.6} dx, jitter {}, \
+         variant {}, {} unknowns",
+        a.long_cells, r.kernel, r.b_over_dx, r.jitter, r.variant, r.unknowns
+    );
+    println!(
+        "  dt = {:.4} dt_max (dt_max = {:.6e} s by {}, skew defect {:.2e})",
+        r.courant, r.dt_max, r.dt_max_method, r.skew_defect
+    );
+    println!(
+        "  {} steps in {:.2} s ({:.3e} steps/s, one thread); fields finite: {}",
+        r.steps, r.seconds, r.steps_per_s, r.finite
+    );
+    println!(
+        "  energy: max |U_n − U_0|/U_0 = {:.3e} over samples every 1000 steps; \
+         max (|E|² + |H|²)(1 − q)/(2 U_0) = {:.4} (≤ 1: the skew-adjoint bound holds)",
+        r.energy_max_relative_change, r.norm_bound_ratio
+    );
+    Ok(())
+}

@@ -1,0 +1,316 @@
+//! `sph-op sweep`: relative L2 error against run time over kernel × b × particles per
+//! wavelength on a validation scene, with MEEP on the same scene, and the Pareto front.
+
+use clap::Args;
+use sph_op::analysis::{
+    pareto_front, pareto_plot, parse_sweep_csv, run_point, sweep_csv, BSpec, SweepConfig,
+    SweepPoint, ValidationScene,
+};
+use sph_op::kernel::KernelKind;
+use sph_op::perf::median;
+use sph_op::{Error, Result};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Validation scene: `1d` (Gaussian pulse) or `2d` (TMz line current).
+    #[arg(long)]
+    scene: String,
+    /// Kernels, comma-separated.
+    #[arg(long, default_value = "cubic,gaussian")]
+    kernels: String,
+    /// Truncation radius of the Gaussian in units of b.
+    #[arg(long, default_value_t = 4.0)]
+    sigma: f64,
+    /// Smoothing lengths b/Δx: numbers, `auto`, `rootN`.
+    #[arg(long, default_value = "auto,0.6,0.92,1.2")]
+    b: String,
+    /// Particles per wavelength (integers for MEEP in 2-D).
+    #[arg(long, default_value = "10,14,20,28,40,56,80")]
+    ppw: String,
+    /// dt as fractions of dt_max, comma-separated.
+    #[arg(long, default_value = "0.9")]
+    courant: String,
+    /// Timed runs per point (median reported).
+    #[arg(long, default_value_t = 3)]
+    repeats: usize,
+    /// Skip sph-op points whose predicted work (nonzeros × steps) exceeds this.
+    #[arg(long, default_value_t = 3e9)]
+    max_work: f64,
+    /// Do not run MEEP.
+    #[arg(long)]
+    no_meep: bool,
+    /// Python interpreter that imports meep (default: the first of python3,
+    /// /usr/bin/python3 that does).
+    #[arg(long)]
+    meep_python: Option<String>,
+    /// Largest ppw MEEP is run at.
+    #[arg(long, default_value_t = 80.0)]
+    meep_max_ppw: f64,
+    /// Merge the points into this CSV (rows of the same scene are replaced).
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Draw error against stepping time (log–log) to this PNG.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
+    /// Print the points as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_list<T>(text: &str, flag: &str, f: impl Fn(&str) -> Result<T>) -> Result<Vec<T>> {
+    let v: Vec<T> = text
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(f)
+        .collect::<Result<_>>()?;
+    if v.is_empty() {
+        return Err(Error::arg(flag, "needs at least one value"));
+    }
+    Ok(v)
+}
+
+fn positive(s: &str, flag: &str) -> Result<f64> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite() && *x > 0.0)
+        .ok_or_else(|| Error::arg(flag, format!("`{s}` is not a positive number")))
+}
+
+pub fn run(a: SweepArgs) -> Result<()> {
+    let scene = ValidationScene::parse(&a.scene, "--scene")?;
+    let config = SweepConfig {
+        scene,
+        kernels: parse_list(&a.kernels, "--kernels", |s| {
+            KernelKind::parse(s, a.sigma, "--kernels")
+        })?,
+        b: parse_list(&a.b, "--b", |s| BSpec::parse(s, "--b"))?,
+        ppw: parse_list(&a.ppw, "--ppw", |s| positive(s, "--ppw"))?,
+        courant: parse_list(&a.courant, "--courant", |s| positive(s, "--courant"))?,
+        repeats: a.repeats.max(1),
+        max_work: a.max_work,
+    };
+    if config.ppw.iter().any(|&p| p < 2.0) {
+        return Err(Error::arg("--ppw", "need at least 2 particles per wavelength"));
+    }
+    let t0 = std::time::Instant::now();
+    let mut points = Vec::new();
+    for &kernel in &config.kernels {
+        for &b in &config.b {
+            for &q in &config.courant {
+                for &ppw in &config.ppw {
+                    let p = match run_point(&config, kernel, b, ppw, q) {
+                        Ok(p) => p,
+                        Err(e) => {
+                            eprintln!("sweep: {} b={} ppw={ppw}: {e}", kernel.name(), b.label());
+                            continue;
+                        }
+                    };
+                    if !a.json {
+                        eprintln!(
+                            "sweep {}: {} b={} q={q} ppw={ppw}: rel_l2 {:.3e}, step {:.4} s, build {:.4} s {}",
+                            scene.name(),
+                            kernel.name(),
+                            b.label(),
+                            p.rel_l2,
+                            p.step_s,
+                            p.build_s,
+                            p.note
+                        );
+                    }
+                    points.push(p);
+                }
+            }
+        }
+    }
+    if !a.no_meep {
+        match meep_interpreter(a.meep_python.as_deref()) {
+            Some(py) => {
+                for &q in &config.courant {
+                    for &ppw in config.ppw.iter().filter(|&&p| p <= a.meep_max_ppw) {
+                        match meep_point(&py, scene, ppw, q, config.repeats) {
+                            Ok(p) => {
+                                if !a.json {
+                                    eprintln!(
+                                        "sweep {}: MEEP q={q} ppw={ppw}: rel_l2 {:.3e}, step {:.4} s",
+                                        scene.name(),
+                                        p.rel_l2,
+                                        p.step_s
+                                    );
+                                }
+                                points.push(p);
+                            }
+                            Err(e) => eprintln!("sweep: MEEP ppw={ppw}: {e}"),
+                        }
+                    }
+                }
+            }
+            None => eprintln!(
+                "sweep: MEEP skipped: no python interpreter imports meep \
+                 (Debian: /usr/bin/python3 with python3-meep)"
+            ),
+        }
+    }
+    let all = match &a.csv {
+        Some(path) => {
+            let mut merged = match std::fs::read_to_string(path) {
+                Ok(text) => parse_sweep_csv(&text)?,
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+                Err(e) => return Err(Error::io(path, e)),
+            };
+            merged.retain(|p| p.scene != scene.name());
+            merged.extend(points.iter().cloned());
+            sph_op::io::write_atomic(path, sweep_csv(&merged).as_bytes())?;
+            merged
+        }
+        None => points.clone(),
+    };
+    let mine: Vec<SweepPoint> = all
+        .into_iter()
+        .filter(|p| p.scene == scene.name())
+        .collect();
+    if let Some(path) = &a.plot {
+        let title = match scene {
+            ValidationScene::Pulse1d => "Error vs run time: 1-D Gaussian pulse (validation_1d_pulse)",
+            ValidationScene::LineCurrentTmz => {
+                "Error vs run time: TMz line current (validation_2d_line_current_tmz)"
+            }
+        };
+        pareto_plot(&mine, title).render_png(path, 1200, 750)?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&mine).expect("json"));
+    } else {
+        print_front(&mine);
+        eprintln!("sweep {}: {:.1} s", scene.name(), t0.elapsed().as_secs_f64());
+    }
+    Ok(())
+}
+
+/// The Pareto front of the sph-op points as a markdown table, with MEEP at the same
+/// ppw beside it.
+fn print_front(points: &[SweepPoint]) {
+    let sph: Vec<&SweepPoint> = points.iter().filter(|p| p.solver == "sph-op").collect();
+    let front = pareto_front(&sph.iter().map(|p| (p.step_s, p.rel_l2)).collect::<Vec<_>>());
+    let mut on: Vec<&SweepPoint> = sph
+        .iter()
+        .zip(&front)
+        .filter(|(_, &f)| f)
+        .map(|(p, _)| *p)
+        .collect();
+    on.sort_by(|a, b| a.step_s.total_cmp(&b.step_s));
+    let mut out = std::io::stdout().lock();
+    let _ = writeln!(
+        out,
+        "| kernel | b | b/Δx | ppw | dt/dt_max | rel L2 | step s | build s | MEEP rel L2 (same ppw) | MEEP step s |"
+    );
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
+    for p in on {
+        let m = points.iter().find(|m| {
+            m.solver == "meep" && (m.ppw - p.ppw).abs() < 1e-9 && (m.courant - p.courant).abs() < 1e-9
+        });
+        let (me, mt) = m.map_or(("-".to_string(), "-".to_string()), |m| {
+            (format!("{:.3e}", m.rel_l2), format!("{:.4}", m.step_s))
+        });
+        let _ = writeln!(
+            out,
+            "| {} | {} | {:.4} | {} | {} | {:.3e} | {:.4} | {:.4} | {} | {} |",
+            p.kernel, p.b, p.b_over_dx, p.ppw, p.courant, p.rel_l2, p.step_s, p.build_s, me, mt
+        );
+    }
+}
+
+fn meep_interpreter(given: Option<&str>) -> Option<String> {
+    let candidates: Vec<String> = match given {
+        Some(p) => vec![p.to_string()],
+        None => vec!["python3".into(), "/usr/bin/python3".into()],
+    };
+    candidates.into_iter().find(|p| {
+        Command::new(p)
+            .args(["-c", "import meep"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+    })
+}
+
+/// Runs the MEEP script of the scene `repeats` times at the same ppw and the same dt
+/// as sph-op's lattice at Courant fraction `q` (MEEP Courant number `q` in 1-D,
+/// `q/√2` in 2-D, the Yee limits being 1 and 1/√2).
+fn meep_point(
+    py: &str,
+    scene: ValidationScene,
+    ppw: f64,
+    q: f64,
+    repeats: usize,
+) -> std::result::Result<SweepPoint, String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bench");
+    let (script, s) = match scene {
+        ValidationScene::Pulse1d => ("meep_pulse_1d.py", q),
+        ValidationScene::LineCurrentTmz => ("meep_line_current_error.py", q / 2f64.sqrt()),
+    };
+    let script = dir.join(script);
+    if !script.exists() {
+        return Err(format!("{} not found", script.display()));
+    }
+    let ppw_arg = if scene == ValidationScene::LineCurrentTmz {
+        if ppw.fract() != 0.0 {
+            return Err("the 2-D MEEP script takes integer ppw".into());
+        }
+        format!("{}", ppw as i64)
+    } else {
+        format!("{ppw}")
+    };
+    let mut walls = Vec::new();
+    let mut first: Option<serde_json::Value> = None;
+    for _ in 0..repeats.max(1) {
+        let out = Command::new(py)
+            .arg(&script)
+            .args(["--ppw", &ppw_arg, "--courant", &format!("{s}")])
+            .output()
+            .map_err(|e| e.to_string())?;
+        if !out.status.success() {
+            return Err(String::from_utf8_lossy(&out.stderr).trim().to_string());
+        }
+        let text = String::from_utf8_lossy(&out.stdout);
+        let line = text.lines().last().unwrap_or("");
+        let v: serde_json::Value =
+            serde_json::from_str(line).map_err(|e| format!("bad MEEP output: {e}"))?;
+        walls.push(v["wall_s"].as_f64().unwrap_or(f64::NAN));
+        first.get_or_insert(v);
+    }
+    let v = first.expect("one run");
+    let f = |k: &str| v[k].as_f64().unwrap_or(f64::NAN);
+    let points = match scene {
+        ValidationScene::Pulse1d => v["cells"].as_u64().unwrap_or(0) as usize + 1,
+        ValidationScene::LineCurrentTmz => {
+            let g = &v["grid"];
+            (g[0].as_u64().unwrap_or(0) * g[1].as_u64().unwrap_or(0)) as usize
+        }
+    };
+    let comps = if scene == ValidationScene::Pulse1d { 2 } else { 3 };
+    Ok(SweepPoint {
+        scene: scene.name().into(),
+        solver: "meep".into(),
+        kernel: "yee".into(),
+        b: "-".into(),
+        b_over_dx: f64::NAN,
+        ppw,
+        dx: scene.wavelength() / ppw,
+        courant: q,
+        unknowns: points * comps,
+        nnz: 0,
+        steps: v["steps"].as_u64().unwrap_or(0) as usize,
+        rel_l2: f("rel_l2"),
+        step_s: median(&mut walls),
+        build_s: f64::NAN,
+        repeats: walls.len(),
+        note: format!(
+            "meep {} Courant {s:.6} (1 thread)",
+            v["meep_version"].as_str().unwrap_or("?")
+        ),
+    })
+}
