@@ -32,6 +32,9 @@ pub struct BenchArgs {
     /// /usr/bin/python3 that does).
     #[arg(long)]
     meep_python: Option<String>,
+    /// Also plot effective bandwidth against working-set size with the triad lines.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
     /// Size of the operator file for the load/write benchmark (bytes).
     #[arg(long, default_value_t = 1_000_000_000)]
     io_bytes: u64,
@@ -113,12 +116,61 @@ pub fn run(a: BenchArgs) -> Result<()> {
         "active_set": active,
         "operator_file": io,
     });
+    if let Some(p) = &a.plot {
+        plot_throughput(&report, p)?;
+    }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report).expect("json"));
     } else {
         print_table(&report);
     }
     Ok(())
+}
+
+/// Effective GB/s of each case family and the triads against working-set size.
+fn plot_throughput(r: &serde_json::Value, path: &Path) -> Result<()> {
+    use sph_op::plot::{LinePlot, Series};
+    let mut groups: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    let (mut tx, mut t1, mut t2) = (Vec::new(), Vec::new(), Vec::new());
+    for c in r["cases"].as_array().into_iter().flatten() {
+        let x = &c["result"];
+        let ws = x["bytes_per_step"].as_f64().unwrap_or(f64::NAN) / 1e6;
+        let gbs = x["throughput"]["gb_per_s"].as_f64().unwrap_or(f64::NAN);
+        let dim = x["case"]["cells"].as_array().map_or(0, |v| v.len());
+        let f32 = x["case"]["f32_values"].as_bool().unwrap_or(false);
+        let label = format!(
+            "sph-op {}-D {}{}",
+            dim,
+            x["case"]["width"].as_str().unwrap_or("?"),
+            if f32 { " f32" } else { "" }
+        );
+        match groups.iter_mut().find(|g| g.0 == label) {
+            Some(g) => {
+                g.1.push(ws);
+                g.2.push(gbs);
+            }
+            None => groups.push((label, vec![ws], vec![gbs])),
+        }
+        tx.push(ws);
+        t1.push(c["triad_1thread_gb_s"].as_f64().unwrap_or(f64::NAN));
+        t2.push(c["triad_2thread_gb_s"].as_f64().unwrap_or(f64::NAN));
+    }
+    let mut order: Vec<usize> = (0..tx.len()).collect();
+    order.sort_by(|&i, &j| tx[i].total_cmp(&tx[j]));
+    let pick = |v: &[f64]| order.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    let mut plot = LinePlot::new(
+        "Step throughput (traffic model) and STREAM triad, same working sets",
+        "working set per step (MB)",
+        "GB/s",
+    )
+    .log_x(true)
+    .log_y(true)
+    .series(Series::dashed("triad, 2 threads", pick(&tx), pick(&t2)))
+    .series(Series::dashed("triad, 1 thread", pick(&tx), pick(&t1)));
+    for (label, x, y) in groups {
+        plot = plot.series(Series::points(label, x, y));
+    }
+    plot.render_png(path, 1100, 650)
 }
 
 fn child(a: &BenchArgs, name: &str) -> Result<()> {

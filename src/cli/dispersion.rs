@@ -61,7 +61,12 @@ pub fn run(a: DispersionArgs) -> Result<()> {
     }
     let theta = a.direction.to_radians();
     let mut kernels = Vec::new();
-    for k in a.kernels.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+    for k in a
+        .kernels
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
         kernels.push(KernelKind::parse(k, a.sigma, "--kernels")?);
     }
     let mut bs = Vec::new();

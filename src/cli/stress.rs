@@ -116,7 +116,9 @@ pub fn run(a: StressArgs) -> Result<()> {
     }
     let sigma = a.sigma;
     let config = StressConfig {
-        kernels: list(&a.kernels, "--kernels", |s, f| KernelKind::parse(s, sigma, f))?,
+        kernels: list(&a.kernels, "--kernels", |s, f| {
+            KernelKind::parse(s, sigma, f)
+        })?,
         b: list(&a.b, "--b", BSpec::parse)?,
         geometries: list(&a.geometries, "--geometries", Geometry::parse)?,
         jitter: list(&a.jitter, "--jitter", |s, f| {
@@ -204,10 +206,7 @@ fn print_table(rows: &[StressRow], config: &StressConfig, markdown: bool) {
             "defect",
             "cdt_max/dx est",
             "exact",
-            heads
-                .iter()
-                .map(|h| format!("{h:<22}"))
-                .collect::<String>()
+            heads.iter().map(|h| format!("{h:<22}")).collect::<String>()
         );
     }
     for chunk in rows.chunks(nq) {
@@ -270,10 +269,7 @@ fn print_table(rows: &[StressRow], config: &StressConfig, markdown: bool) {
                 r.skew_defect,
                 est,
                 exact,
-                cells
-                    .iter()
-                    .map(|c| format!("{c:<22}"))
-                    .collect::<String>()
+                cells.iter().map(|c| format!("{c:<22}")).collect::<String>()
             );
         }
     }

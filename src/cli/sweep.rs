@@ -94,7 +94,10 @@ pub fn run(a: SweepArgs) -> Result<()> {
         max_work: a.max_work,
     };
     if config.ppw.iter().any(|&p| p < 2.0) {
-        return Err(Error::arg("--ppw", "need at least 2 particles per wavelength"));
+        return Err(Error::arg(
+            "--ppw",
+            "need at least 2 particles per wavelength",
+        ));
     }
     let t0 = std::time::Instant::now();
     let mut points = Vec::new();
@@ -174,7 +177,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
         .collect();
     if let Some(path) = &a.plot {
         let title = match scene {
-            ValidationScene::Pulse1d => "Error vs run time: 1-D Gaussian pulse (validation_1d_pulse)",
+            ValidationScene::Pulse1d => {
+                "Error vs run time: 1-D Gaussian pulse (validation_1d_pulse)"
+            }
             ValidationScene::LineCurrentTmz => {
                 "Error vs run time: TMz line current (validation_2d_line_current_tmz)"
             }
@@ -185,7 +190,11 @@ pub fn run(a: SweepArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&mine).expect("json"));
     } else {
         print_front(&mine);
-        eprintln!("sweep {}: {:.1} s", scene.name(), t0.elapsed().as_secs_f64());
+        eprintln!(
+            "sweep {}: {:.1} s",
+            scene.name(),
+            t0.elapsed().as_secs_f64()
+        );
     }
     Ok(())
 }
@@ -210,7 +219,9 @@ fn print_front(points: &[SweepPoint]) {
     let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
     for p in on {
         let m = points.iter().find(|m| {
-            m.solver == "meep" && (m.ppw - p.ppw).abs() < 1e-9 && (m.courant - p.courant).abs() < 1e-9
+            m.solver == "meep"
+                && (m.ppw - p.ppw).abs() < 1e-9
+                && (m.courant - p.courant).abs() < 1e-9
         });
         let (me, mt) = m.map_or(("-".to_string(), "-".to_string()), |m| {
             (format!("{:.3e}", m.rel_l2), format!("{:.4}", m.step_s))
@@ -291,7 +302,11 @@ fn meep_point(
             (g[0].as_u64().unwrap_or(0) * g[1].as_u64().unwrap_or(0)) as usize
         }
     };
-    let comps = if scene == ValidationScene::Pulse1d { 2 } else { 3 };
+    let comps = if scene == ValidationScene::Pulse1d {
+        2
+    } else {
+        3
+    };
     Ok(SweepPoint {
         scene: scene.name().into(),
         solver: "meep".into(),

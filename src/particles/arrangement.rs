@@ -123,6 +123,24 @@ impl Arrangement {
         })
     }
 
+    /// Every component of `polarization` on the one set `set` (particles read from a
+    /// file); `dx` is the nominal spacing used to express b as b/Δx.
+    pub fn single_set(polarization: Polarization, set: ParticleSet, dx: f64) -> Self {
+        let component_set = polarization
+            .e_components()
+            .iter()
+            .chain(polarization.h_components())
+            .map(|&c| (c, 0))
+            .collect();
+        Arrangement {
+            polarization,
+            layout: None,
+            dx,
+            sets: vec![set],
+            component_set,
+        }
+    }
+
     /// The set index of component `c`.
     ///
     /// # Panics

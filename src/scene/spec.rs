@@ -78,6 +78,12 @@ pub struct DomainSpec {
     /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).
     #[serde(default = "one")]
     pub volume_b: f64,
+    /// Particles from a file (CSV or `.npy`: `dim` coordinate columns, then an
+    /// optional volume column; default volume Δx^d), relative to the scene file. All
+    /// components then live on this one set (layout `same`); `size` and `dx` still
+    /// give the domain box and the nominal spacing.
+    #[serde(default)]
+    pub particles: Option<std::path::PathBuf>,
 }
 
 fn default_seed() -> u64 {

@@ -29,6 +29,9 @@ impl Scene {
 
     /// The layout, with the per-dimension default.
     pub fn layout(&self) -> Layout {
+        if self.domain.particles.is_some() {
+            return Layout::Same;
+        }
         self.domain.layout.unwrap_or(if self.dim() == 1 {
             Layout::Staggered
         } else {
@@ -180,6 +183,23 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
         .layout()
         .check_dim(dim, "domain.layout")
         .map_err(|e| Error::scene("domain.layout", strip(e)))?;
+    if let Some(file) = scene.domain.particles.clone() {
+        if scene.domain.layout.is_some_and(|l| l != Layout::Same) {
+            return Err(Error::scene(
+                "domain.layout",
+                "particles from a file carry every component on one set: use layout = \"same\" or leave it out",
+            ));
+        }
+        let path = if file.is_absolute() {
+            file
+        } else {
+            base_dir.join(file)
+        };
+        let set = crate::io::read_particles(&path, dim, Some(d.dx.powi(dim as i32)))
+            .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
+        drop(set);
+        scene.domain.particles = Some(path);
+    }
 
     scene.kernel_kind()?;
     if let SmoothingSpec::Ratio(r) = scene.kernel.b {

@@ -51,14 +51,22 @@ impl Model {
         let kernel = scene.kernel_kind()?;
         let layout = scene.layout();
         let dim = scene.dim();
-        let mut arrangement = Arrangement::lattice(
-            layout,
-            scene.domain.polarization,
-            &scene.cells(),
-            scene.domain.dx,
-            &scene.origin(),
-        )
-        .map_err(|e| Error::scene("domain", e.to_string()))?;
+        let mut arrangement = match &scene.domain.particles {
+            Some(path) => {
+                let set =
+                    crate::io::read_particles(path, dim, Some(scene.domain.dx.powi(dim as i32)))
+                        .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
+                Arrangement::single_set(scene.domain.polarization, set, scene.domain.dx)
+            }
+            None => Arrangement::lattice(
+                layout,
+                scene.domain.polarization,
+                &scene.cells(),
+                scene.domain.dx,
+                &scene.origin(),
+            )
+            .map_err(|e| Error::scene("domain", e.to_string()))?,
+        };
         if scene.domain.jitter > 0.0 {
             for (k, set) in arrangement.sets.iter_mut().enumerate() {
                 *set = jitter(
