@@ -12,7 +12,6 @@ use crate::particles::{jitter, sph_volumes, Arrangement, VolumeRule};
 use crate::simulation::{Model, RunOptions, Simulation};
 use crate::stepper::Stepper;
 use crate::units::C0;
-use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
 
@@ -335,29 +334,47 @@ pub fn stress_accuracy(case: &StressCase, q: f64) -> Result<f64> {
     }
 }
 
-/// Runs the whole matrix. Cases run in parallel, each on a one-thread pool (the
-/// patches are far too small to split a product across threads); the accuracy runs,
-/// if asked, follow one at a time on the global pool. `progress` is called after each
-/// case with (done, total).
+/// Runs the whole matrix. Cases run in parallel on as many worker threads as the
+/// global rayon pool has, each worker inside its own one-thread pool (the patches are
+/// far too small to split a product across threads); the accuracy runs, if asked,
+/// follow one at a time on the global pool. `progress` is called after each case with
+/// (done, total).
 pub fn run_stress(
     config: &StressConfig,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<StressRow>> {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    use std::sync::Mutex;
     let cases = stress_cases(config);
     let total = cases.len();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let mut per_case: Vec<Vec<StressRow>> = cases
-        .par_iter()
-        .map(|c| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .build()
-                .expect("pool");
-            let rows = pool.install(|| run_stress_case(c, config));
-            let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(n, total);
-            rows
-        })
+    let next = AtomicUsize::new(0);
+    let done = AtomicUsize::new(0);
+    let results: Mutex<Vec<Option<Vec<StressRow>>>> = Mutex::new(vec![None; total]);
+    let workers = rayon::current_num_threads().clamp(1, total.max(1));
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            scope.spawn(|| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .expect("pool");
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    if k >= total {
+                        break;
+                    }
+                    let rows = pool.install(|| run_stress_case(&cases[k], config));
+                    results.lock().expect("results")[k] = Some(rows);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                }
+            });
+        }
+    });
+    let mut per_case: Vec<Vec<StressRow>> = results
+        .into_inner()
+        .expect("results")
+        .into_iter()
+        .map(|r| r.expect("every case ran"))
         .collect();
     if config.accuracy {
         for (c, rows) in cases.iter().zip(per_case.iter_mut()) {

@@ -30,6 +30,8 @@ pub struct Case {
     pub width: String,
     /// Operator values stored as f32 in the stepping kernel.
     pub f32_values: bool,
+    /// Operator values from a dictionary of distinct rows.
+    pub dictionary: bool,
 }
 
 /// Result of one case.
@@ -75,6 +77,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         b_over_dx: nearest(cubic, Layout::Staggered, 1)?,
         width: "nearest".into(),
         f32_values: false,
+        dictionary: false,
     });
     out.push(Case {
         name: format!("1d-{n1}-wide"),
@@ -84,6 +87,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         b_over_dx: 1.0,
         width: "wide".into(),
         f32_values: false,
+        dictionary: false,
     });
     let sizes: &[usize] = if quick {
         &[200, 400]
@@ -99,6 +103,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             b_over_dx: nearest(cubic, Layout::Yee, 2)?,
             width: "nearest".into(),
             f32_values: false,
+            dictionary: false,
         });
         out.push(Case {
             name: format!("tmz-{n}-wide"),
@@ -109,16 +114,26 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             b_over_dx: 0.902892,
             width: "wide".into(),
             f32_values: false,
+            dictionary: false,
         });
     }
     // The f32 storage mode on the largest 2-D sizes.
     let f32_cases: Vec<Case> = out
         .iter()
         .filter(|c| c.cells.len() == 2 && c.cells[0] == sizes[sizes.len().min(2) - 1])
-        .map(|c| Case {
-            name: format!("{}-f32", c.name),
-            f32_values: true,
-            ..c.clone()
+        .flat_map(|c| {
+            [
+                Case {
+                    name: format!("{}-f32", c.name),
+                    f32_values: true,
+                    ..c.clone()
+                },
+                Case {
+                    name: format!("{}-dict", c.name),
+                    dictionary: true,
+                    ..c.clone()
+                },
+            ]
         })
         .collect();
     out.extend(f32_cases);
@@ -157,11 +172,7 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     let hw = weights(&arr, &ops.h_blocks, medium.mu);
     let nnz = ops.nnz();
     let unknowns = ops.e_len() + ops.h_len();
-    let mut bytes = traffic_bytes_per_step(&ops);
-    if case.f32_values {
-        // 4 bytes less per stored value.
-        bytes -= 4.0 * nnz as f64;
-    }
+    let traffic_f64 = traffic_bytes_per_step(&ops);
     let ideal = (12 * nnz + 8 * (unknowns + 2) + 8 * unknowns) as u64
         + arr
             .sets
@@ -172,6 +183,10 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     if case.f32_values {
         st.use_f32_values();
     }
+    if case.dictionary {
+        st.use_value_dictionary();
+    }
+    let bytes = traffic_f64 - st.value_bytes_saved();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     st.e_mut()
         .iter_mut()

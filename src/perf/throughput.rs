@@ -61,7 +61,7 @@ pub fn step_throughput(
     let ops = st.operators();
     let unknowns = (ops.e_len() + ops.h_len()) as f64;
     let nnz = ops.nnz() as f64;
-    let bytes = traffic_bytes_per_step(ops) - if st.f32_values() { 4.0 * nnz } else { 0.0 };
+    let bytes = traffic_bytes_per_step(ops) - st.value_bytes_saved();
     // One untimed step warms caches and page tables.
     st.step()?;
     let mut times = Vec::new();

@@ -210,8 +210,8 @@ pub struct TimeSpec {
     /// same either way).
     #[serde(default = "yes")]
     pub active_set: bool,
-    /// Store the operator values as `"f64"` (default) or `"f32"` in the stepping
-    /// kernel (fields and sums stay f64; see `sph-op bench` for speed and accuracy).
+    /// Store the operator values as `"f64"` (default), `"f32"` or `"dictionary"` in
+    /// the stepping kernel (fields and sums stay f64; see `sph-op bench`).
     #[serde(default)]
     pub operator_values: ValuePrecision,
 }
@@ -225,6 +225,9 @@ pub enum ValuePrecision {
     F64,
     /// 4-byte values (8 bytes per nonzero).
     F32,
+    /// A dictionary of the distinct value rows (bitwise the same fields; pays on
+    /// lattices, falls back to f64 on irregular particles).
+    Dictionary,
 }
 
 fn default_courant() -> f64 {

@@ -233,8 +233,12 @@ impl Simulation {
                 f[blk.offset..blk.offset + blk.len].copy_from_slice(&vals);
             }
         }
-        if scene.time.operator_values == crate::scene::ValuePrecision::F32 {
-            stepper.use_f32_values();
+        match scene.time.operator_values {
+            crate::scene::ValuePrecision::F64 => {}
+            crate::scene::ValuePrecision::F32 => stepper.use_f32_values(),
+            crate::scene::ValuePrecision::Dictionary => {
+                stepper.use_value_dictionary();
+            }
         }
         if scene.time.active_set {
             stepper.enable_active_set();

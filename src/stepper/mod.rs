@@ -4,8 +4,10 @@ mod active_set;
 mod spmv;
 mod stability;
 mod state;
+mod value_store;
 
 pub use active_set::{ActiveRows, ActiveSet};
 pub use spmv::{RowPartition, SpmvKernel, StoredValue};
 pub use stability::{skew_defect, stable_dt, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
+pub use value_store::{ValueDictionary, ValueStore};

@@ -132,6 +132,54 @@ impl SpmvKernel {
 }
 
 impl SpmvKernel {
+    /// `y ← y + A·x` with the values of `a` taken from the dictionary `d` (built from
+    /// `a`), over all rows or over `listed = (rows, cuts)`.
+    ///
+    /// # Panics
+    /// If the shapes do not match.
+    pub fn apply_add_dictionary(
+        &self,
+        a: &SparseMatrix,
+        d: &super::ValueDictionary,
+        x: &[f64],
+        y: &mut [f64],
+        listed_rows: Option<(&[u32], &[usize])>,
+    ) -> f64 {
+        assert_eq!(a.cols(), x.len(), "spmv: x length");
+        assert_eq!(a.rows(), y.len(), "spmv: y length");
+        let ptr = a.indptr();
+        let ptr = ptr.raw_storage();
+        let idx = a.indices();
+        match listed_rows {
+            None => split(self.partition.bounds(), y, &|first, ys| {
+                let mut sum = 0.0;
+                for (k, yi) in ys.iter_mut().enumerate() {
+                    let i = first + k;
+                    let (s, e) = (ptr[i], ptr[i + 1]);
+                    *yi += row_dot(&idx[s..e], d.row(i, e - s), x);
+                    sum += *yi;
+                }
+                sum
+            }),
+            Some((rows, cuts)) => {
+                if rows.is_empty() {
+                    return 0.0;
+                }
+                listed(rows, cuts, 0, y, &|list, first, ys| {
+                    let mut sum = 0.0;
+                    for &r in list {
+                        let i = r as usize;
+                        let (s, e) = (ptr[i], ptr[i + 1]);
+                        let yi = &mut ys[i - first];
+                        *yi += row_dot(&idx[s..e], d.row(i, e - s), x);
+                        sum += *yi;
+                    }
+                    sum
+                })
+            }
+        }
+    }
+
     /// `y_i ← y_i + (A·x)_i` for the listed rows only (ascending, distinct), in
     /// parallel over the chunks `rows[cuts[k]..cuts[k+1]]`. Returns the sum of the
     /// updated entries (the non-finite guard).

@@ -2,6 +2,7 @@
 
 use super::active_set::ActiveSet;
 use super::SpmvKernel;
+use super::{ValueDictionary, ValueStore};
 use crate::error::{Error, Result};
 use crate::maxwell::CurlOperators;
 use std::sync::Arc;
@@ -115,7 +116,7 @@ pub struct Stepper {
     dt_max: Option<f64>,
     active: Option<ActiveSet>,
     active_stale: bool,
-    values32: Option<(Vec<f32>, Vec<f32>)>,
+    values: (ValueStore, ValueStore),
     scratch: Vec<u32>,
 }
 
@@ -141,7 +142,7 @@ impl Stepper {
             dt_max: None,
             active: None,
             active_stale: false,
-            values32: None,
+            values: (ValueStore::F64, ValueStore::F64),
             scratch: Vec::new(),
         }
     }
@@ -175,12 +176,39 @@ impl Stepper {
         let narrow = |m: &crate::operator::SparseMatrix| -> Vec<f32> {
             m.data().iter().map(|&v| v as f32).collect()
         };
-        self.values32 = Some((narrow(&self.ops.c_eh), narrow(&self.ops.c_he)));
+        self.values = (
+            ValueStore::F32(narrow(&self.ops.c_eh)),
+            ValueStore::F32(narrow(&self.ops.c_he)),
+        );
+    }
+
+    /// Steps with a dictionary of distinct value rows where one pays (see
+    /// [`super::value_store`]); the fields are bitwise the same. Returns the number
+    /// of dictionary entries of C_EH and C_HE (`None` where the plain values stay).
+    pub fn use_value_dictionary(&mut self) -> (Option<usize>, Option<usize>) {
+        let build = |m: &crate::operator::SparseMatrix| match ValueDictionary::build(m) {
+            Some(d) => (ValueStore::Dictionary(d.clone()), Some(d.entries())),
+            None => (ValueStore::F64, None),
+        };
+        let (se, ne) = build(&self.ops.c_eh);
+        let (sh, nh) = build(&self.ops.c_he);
+        self.values = (se, sh);
+        (ne, nh)
     }
 
     /// Whether the operator values are stepped as f32.
     pub fn f32_values(&self) -> bool {
-        self.values32.is_some()
+        matches!(self.values.0, ValueStore::F32(_))
+    }
+
+    /// Bytes per step the value storage saves against 8 bytes per nonzero.
+    pub fn value_bytes_saved(&self) -> f64 {
+        let saved = |s: &ValueStore, m: &crate::operator::SparseMatrix| match s {
+            ValueStore::F64 => 0.0,
+            ValueStore::F32(_) => 4.0 * m.nnz() as f64,
+            ValueStore::Dictionary(_) => 8.0 * m.nnz() as f64 - 4.0 * m.rows() as f64,
+        };
+        saved(&self.values.0, &self.ops.c_eh) + saved(&self.values.1, &self.ops.c_he)
     }
 
     /// Rows updated in the last step, `(E rows, H rows)` (all rows without an active
@@ -276,27 +304,14 @@ impl Stepper {
         if let Some(act) = &mut self.active {
             act.settle_e(&self.ops.c_eh);
         }
-        let se = match (&self.active, &self.values32) {
-            (Some(act), None) if !act.e.all => self.ke.apply_add_listed(
-                &self.ops.c_eh,
-                &self.h,
-                &mut self.e,
-                &act.e.rows,
-                &act.e.cuts,
-            ),
-            (Some(act), Some((v, _))) if !act.e.all => self.ke.apply_add_listed_values(
-                &self.ops.c_eh,
-                v,
-                &self.h,
-                &mut self.e,
-                &act.e.rows,
-                &act.e.cuts,
-            ),
-            (_, Some((v, _))) => self
-                .ke
-                .apply_add_values(&self.ops.c_eh, v, &self.h, &mut self.e),
-            _ => self.ke.apply_add(&self.ops.c_eh, &self.h, &mut self.e),
+        let listed = match &self.active {
+            Some(act) if !act.e.all => Some((&act.e.rows[..], &act.e.cuts[..])),
+            _ => None,
         };
+        let se = self
+            .values
+            .0
+            .apply(&self.ke, &self.ops.c_eh, &self.h, &mut self.e, listed);
         for d in self.drives.iter().filter(|d| d.on_e) {
             d.apply(&mut self.e, d.stage_time(n, dt), n);
         }
@@ -337,27 +352,14 @@ impl Stepper {
         if let Some(act) = &mut self.active {
             act.settle_h(&self.ops.c_he);
         }
-        let sh = match (&self.active, &self.values32) {
-            (Some(act), None) if !act.h.all => self.kh.apply_add_listed(
-                &self.ops.c_he,
-                &self.e,
-                &mut self.h,
-                &act.h.rows,
-                &act.h.cuts,
-            ),
-            (Some(act), Some((_, v))) if !act.h.all => self.kh.apply_add_listed_values(
-                &self.ops.c_he,
-                v,
-                &self.e,
-                &mut self.h,
-                &act.h.rows,
-                &act.h.cuts,
-            ),
-            (_, Some((_, v))) => self
-                .kh
-                .apply_add_values(&self.ops.c_he, v, &self.e, &mut self.h),
-            _ => self.kh.apply_add(&self.ops.c_he, &self.e, &mut self.h),
+        let listed = match &self.active {
+            Some(act) if !act.h.all => Some((&act.h.rows[..], &act.h.cuts[..])),
+            _ => None,
         };
+        let sh = self
+            .values
+            .1
+            .apply(&self.kh, &self.ops.c_he, &self.e, &mut self.h, listed);
         for d in self.drives.iter().filter(|d| !d.on_e) {
             d.apply(&mut self.h, d.stage_time(n, dt), n);
         }
