@@ -182,7 +182,8 @@ fn child(a: &BenchArgs, name: &str) -> Result<()> {
     let r: CaseResult = run_case(case, a.seconds, a.repeats)?;
     let t2 = triad_bandwidth(2, r.bytes_per_step as usize, a.repeats.max(5));
     let t1 = triad_bandwidth(1, r.bytes_per_step as usize, a.repeats.max(5));
-    let scipy = if !a.no_python && case.width == "nearest" && case.cells.len() == 2 {
+    let plain = !case.f32_values && !case.dictionary;
+    let scipy = if !a.no_python && plain && case.width == "nearest" && case.cells.len() == 2 {
         scipy_run(case, &r).unwrap_or_else(|e| serde_json::json!({"skipped": e}))
     } else {
         serde_json::Value::Null
@@ -275,7 +276,9 @@ fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> serde_json::Value 
     let mut runs = Vec::new();
     for v in results {
         let r = &v["result"];
-        if r["case"]["width"] != "nearest"
+        let variant = r["case"]["f32_values"] == true || r["case"]["dictionary"] == true;
+        if variant
+            || r["case"]["width"] != "nearest"
             || r["case"]["cells"].as_array().map(|c| c.len()) != Some(2)
         {
             continue;
