@@ -11,7 +11,8 @@ eps = mu = 1, eta = 1): Ex(z, t) = exp(-((z - z0 - t)/w)^2), Hy = Ex/eta (a righ
 wave), w = 1, z0 = 15 on a line of length 60, run for t = 30. "Particles per wavelength"
 is pi*w/dx, as in sph-op's sweep (the wavelength at which the pulse spectrum
 exp(-k^2 w^2/4) has fallen to 1/e); dx = pi*w/ppw and the line has round(60/dx) cells,
-as sph-op's lattice. No PML: MEEP's default metallic ends, which the pulse never
+as sph-op's lattice, plus one if that is odd (MEEP puts Ex on integer coordinates of a
+cell centred at 0, which are whole pixels from the edge only for an even count). No PML: MEEP's default metallic ends, which the pulse never
 reaches (it stays more than 10 w inside).
 
 MEEP conventions used, checked by this script (`--check-staggering`): in 1-D MEEP puts
@@ -45,21 +46,29 @@ def run(ppw, courant, h_time_sign=-1.0, length=60.0, z0=15.0, w=1.0, duration=30
     mp.verbosity(0)
     dx = math.pi * w / ppw
     cells = int(round(length / dx))
-    size = cells * dx
-    res = 1.0 / dx
+    # MEEP works here in units of dx (resolution 1, the cell `cells` pixels long), so
+    # that the cell is an exact number of pixels: with resolution 1/dx MEEP rounds a
+    # cell of cells*dx that is a hair off an integer number of pixels, which moved the
+    # grid against the initial condition by a fraction of a pixel at some ppw.
+    # MEEP centres the cell at 0 and puts Ex on integer coordinates: only with an even
+    # number of pixels do those sit at whole pixels from the left edge (sph-op's E
+    # nodes i dx). An odd count gets one more pixel (the pulse never reaches the ends).
+    cells += cells % 2
+    size = float(cells)
     sim = mp.Simulation(
         cell_size=mp.Vector3(0, 0, size),
-        resolution=res,
+        resolution=1,
         dimensions=1,
         boundary_layers=[],
         Courant=courant,
     )
     sim.init_sim()
-    dt = sim.fields.dt
+    dt = sim.fields.dt * dx  # back to metres (c = 1)
     lo = -size / 2  # MEEP's cell is centred at 0; sph-op's line starts at 0.
 
-    def g(z, t):
-        return math.exp(-(((z - lo) - z0 - t) / w) ** 2)
+    def g(zp, t):
+        # zp in pixels (MEEP coordinates), t in metres of light travel.
+        return math.exp(-(((zp - lo) * dx - z0 - t) / w) ** 2)
 
     # initialize_field(Ex) leaves D = 0, and E is recomputed from D in the first step:
     # D is set as well (eps = 1). For H MEEP 1.25 sets the B array too (with mu = 1 H
@@ -69,7 +78,7 @@ def run(ppw, courant, h_time_sign=-1.0, length=60.0, z0=15.0, w=1.0, duration=30
     sim.initialize_field(mp.Ex, ex0)
     sim.initialize_field(mp.Dx, ex0)
     sim.initialize_field(mp.Hy, hy0)
-    probe = mp.Vector3(0, 0, lo + z0 + 0.5 * dx)
+    probe = mp.Vector3(0, 0, lo + z0 / dx + 0.5)
     if abs(sim.get_field_point(mp.By, probe) - sim.get_field_point(mp.Hy, probe)) > 1e-12:
         sim.initialize_field(mp.By, hy0)
     steps = int(round(duration / dt))
@@ -77,13 +86,13 @@ def run(ppw, courant, h_time_sign=-1.0, length=60.0, z0=15.0, w=1.0, duration=30
     for _ in range(steps):
         sim.fields.step()
     wall = time.perf_counter() - t0
-    t_final = sim.meep_time()
-    zs = lo + np.arange(cells + 1) * dx
+    t_final = sim.meep_time() * dx
+    zs = lo + np.arange(cells + 1)
     ex = np.array([sim.get_field_point(mp.Ex, mp.Vector3(0, 0, z)).real for z in zs])
     exact = np.array([g(z, t_final) for z in zs])
     rel_l2 = float(np.linalg.norm(ex - exact) / np.linalg.norm(exact))
     # A left-going pulse would sit near z0 - t.
-    left = np.abs(zs - lo - (z0 - t_final)) < 3 * w
+    left = np.abs((zs - lo) * dx - (z0 - t_final)) < 3 * w
     left_amp = float(np.max(np.abs(ex[left]))) if left.any() else 0.0
     return {
         "ppw": ppw,

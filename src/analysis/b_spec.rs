@@ -45,9 +45,9 @@ impl BSpec {
             }
             return Ok(BSpec::Root(n));
         }
-        let r: f64 = t.parse().map_err(|_| {
-            Error::arg(flag, format!("`{t}` is not auto, rootN or a number"))
-        })?;
+        let r: f64 = t
+            .parse()
+            .map_err(|_| Error::arg(flag, format!("`{t}` is not auto, rootN or a number")))?;
         if !(r.is_finite() && r > 0.0) {
             return Err(Error::arg(flag, format!("b/Δx must be positive, got {r}")));
         }

@@ -86,7 +86,11 @@ impl LatticeSymbol {
             1,
             "lattice symbol: one E component (1-D, TMz) only"
         );
-        let centre = [cells[0] as f64 / 2.0, cells.get(1).map_or(0.0, |&c| c as f64 / 2.0), 0.0];
+        let centre = [
+            cells[0] as f64 / 2.0,
+            cells.get(1).map_or(0.0, |&c| c as f64 / 2.0),
+            0.0,
+        ];
         let row_of = |m: &crate::operator::SparseMatrix,
                       blocks: &[crate::maxwell::ComponentBlock],
                       target: &ParticleSet,

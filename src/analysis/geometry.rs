@@ -51,7 +51,10 @@ impl Geometry {
                 let names: Vec<String> = Geometry::ALL.iter().map(|g| g.name()).collect();
                 Error::arg(
                     flag,
-                    format!("unknown geometry `{text}` (expected one of {})", names.join(", ")),
+                    format!(
+                        "unknown geometry `{text}` (expected one of {})",
+                        names.join(", ")
+                    ),
                 )
             })
     }

@@ -158,8 +158,20 @@ fn run_line(scene: crate::scene::Scene, config: &LongRunConfig) -> Result<LongRu
     let q = sim.stepper.dt() / sim.stability.dt_max;
     let every = config.every.max(1);
     let norm2 = |sim: &Simulation| -> f64 {
-        let e: f64 = sim.stepper.e().iter().zip(&ew).map(|(v, w)| v * v * w).sum();
-        let h: f64 = sim.stepper.h().iter().zip(&hw).map(|(v, w)| v * v * w).sum();
+        let e: f64 = sim
+            .stepper
+            .e()
+            .iter()
+            .zip(&ew)
+            .map(|(v, w)| v * v * w)
+            .sum();
+        let h: f64 = sim
+            .stepper
+            .h()
+            .iter()
+            .zip(&hw)
+            .map(|(v, w)| v * v * w)
+            .sum();
         e + h
     };
     let mut u0 = f64::NAN;

@@ -20,7 +20,7 @@ pub use energy_growth::{measure_energy_growth, randomize_fields, EnergyGrowth};
 pub use geometry::Geometry;
 pub use long_run::{long_run, LongRunConfig, LongRunResult};
 pub use pareto::{
-    pareto_front, pareto_plot, parse_sweep_csv, predicted_work, run_point, sweep_csv,
+    pareto_front, pareto_plot, parse_sweep_csv, predicted_work, run_point, sweep_csv, ParetoFigure,
     SweepConfig, SweepPoint, SWEEP_CSV_HEADER,
 };
 pub use spectrum::{LeapfrogSpectrum, SpectrumSummary, REAL_TOLERANCE};

@@ -26,6 +26,9 @@ pub struct SweepConfig {
     pub repeats: usize,
     /// Points whose predicted work (nonzeros × steps) exceeds this are skipped.
     pub max_work: f64,
+    /// Skip rows whose inputs are still zero (the scenes' default); off steps every
+    /// row, as MEEP does.
+    pub active_set: bool,
 }
 
 /// One point: a solver at one setting.
@@ -61,6 +64,8 @@ pub struct SweepPoint {
     pub build_s: f64,
     /// Timed runs.
     pub repeats: usize,
+    /// sph-op's active set was on (always false for MEEP, which updates every cell).
+    pub active_set: bool,
     /// Why a point is missing or what is special about it.
     pub note: String,
 }
@@ -122,6 +127,7 @@ pub fn run_point(
         step_s: f64::NAN,
         build_s: f64::NAN,
         repeats: 0,
+        active_set: config.active_set,
         note: String::new(),
     };
     let work = predicted_work(config.scene, kernel, b_over_dx, ppw, courant);
@@ -139,6 +145,7 @@ pub fn run_point(
     let mut point = base;
     for r in 0..config.repeats.max(1) {
         let mut scene = config.scene.scene(&settings)?;
+        scene.time.active_set = config.active_set;
         if r > 0 {
             // The error is the same every time; evaluating it again only costs time.
             scene.reference = None;
@@ -178,16 +185,16 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
         .iter()
         .map(|p| {
             ok(p)
-                && !points.iter().any(|q| {
-                    ok(q) && q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1)
-                })
+                && !points
+                    .iter()
+                    .any(|q| ok(q) && q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1))
         })
         .collect()
 }
 
 /// The CSV header of [`sweep_csv`].
 pub const SWEEP_CSV_HEADER: &str = "scene,solver,kernel,b,b_over_dx,ppw,dx,courant,unknowns,\
-nnz,steps,rel_l2,step_s,build_s,repeats,note";
+nnz,steps,rel_l2,step_s,build_s,repeats,active_set,note";
 
 /// The points as CSV.
 pub fn sweep_csv(points: &[SweepPoint]) -> String {
@@ -195,7 +202,7 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
     s.push('\n');
     for p in points {
         s.push_str(&format!(
-            "{},{},{},{},{:.6},{},{:.6e},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{}\n",
+            "{},{},{},{},{:.6},{},{:.6e},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{},{}\n",
             p.scene,
             p.solver,
             p.kernel,
@@ -211,6 +218,7 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
             p.step_s,
             p.build_s,
             p.repeats,
+            p.active_set,
             p.note.replace([',', '\n'], ";"),
         ));
     }
@@ -229,8 +237,8 @@ pub fn parse_sweep_csv(text: &str) -> Result<Vec<SweepPoint>> {
     lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| {
-            let c: Vec<&str> = l.splitn(16, ',').collect();
-            if c.len() != 16 {
+            let c: Vec<&str> = l.splitn(17, ',').collect();
+            if c.len() != 17 {
                 return Err(Error::arg("csv", format!("bad sweep CSV line `{l}`")));
             }
             Ok(SweepPoint {
@@ -249,16 +257,35 @@ pub fn parse_sweep_csv(text: &str) -> Result<Vec<SweepPoint>> {
                 step_s: f(c[12]),
                 build_s: f(c[13]),
                 repeats: u(c[14]),
-                note: c[15].into(),
+                active_set: c[15] == "true",
+                note: c[16].into(),
             })
         })
         .collect()
 }
 
-/// Error against stepping time, log–log: one line per solver setting (kernel, b,
-/// Courant) through its ppw values, the Pareto front of the sph-op points circled in
-/// black.
-pub fn pareto_plot(points: &[SweepPoint], title: &str) -> LinePlot {
+/// Which points a Pareto figure draws, and how it styles them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParetoFigure {
+    /// Every sph-op setting and MEEP at one Courant fraction: colour by b, solid
+    /// lines for the first kernel and dashed for the others, MEEP in black.
+    Settings {
+        /// The Courant fraction drawn.
+        courant: f64,
+    },
+    /// One sph-op setting (kernel, b) and MEEP at every Courant fraction present:
+    /// colour by Courant fraction, sph-op solid, MEEP dashed.
+    Courant {
+        /// Kernel name of the sph-op setting.
+        kernel: &'static str,
+        /// b label of the sph-op setting.
+        b: &'static str,
+    },
+}
+
+/// Error against stepping time, log–log: one line per solver setting through its ppw
+/// values, and the Pareto front of the drawn sph-op points circled in black.
+pub fn pareto_plot(points: &[SweepPoint], title: &str, figure: ParetoFigure) -> LinePlot {
     let mut plot = LinePlot::new(
         title,
         "median wall time of the time stepping (s)",
@@ -266,69 +293,95 @@ pub fn pareto_plot(points: &[SweepPoint], title: &str) -> LinePlot {
     )
     .log_x(true)
     .log_y(true);
-    let mut keys: Vec<(String, String, String, String)> = Vec::new();
-    for p in points {
-        let k = (
+    let drawn: Vec<&SweepPoint> = points
+        .iter()
+        .filter(|p| p.step_s.is_finite() && p.rel_l2.is_finite())
+        .filter(|p| match figure {
+            ParetoFigure::Settings { courant } => p.courant == courant,
+            ParetoFigure::Courant { kernel, b } => {
+                p.solver == "meep" || (p.kernel == kernel && p.b == b)
+            }
+        })
+        .collect();
+    // Series keys in order of first appearance.
+    let key = |p: &SweepPoint| {
+        (
             p.solver.clone(),
             p.kernel.clone(),
             p.b.clone(),
-            format!("{}", p.courant),
-        );
+            p.courant,
+            p.active_set,
+        )
+    };
+    let mut keys = Vec::new();
+    for p in &drawn {
+        let k = key(p);
         if !keys.contains(&k) {
             keys.push(k);
         }
     }
-    let many_courants = {
-        let mut c: Vec<String> = keys.iter().map(|k| k.3.clone()).collect();
-        c.sort();
-        c.dedup();
-        c.len() > 1
-    };
-    for (n, k) in keys.iter().enumerate() {
-        let mut sel: Vec<&SweepPoint> = points
-            .iter()
-            .filter(|p| {
-                (&p.solver, &p.kernel, &p.b, &format!("{}", p.courant)) == (&k.0, &k.1, &k.2, &k.3)
-                    && p.step_s.is_finite()
-                    && p.rel_l2.is_finite()
-            })
-            .collect();
-        if sel.is_empty() {
-            continue;
+    let mut kernels: Vec<String> = Vec::new();
+    let mut bs: Vec<String> = Vec::new();
+    let mut qs: Vec<f64> = Vec::new();
+    for k in &keys {
+        if k.0 != "meep" {
+            if !kernels.contains(&k.1) {
+                kernels.push(k.1.clone());
+            }
+            if !bs.contains(&k.2) {
+                bs.push(k.2.clone());
+            }
         }
-        sel.sort_by(|a, b| a.ppw.total_cmp(&b.ppw));
-        let name = if k.0 == "meep" {
-            format!("MEEP (Yee FDTD), S = {}", k.3)
-        } else if many_courants {
-            format!("{} b={} q={}", k.1, k.2, k.3)
-        } else {
-            format!("{} b={}", k.1, k.2)
-        };
-        let style = if k.0 == "meep" {
-            SeriesStyle::Dashed
-        } else {
-            SeriesStyle::Line
-        };
-        let color = if k.0 == "meep" { [0, 0, 0] } else { palette(n) };
-        plot = plot.series(
-            Series::new(
-                name,
-                sel.iter().map(|p| p.step_s).collect(),
-                sel.iter().map(|p| p.rel_l2).collect(),
-                style,
-            )
-            .color(color),
-        );
-        plot = plot.series(
-            Series::points(
-                "",
-                sel.iter().map(|p| p.step_s).collect(),
-                sel.iter().map(|p| p.rel_l2).collect(),
-            )
-            .color(color),
-        );
+        if !qs.contains(&k.3) {
+            qs.push(k.3);
+        }
     }
-    let sph: Vec<&SweepPoint> = points.iter().filter(|p| p.solver == "sph-op").collect();
+    qs.sort_by(f64::total_cmp);
+    for k in &keys {
+        let mut sel: Vec<&&SweepPoint> = drawn.iter().filter(|p| key(p) == *k).collect();
+        sel.sort_by(|a, b| a.ppw.total_cmp(&b.ppw));
+        let meep = k.0 == "meep";
+        let full = if !meep && !k.4 { " (every row)" } else { "" };
+        let qi = qs.iter().position(|&q| q == k.3).unwrap_or(0);
+        let (name, color, style) = match figure {
+            ParetoFigure::Settings { .. } => {
+                if meep {
+                    ("MEEP (Yee FDTD)".to_string(), [0, 0, 0], SeriesStyle::Line)
+                } else {
+                    let bi = bs.iter().position(|b| *b == k.2).unwrap_or(0);
+                    let ki = kernels.iter().position(|x| *x == k.1).unwrap_or(0);
+                    (
+                        format!("{} b={}{full}", k.1, k.2),
+                        palette(bi % 7),
+                        if ki == 0 {
+                            SeriesStyle::Line
+                        } else {
+                            SeriesStyle::Dashed
+                        },
+                    )
+                }
+            }
+            ParetoFigure::Courant { .. } => {
+                if meep {
+                    (
+                        format!("MEEP (Yee FDTD), dt as q = {}", k.3),
+                        palette(qi % 7),
+                        SeriesStyle::Dashed,
+                    )
+                } else {
+                    (
+                        format!("{} b={} q={}{full}", k.1, k.2, k.3),
+                        palette(qi % 7),
+                        SeriesStyle::Line,
+                    )
+                }
+            }
+        };
+        let (x, y): (Vec<f64>, Vec<f64>) = sel.iter().map(|p| (p.step_s, p.rel_l2)).unzip();
+        plot = plot.series(Series::new(name, x.clone(), y.clone(), style).color(color));
+        plot = plot.series(Series::points("", x, y).color(color));
+    }
+    let sph: Vec<&&SweepPoint> = drawn.iter().filter(|p| p.solver == "sph-op").collect();
     let front = pareto_front(&sph.iter().map(|p| (p.step_s, p.rel_l2)).collect::<Vec<_>>());
     let (fx, fy): (Vec<f64>, Vec<f64>) = sph
         .iter()
@@ -336,5 +389,5 @@ pub fn pareto_plot(points: &[SweepPoint], title: &str) -> LinePlot {
         .filter(|(_, &f)| f)
         .map(|(p, _)| (p.step_s, p.rel_l2))
         .unzip();
-    plot.series(Series::points("sph-op Pareto front", fx, fy).color([0, 0, 0]))
+    plot.series(Series::points("sph-op Pareto front (drawn points)", fx, fy).color([0, 0, 0]))
 }

@@ -2,14 +2,24 @@
 
 use crate::maxwell::CurlOperators;
 use crate::operator::sparse_to_dense;
-use nalgebra::Complex;
+use crate::stepper::skew_defect;
+use nalgebra::{Complex, Schur, SymmetricEigen};
 use serde::Serialize;
+
+/// Relative skew defect below which a pair is decomposed as skew-adjoint (the
+/// tolerance of [`crate::stepper::stable_dt`]).
+pub const SKEW_TOLERANCE: f64 = 1e-10;
+
+/// Relative deflation threshold of the dense eigensolvers. With `f64::EPSILON` the
+/// real Schur iteration of nalgebra 0.33 can fail to deflate (observed on a collocated
+/// TMz pair); 1e-13 perturbs the eigenvalues by at most about 1e-13 ‖K‖.
+const DEFLATION: f64 = 1e-13;
 
 /// Eigenvalues below this relative imaginary part count as real (Schur rounding on a
 /// real spectrum stays many orders of magnitude below it).
 pub const REAL_TOLERANCE: f64 = 1e-7;
 
-/// The eigenvalues of the leapfrog matrix of a pair, by dense Schur decomposition.
+/// The eigenvalues of the leapfrog matrix of a pair, by dense decomposition.
 ///
 /// Leapfrog `E⁺ = E + A H`, `H⁺ = H + B E⁺` (A = C_EH, B = C_HE, dt folded in) has
 /// `E^{n+½} − 2E^{n−½} + E^{n−3/2} = −K E^{n−½}` with `K = −A B`, and equally with
@@ -19,13 +29,26 @@ pub const REAL_TOLERANCE: f64 = 1e-7;
 /// `0 ≤ λ ≤ 4`; a complex λ makes one of them leave it for *every* dt, since λ scales
 /// with dt². This is the exact stability criterion that the Lanczos or power estimate
 /// of [`crate::stepper::stable_dt`] approximates (the power estimate sees |λ|, not
-/// arg λ). Cost O(n³): for the small patches of the stress matrix only.
+/// arg λ); it cannot see defective (Jordan) eigenvalues on the unit circle, whose
+/// modes grow polynomially.
+///
+/// A skew-adjoint pair (`B = −M_H⁻¹ Aᵀ M_E` to the tolerance of
+/// [`crate::stepper::stable_dt`]) has `K` similar to the Gram matrix of
+/// `M_E^{1/2} A M_H^{−1/2}`, which is decomposed by the symmetric eigensolver (real
+/// spectrum by construction). Any other pair goes through a real Schur decomposition,
+/// capped at 100 n iterations (`converged = false` if it does not finish), with
+/// a relative deflation threshold of 1e-13. Cost O(n³):
+/// for the small patches of the stress matrix only.
 #[derive(Debug, Clone)]
 pub struct LeapfrogSpectrum {
     /// Eigenvalues of K at the operators' dt.
     pub eigenvalues: Vec<Complex<f64>>,
     /// The dt folded into the operators when the spectrum was taken.
     pub dt: f64,
+    /// `symmetric` or `schur`.
+    pub method: &'static str,
+    /// The decomposition finished.
+    pub converged: bool,
 }
 
 /// Summary numbers of a [`LeapfrogSpectrum`].
@@ -36,33 +59,79 @@ pub struct SpectrumSummary {
     /// Most negative `Re λ / max |λ|` (0 if none is negative).
     pub min_real_ratio: f64,
     /// `2 dt / √λ_max` when the spectrum is real and non-negative (to
-    /// [`REAL_TOLERANCE`]); `None` when no dt is stable.
+    /// [`REAL_TOLERANCE`]); `None` when no dt is stable or the decomposition did not
+    /// converge.
     pub dt_max: Option<f64>,
 }
 
 impl LeapfrogSpectrum {
-    /// The spectrum of `ops` at their current dt.
-    pub fn of(ops: &CurlOperators) -> Self {
+    /// The spectrum of `ops` at their current dt, with the energy weights
+    /// `e_weights = ε V_E`, `h_weights = μ V_H`.
+    pub fn of(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> Self {
         let a = sparse_to_dense(&ops.c_eh);
+        if skew_defect(ops, e_weights, h_weights) <= SKEW_TOLERANCE {
+            let mut g = a.clone();
+            for i in 0..g.nrows() {
+                for j in 0..g.ncols() {
+                    g[(i, j)] *= (e_weights[i] / h_weights[j]).sqrt();
+                }
+            }
+            let gram = if g.nrows() <= g.ncols() {
+                &g * g.transpose()
+            } else {
+                g.transpose() * &g
+            };
+            let n = gram.nrows();
+            let eig = SymmetricEigen::try_new(gram, DEFLATION, 100 * n.max(1));
+            return LeapfrogSpectrum {
+                converged: eig.is_some(),
+                // A Gram matrix is positive semi-definite: negative eigenvalues are
+                // rounding (|λ| ≲ 1e-16 max λ) and are set to 0.
+                eigenvalues: eig.map_or_else(Vec::new, |e| {
+                    e.eigenvalues
+                        .iter()
+                        .map(|&l| Complex::new(l.max(0.0), 0.0))
+                        .collect()
+                }),
+                dt: ops.dt,
+                method: "symmetric",
+            };
+        }
         let b = sparse_to_dense(&ops.c_he);
         let k = if ops.e_len() <= ops.h_len() {
             -(&a * &b)
         } else {
             -(&b * &a)
         };
+        let n = k.nrows();
+        let schur = Schur::try_new(k, DEFLATION, 100 * n.max(1));
         LeapfrogSpectrum {
-            eigenvalues: k.complex_eigenvalues().iter().copied().collect(),
+            converged: schur.is_some(),
+            eigenvalues: schur.map_or_else(Vec::new, |s| {
+                s.complex_eigenvalues().iter().copied().collect()
+            }),
             dt: ops.dt,
+            method: "schur",
         }
     }
 
     /// Largest `|λ|`.
     pub fn max_abs(&self) -> f64 {
-        self.eigenvalues.iter().map(|z| z.norm()).fold(0.0, f64::max)
+        self.eigenvalues
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max)
     }
 
     /// The summary: realness and the exact dt_max.
     pub fn summary(&self) -> SpectrumSummary {
+        if !self.converged {
+            return SpectrumSummary {
+                max_imag_ratio: f64::NAN,
+                min_real_ratio: f64::NAN,
+                dt_max: None,
+            };
+        }
         let scale = self.max_abs();
         if scale == 0.0 {
             return SpectrumSummary {

@@ -18,7 +18,8 @@ use std::time::Instant;
 /// What the stress matrix spans. [`StressConfig::default`] is the matrix of the
 /// project issue: cubic and Gaussian; b/Δx ∈ {0.6, 0.92, 1.2, auto}; all five
 /// geometries; jitter 0, 10, 20, 30 % of Δx; Courant fractions 0.5, 0.9, 0.99, 1.01;
-/// plain operators.
+/// plain operators; patches of 100 cells (1-D) and 24² cells (2-D); 4000 steps per
+/// measured run.
 #[derive(Debug, Clone)]
 pub struct StressConfig {
     /// Kernels.
@@ -43,6 +44,9 @@ pub struct StressConfig {
     pub seed: u64,
     /// Also measure the error on the validation scene of the geometry's dimension.
     pub accuracy: bool,
+    /// The Courant fraction at which the accuracy is measured (rows at other fractions
+    /// get NaN).
+    pub accuracy_courant: f64,
 }
 
 impl Default for StressConfig {
@@ -61,9 +65,10 @@ impl Default for StressConfig {
             courant: vec![0.5, 0.9, 0.99, 1.01],
             steps: 4000,
             cells_1d: 100,
-            cells_2d: 16,
+            cells_2d: 24,
             seed: 1,
             accuracy: false,
+            accuracy_courant: 0.9,
         }
     }
 }
@@ -125,7 +130,8 @@ pub struct StressRow {
     /// `spectrum_stable` and a measured energy growth of at most
     /// [`SECULAR_THRESHOLD`] per 1000 steps.
     pub stable: bool,
-    /// `ok`, `exponential` (an eigenvalue off the unit circle) or `secular` (spectrum
+    /// `ok`, `exponential` (an eigenvalue off the unit circle), `unknown` (the Schur
+    /// decomposition did not converge) or `secular` (spectrum
     /// on the unit circle but the energy grows: a defective eigenvalue, e.g. the
     /// λ = 0 Jordan block of a pair that reproduces constant and linear fields exactly
     /// on a closed line, whose fields then grow polynomially).
@@ -173,7 +179,14 @@ pub fn stress_cases(config: &StressConfig) -> Vec<StressCase> {
 /// given the case's volumes.
 pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Arrangement> {
     let dim = case.geometry.dim();
-    let cells = vec![if dim == 1 { config.cells_1d } else { config.cells_2d }; dim];
+    let cells = vec![
+        if dim == 1 {
+            config.cells_1d
+        } else {
+            config.cells_2d
+        };
+        dim
+    ];
     let mut arr = Arrangement::lattice(
         case.geometry.layout,
         case.geometry.polarization,
@@ -191,7 +204,7 @@ pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Ar
     Ok(arr)
 }
 
-/// Runs one case: assembly, the estimated and the exact dt_max, and for each Courant
+/// Runs one case (see [`StressConfig`]): assembly, the estimated and the exact dt_max, and for each Courant
 /// fraction q the exact verdict at `dt = q · dt_max(estimate)` and a measured
 /// `config.steps`-step run from random fields (on the calling thread's rayon pool).
 pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRow> {
@@ -259,7 +272,7 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
     let ops = &model.operators;
     let dx = model.arrangement.dx;
     let courant_number = |dt: f64| C0 * dt / dx;
-    let spectrum = LeapfrogSpectrum::of(ops);
+    let spectrum = LeapfrogSpectrum::of(ops, &ew, &hw);
     let summary = spectrum.summary();
     let est = model.stability;
     let mut rows = Vec::new();
@@ -277,7 +290,9 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
         let mut st = Stepper::new(o, ew.clone(), hw.clone());
         randomize_fields(&mut st, config.seed.wrapping_add(1000 + k as u64));
         let growth = measure_energy_growth(&mut st, config.steps);
-        let verdict = if !spectrum_stable {
+        let verdict = if !spectrum.converged {
+            "unknown"
+        } else if !spectrum_stable {
             "exponential"
         } else if growth.per_1000 > SECULAR_THRESHOLD {
             "secular"
@@ -379,7 +394,7 @@ pub fn run_stress(
     if config.accuracy {
         for (c, rows) in cases.iter().zip(per_case.iter_mut()) {
             for r in rows.iter_mut() {
-                if r.note.is_empty() && r.courant < 1.0 {
+                if r.note.is_empty() && r.courant == config.accuracy_courant {
                     r.rel_l2 = stress_accuracy(c, r.courant)?;
                 }
             }

@@ -60,7 +60,10 @@ impl ValidationScene {
         match text {
             "1d" | "validation_1d_pulse" => Ok(ValidationScene::Pulse1d),
             "2d" | "validation_2d_line_current_tmz" => Ok(ValidationScene::LineCurrentTmz),
-            other => Err(Error::arg(flag, format!("unknown scene `{other}` (expected 1d or 2d)"))),
+            other => Err(Error::arg(
+                flag,
+                format!("unknown scene `{other}` (expected 1d or 2d)"),
+            )),
         }
     }
 

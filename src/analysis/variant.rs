@@ -49,11 +49,14 @@ impl OperatorVariant {
                 "skew" => v.pairing = Pairing::Skew,
                 "skew_mean" => v.pairing = Pairing::SkewMean,
                 t if t.starts_with("drop=") => {
-                    let x: f64 = t[5..].parse().map_err(|_| {
-                        Error::arg(flag, format!("bad drop tolerance in `{t}`"))
-                    })?;
+                    let x: f64 = t[5..]
+                        .parse()
+                        .map_err(|_| Error::arg(flag, format!("bad drop tolerance in `{t}`")))?;
                     if !(x.is_finite() && (0.0..1.0).contains(&x)) {
-                        return Err(Error::arg(flag, format!("drop tolerance {x} not in [0, 1)")));
+                        return Err(Error::arg(
+                            flag,
+                            format!("drop tolerance {x} not in [0, 1)"),
+                        ));
                     }
                     v.drop_tolerance = x;
                 }

@@ -4,7 +4,7 @@
 use clap::Args;
 use sph_op::analysis::{BSpec, Geometry, LatticeSymbol};
 use sph_op::kernel::KernelKind;
-use sph_op::plot::{palette, LinePlot, Series};
+use sph_op::plot::{palette, LinePlot, Series, SeriesStyle};
 use sph_op::{Error, Result};
 use std::io::Write;
 use std::path::PathBuf;
@@ -35,12 +35,17 @@ pub struct DispersionArgs {
     /// Largest particles per wavelength plotted.
     #[arg(long, default_value_t = 100.0)]
     ppw_max: f64,
-    /// Also draw the semi-discrete (exact-in-time) curves, dashed.
+    /// Also mark the semi-discrete (exact-in-time) errors with dots.
     #[arg(long)]
     semi: bool,
     /// Draw |v_p/c − 1| against ppw (log–log) to this PNG file.
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    /// Draw the semi-discrete dispersion relation ω(k)·Δx/c against |k|·Δx along the
+    /// direction, to the edge of the Brillouin zone, to this PNG file (a branch that
+    /// turns down at large k has slow, spurious grid-scale waves).
+    #[arg(long, value_name = "FILE.png")]
+    branch: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -91,6 +96,27 @@ pub fn run(a: DispersionArgs) -> Result<()> {
         .log_x(true)
         .log_y(true)
         .log_floor(1e-9);
+    let kedge = if geometry.dim() == 2 {
+        // Edge of the zone [−π, π]² along the direction.
+        std::f64::consts::PI / theta.cos().abs().max(theta.sin().abs())
+    } else {
+        std::f64::consts::PI
+    };
+    let kk: Vec<f64> = (0..=200).map(|i| kedge * i as f64 / 200.0).collect();
+    let mut branch = LinePlot::new(
+        format!(
+            "Dispersion relation, {}{} (semi-discrete)",
+            geometry.name(),
+            if geometry.dim() == 2 {
+                format!(", {}° from x", a.direction)
+            } else {
+                String::new()
+            }
+        ),
+        "|k| Δx",
+        "ω Δx / c",
+    )
+    .series(Series::line("exact ω = c|k|", kk.clone(), kk.clone()).color([0, 0, 0]));
     let mut report = Vec::new();
     let mut out = std::io::stdout().lock();
     if !a.json {
@@ -114,9 +140,9 @@ pub fn run(a: DispersionArgs) -> Result<()> {
                 .collect::<String>()
         );
     }
-    let mut colour = 0;
-    for &k in &kernels {
-        for &b in &bs {
+    // Colour by b, line style by kernel (solid for the first, dashed for the others).
+    for (ki, &k) in kernels.iter().enumerate() {
+        for (bi, &b) in bs.iter().enumerate() {
             let r = match b.resolve(k, geometry.layout, geometry.dim()) {
                 Ok(r) => r,
                 Err(e) => {
@@ -131,27 +157,44 @@ pub fn run(a: DispersionArgs) -> Result<()> {
             let dt = a.courant * dt_max;
             let pts: Vec<_> = ppw.iter().map(|&p| sym.point(p, theta, dt)).collect();
             let table: Vec<_> = TABLE_PPW.iter().map(|&p| sym.point(p, theta, dt)).collect();
-            let c = palette(colour);
-            colour += 1;
+            let c = palette(bi);
+            let style = if ki == 0 {
+                SeriesStyle::Line
+            } else {
+                SeriesStyle::Dashed
+            };
             let name = format!("{} b={} ({r:.3})", k.name(), b.label());
             plot = plot.series(
-                Series::line(
+                Series::new(
                     name.clone(),
                     ppw.clone(),
                     pts.iter().map(|p| (p.leapfrog - 1.0).abs()).collect(),
+                    style,
                 )
                 .color(c),
             );
             if a.semi {
                 plot = plot.series(
-                    Series::dashed(
+                    Series::points(
                         "",
-                        ppw.clone(),
-                        pts.iter().map(|p| (p.semi_discrete - 1.0).abs()).collect(),
+                        ppw.iter().step_by(10).copied().collect(),
+                        pts.iter()
+                            .step_by(10)
+                            .map(|p| (p.semi_discrete - 1.0).abs())
+                            .collect(),
                     )
                     .color(c),
                 );
             }
+            let omega: Vec<f64> = kk
+                .iter()
+                .map(|&k| {
+                    let v = [k * theta.cos(), k * theta.sin()];
+                    let v = if geometry.dim() == 1 { [k, 0.0] } else { v };
+                    sym.s(v).re.max(0.0).sqrt() * sym.dx / sym.c
+                })
+                .collect();
+            branch = branch.series(Series::new(name.clone(), kk.clone(), omega, style).color(c));
             let cdt = sph_op::units::C0 * dt_max / sym.dx;
             if !a.json {
                 let _ = writeln!(
@@ -186,6 +229,9 @@ pub fn run(a: DispersionArgs) -> Result<()> {
     }
     if let Some(path) = &a.plot {
         plot.render_png(path, 1100, 700)?;
+    }
+    if let Some(path) = &a.branch {
+        branch.render_png(path, 1100, 700)?;
     }
     Ok(())
 }

@@ -3,7 +3,7 @@
 use clap::Args;
 use sph_op::analysis::{
     long_run, run_stress, stress_csv, BSpec, Geometry, LongRunConfig, OperatorVariant,
-    StressConfig, StressRow, SECULAR_THRESHOLD,
+    StressConfig, StressRow, SECULAR_THRESHOLD, STRESS_CSV_HEADER,
 };
 use sph_op::kernel::KernelKind;
 use sph_op::{Error, Result};
@@ -46,7 +46,7 @@ pub struct StressArgs {
     #[arg(long, default_value_t = 100)]
     cells_1d: usize,
     /// Cells per axis of the 2-D patch.
-    #[arg(long, default_value_t = 16)]
+    #[arg(long, default_value_t = 24)]
     cells_2d: usize,
     /// Seed of the jitter and of the random fields.
     #[arg(long, default_value_t = 1)]
@@ -55,9 +55,16 @@ pub struct StressArgs {
     /// current) with the case's settings and report its relative L2 error.
     #[arg(long)]
     accuracy: bool,
+    /// The Courant fraction (one of --courant) at which --accuracy runs.
+    #[arg(long, default_value_t = 0.9)]
+    accuracy_courant: f64,
     /// Write every row to this CSV file.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Merge into an existing --csv file: its rows of the same geometry, kernel, b,
+    /// jitter, variant and Courant fraction are replaced, the others kept.
+    #[arg(long)]
+    append: bool,
     /// Print a markdown table instead of the text table.
     #[arg(long)]
     markdown: bool,
@@ -143,7 +150,14 @@ pub fn run(a: StressArgs) -> Result<()> {
         cells_2d: a.cells_2d,
         seed: a.seed,
         accuracy: a.accuracy,
+        accuracy_courant: a.accuracy_courant,
     };
+    if config.accuracy && !config.courant.contains(&config.accuracy_courant) {
+        return Err(Error::arg(
+            "--accuracy-courant",
+            "must be one of the --courant fractions",
+        ));
+    }
     if config.steps < 8 || config.cells_1d < 4 || config.cells_2d < 4 {
         return Err(Error::arg(
             "--steps",
@@ -161,7 +175,13 @@ pub fn run(a: StressArgs) -> Result<()> {
         }
     })?;
     if let Some(path) = &a.csv {
-        sph_op::io::write_atomic(path, stress_csv(&rows).as_bytes())?;
+        let fresh = stress_csv(&rows);
+        let text = if a.append {
+            merge_csv(path, &fresh)?
+        } else {
+            fresh
+        };
+        sph_op::io::write_atomic(path, text.as_bytes())?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows).expect("json"));
@@ -220,6 +240,7 @@ fn print_table(rows: &[StressRow], config: &StressConfig, markdown: bool) {
                 let mark = match c.verdict.as_str() {
                     "ok" => "✓",
                     "secular" => "✗s",
+                    "unknown" => "?",
                     _ => "✗",
                 };
                 let mut s = format!("{mark} {:.1e}", c.measured_growth_per_1000);
@@ -283,6 +304,44 @@ fn print_table(rows: &[StressRow], config: &StressConfig, markdown: bool) {
     );
 }
 
+/// The key of a stress CSV line: geometry, kernel, b, jitter, variant, Courant.
+fn row_key(line: &str) -> Vec<String> {
+    let f: Vec<&str> = line.split(',').collect();
+    [0, 1, 2, 4, 5, 12]
+        .iter()
+        .map(|&i| f.get(i).copied().unwrap_or("").to_string())
+        .collect()
+}
+
+/// `fresh` merged into the CSV at `path` (see `--append`).
+fn merge_csv(path: &std::path::Path, fresh: &str) -> Result<String> {
+    let old = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(fresh.to_string()),
+        Err(e) => return Err(Error::io(path, e)),
+    };
+    let mut old_lines = old.lines();
+    if old_lines.next() != Some(STRESS_CSV_HEADER) {
+        return Err(Error::arg(
+            "--append",
+            format!("{} is not a stress CSV of this version", path.display()),
+        ));
+    }
+    let new_rows: Vec<&str> = fresh.lines().skip(1).collect();
+    let keys: Vec<Vec<String>> = new_rows.iter().map(|l| row_key(l)).collect();
+    let mut out = String::from(STRESS_CSV_HEADER);
+    out.push('\n');
+    for l in old_lines.filter(|l| !keys.contains(&row_key(l))) {
+        out.push_str(l);
+        out.push('\n');
+    }
+    for l in new_rows {
+        out.push_str(l);
+        out.push('\n');
+    }
+    Ok(out)
+}
+
 fn run_long(a: &StressArgs) -> Result<()> {
     let config = LongRunConfig {
         cells: a.long_cells,
@@ -318,8 +377,14 @@ fn run_long(a: &StressArgs) -> Result<()> {
     );
     println!(
         "  energy: max |U_n − U_0|/U_0 = {:.3e} over samples every 1000 steps; \
-         max (|E|² + |H|²)(1 − q)/(2 U_0) = {:.4} (≤ 1: the skew-adjoint bound holds)",
-        r.energy_max_relative_change, r.norm_bound_ratio
+         max (|E|² + |H|²)(1 − q)/(2 U_0) = {:.4} ({})",
+        r.energy_max_relative_change,
+        r.norm_bound_ratio,
+        if r.norm_bound_ratio <= 1.0 {
+            "≤ 1: the energy bound of a skew-adjoint pair holds"
+        } else {
+            "> 1: the energy bound is violated"
+        }
     );
     Ok(())
 }

@@ -3,8 +3,8 @@
 
 use clap::Args;
 use sph_op::analysis::{
-    pareto_front, pareto_plot, parse_sweep_csv, run_point, sweep_csv, BSpec, SweepConfig,
-    SweepPoint, ValidationScene,
+    pareto_front, pareto_plot, parse_sweep_csv, run_point, sweep_csv, BSpec, ParetoFigure,
+    SweepConfig, SweepPoint, ValidationScene,
 };
 use sph_op::kernel::KernelKind;
 use sph_op::perf::median;
@@ -42,6 +42,13 @@ pub struct SweepArgs {
     /// Do not run MEEP.
     #[arg(long)]
     no_meep: bool,
+    /// Update every row every step (no active set), as MEEP does.
+    #[arg(long)]
+    no_active_set: bool,
+    /// Keep the other rows of this scene in the CSV, replacing only rows of the same
+    /// solver, kernel, b, ppw, Courant fraction and active-set setting.
+    #[arg(long)]
+    append: bool,
     /// Python interpreter that imports meep (default: the first of python3,
     /// /usr/bin/python3 that does).
     #[arg(long)]
@@ -52,9 +59,22 @@ pub struct SweepArgs {
     /// Merge the points into this CSV (rows of the same scene are replaced).
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
-    /// Draw error against stepping time (log–log) to this PNG.
+    /// Draw error against stepping time (log–log) of every setting at Courant fraction
+    /// `--plot-courant`, with MEEP, to this PNG (from the merged CSV when --csv).
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    /// The Courant fraction drawn by --plot.
+    #[arg(long, default_value_t = 0.9)]
+    plot_courant: f64,
+    /// Draw cubic b=auto and MEEP at every Courant fraction present to this PNG.
+    #[arg(long, value_name = "FILE.png")]
+    plot_courant_study: Option<PathBuf>,
+    /// Run MEEP only (no sph-op points).
+    #[arg(long)]
+    meep_only: bool,
+    /// Run nothing: draw the figures and print the front from the --csv file.
+    #[arg(long)]
+    plot_only: bool,
     /// Print the points as JSON.
     #[arg(long)]
     json: bool,
@@ -92,6 +112,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
         courant: parse_list(&a.courant, "--courant", |s| positive(s, "--courant"))?,
         repeats: a.repeats.max(1),
         max_work: a.max_work,
+        active_set: !a.no_active_set,
     };
     if config.ppw.iter().any(|&p| p < 2.0) {
         return Err(Error::arg(
@@ -101,7 +122,15 @@ pub fn run(a: SweepArgs) -> Result<()> {
     }
     let t0 = std::time::Instant::now();
     let mut points = Vec::new();
-    for &kernel in &config.kernels {
+    if a.plot_only && a.csv.is_none() {
+        return Err(Error::arg("--plot-only", "needs --csv"));
+    }
+    let run_kernels: &[KernelKind] = if a.plot_only || a.meep_only {
+        &[]
+    } else {
+        &config.kernels
+    };
+    for &kernel in run_kernels {
         for &b in &config.b {
             for &q in &config.courant {
                 for &ppw in &config.ppw {
@@ -129,7 +158,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
             }
         }
     }
-    if !a.no_meep {
+    if !a.no_meep && !a.plot_only {
         match meep_interpreter(a.meep_python.as_deref()) {
             Some(py) => {
                 for &q in &config.courant {
@@ -164,9 +193,23 @@ pub fn run(a: SweepArgs) -> Result<()> {
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
                 Err(e) => return Err(Error::io(path, e)),
             };
-            merged.retain(|p| p.scene != scene.name());
+            let same = |p: &SweepPoint, q: &SweepPoint| {
+                (&p.scene, &p.solver, &p.kernel, &p.b, p.active_set)
+                    == (&q.scene, &q.solver, &q.kernel, &q.b, q.active_set)
+                    && p.ppw == q.ppw
+                    && p.courant == q.courant
+            };
+            if a.plot_only {
+                // Nothing new to merge.
+            } else if a.append {
+                merged.retain(|p| !points.iter().any(|q| same(p, q)));
+            } else {
+                merged.retain(|p| p.scene != scene.name());
+            }
             merged.extend(points.iter().cloned());
-            sph_op::io::write_atomic(path, sweep_csv(&merged).as_bytes())?;
+            if !a.plot_only {
+                sph_op::io::write_atomic(path, sweep_csv(&merged).as_bytes())?;
+            }
             merged
         }
         None => points.clone(),
@@ -175,16 +218,30 @@ pub fn run(a: SweepArgs) -> Result<()> {
         .into_iter()
         .filter(|p| p.scene == scene.name())
         .collect();
+    let title = match scene {
+        ValidationScene::Pulse1d => "1-D Gaussian pulse (validation_1d_pulse)",
+        ValidationScene::LineCurrentTmz => "TMz line current (validation_2d_line_current_tmz)",
+    };
     if let Some(path) = &a.plot {
-        let title = match scene {
-            ValidationScene::Pulse1d => {
-                "Error vs run time: 1-D Gaussian pulse (validation_1d_pulse)"
-            }
-            ValidationScene::LineCurrentTmz => {
-                "Error vs run time: TMz line current (validation_2d_line_current_tmz)"
-            }
-        };
-        pareto_plot(&mine, title).render_png(path, 1200, 750)?;
+        pareto_plot(
+            &mine,
+            &format!("Error vs run time: {title}, dt = {} dt_max", a.plot_courant),
+            ParetoFigure::Settings {
+                courant: a.plot_courant,
+            },
+        )
+        .render_png(path, 1200, 750)?;
+    }
+    if let Some(path) = &a.plot_courant_study {
+        pareto_plot(
+            &mine,
+            &format!("Courant fraction: {title}, cubic b = auto"),
+            ParetoFigure::Courant {
+                kernel: "cubic",
+                b: "auto",
+            },
+        )
+        .render_png(path, 1200, 750)?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&mine).expect("json"));
@@ -323,6 +380,7 @@ fn meep_point(
         step_s: median(&mut walls),
         build_s: f64::NAN,
         repeats: walls.len(),
+        active_set: false,
         note: format!(
             "meep {} Courant {s:.6} (1 thread)",
             v["meep_version"].as_str().unwrap_or("?")

@@ -93,10 +93,13 @@ pub fn correct_curl(
                 stats.empty_rows += 1;
                 continue;
             }
-            let offset = |k: usize| source.position(indices[k] as usize - cb.offset)[t.axis] - xi;
+            let offsets: Vec<f64> = indices[first..last]
+                .iter()
+                .map(|&j| source.position(j as usize - cb.offset)[t.axis] - xi)
+                .collect();
             let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
-            for k in first..last {
-                let (g, d) = (data[k] / factor, offset(k));
+            for (&v, &d) in data[first..last].iter().zip(&offsets) {
+                let g = v / factor;
                 s0 += g;
                 s1 += g * d;
                 s2 += g * d * d;
@@ -112,8 +115,8 @@ pub fn correct_curl(
                 stats.empty_rows += 1;
                 continue;
             };
-            for k in first..last {
-                data[k] *= alpha + beta * offset(k);
+            for (v, &d) in data[first..last].iter_mut().zip(&offsets) {
+                *v *= alpha + beta * d;
             }
         }
     }

@@ -9,8 +9,8 @@ mod skew;
 mod term_blocks;
 
 pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
-pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use correction::{correct_curl, Correction, CorrectionStats};
+pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
 pub use skew::{negative_adjoint, pair_operators, Pairing};
 pub use term_blocks::{all_terms, term_gradient, term_residual_stats};

@@ -37,8 +37,9 @@ impl VolumeRule {
 /// hydrodynamics*, Rep. Prog. Phys. 68 (2005) 1703, §2.2, with unit mass density:
 /// `ρ_i = Σ_j m_j W_ij`, `V_i = m_i/ρ_i`). It makes the zeroth-order condition (7),
 /// `Σ_j V_j W(x_i − x_j) = 1`, hold approximately wherever the density is smooth on the
-/// scale b_V; at the edge of a set the sum misses the outside half of the kernel and
-/// the estimate grows towards twice the nominal volume.
+/// scale b_V; at the edge of a set the sum misses the outside part of the kernel and
+/// the estimate is larger than the nominal volume (1.2 Δx at the end of a 1-D lattice
+/// for the cubic spline at b_V = Δx, where the interior value is exactly Δx).
 ///
 /// `b_v` must be large enough that every particle sees several neighbours (about Δx for
 /// the cubic spline); with b_V ≪ Δx only the self term remains and `V_i = 1/W(0)`.

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 /// The smoothing length b of a scene.
 ///
 /// - `Ratio(r)`: b = r · Δx.
-/// - `Auto`: the smallest b/Δx in [`AUTO_RANGE`] where the first-order condition (9)
+/// - `Auto`: the smallest b/Δx in `AUTO_RANGE` (0.2 to 2) where the first-order condition (9)
 ///   holds exactly on interior rows of the scene's layout (the first root of the signed
 ///   (9) residual, to 1e-6). On uniform lattices this is the narrowest consistent
 ///   kernel, the cheapest per step; with nearest neighbours only it reproduces the

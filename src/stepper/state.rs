@@ -158,7 +158,7 @@ impl Stepper {
     }
 
     /// Skips rows whose inputs are all still zero from now on (see
-    /// [`super::active_set`]); call after setting initial fields. The fields stay the
+    /// [`ActiveSet`]); call after setting initial fields. The fields stay the
     /// same as with full stepping.
     pub fn enable_active_set(&mut self) {
         self.active = Some(ActiveSet::new(
@@ -183,7 +183,7 @@ impl Stepper {
     }
 
     /// Steps with a dictionary of distinct value rows where one pays (see
-    /// [`super::value_store`]); the fields are bitwise the same. Returns the number
+    /// [`ValueDictionary`]); the fields are bitwise the same. Returns the number
     /// of dictionary entries of C_EH and C_HE (`None` where the plain values stay).
     pub fn use_value_dictionary(&mut self) -> (Option<usize>, Option<usize>) {
         let build = |m: &crate::operator::SparseMatrix| match ValueDictionary::build(m) {

@@ -1,0 +1,245 @@
+//! The stress-matrix machinery: exact spectra against the Lanczos estimate, the
+//! verdicts, the measured energy growth, the CSV, the names, SPH volumes and the long
+//! run.
+
+use sph_op::analysis::{
+    long_run, residual_roots, run_stress, stress_csv, BSpec, Geometry, LeapfrogSpectrum,
+    LongRunConfig, OperatorVariant, StressConfig, STRESS_CSV_HEADER,
+};
+use sph_op::kernel::{CubicSpline, KernelKind};
+use sph_op::maxwell::{Correction, Pairing};
+use sph_op::particles::{sph_volumes, Arrangement, Layout, Polarization, VolumeRule};
+use sph_op::scan::SmoothingLength;
+use sph_op::simulation::Model;
+use sph_op::stepper::stable_dt;
+use std::time::Instant;
+
+fn lattice_model(pol: Polarization, layout: Layout, cells: &[usize], b: f64) -> Model {
+    let arr = Arrangement::lattice(layout, pol, cells, 1.0, &vec![0.0; cells.len()]).unwrap();
+    Model::assemble(
+        arr,
+        KernelKind::Cubic,
+        b,
+        sph_op::maxwell::Medium::vacuum(),
+        0.0,
+        Instant::now(),
+    )
+}
+
+#[test]
+fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
+    for (pol, layout, cells, b) in [
+        (Polarization::OneD, Layout::Staggered, vec![60], 0.92),
+        (Polarization::TMz, Layout::Yee, vec![12, 12], 1.2),
+        (Polarization::TMz, Layout::Collocated, vec![12, 12], 0.6),
+    ] {
+        let m = lattice_model(pol, layout, &cells, b);
+        let (ew, hw) = m.energy_weights();
+        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
+        assert_eq!(spec.method, "symmetric");
+        let exact = spec.summary().dt_max.expect("real spectrum");
+        let est = stable_dt(&m.operators, &ew, &hw);
+        // Lanczos Ritz values lie below λ_max, so the estimate is never below the
+        // exact dt_max; it is within 1e-4 of it here (about 7e-5 above on the line).
+        assert!(
+            est.dt_max >= exact * (1.0 - 1e-12),
+            "{} vs {}",
+            est.dt_max,
+            exact
+        );
+        assert!(
+            est.dt_max <= exact * (1.0 + 1e-4),
+            "{} vs {}",
+            est.dt_max,
+            exact
+        );
+        assert!(spec.amplification(0.999 * exact) < 1.0 + 1e-9);
+        assert!(spec.amplification(1.001 * exact) > 1.01);
+        // The general (Schur) path gives the same spectrum.
+        let mut ops = m.operators.clone();
+        // A uniform rescaling of C_HE keeps the spectrum real but puts the defect
+        // (1e-8) above the skew tolerance, so the Schur path is taken.
+        ops.c_he
+            .data_mut()
+            .iter_mut()
+            .for_each(|v| *v *= 1.0 + 1e-8);
+        let schur = LeapfrogSpectrum::of(&ops, &ew, &hw);
+        assert_eq!(schur.method, "schur");
+        let d = schur
+            .summary()
+            .dt_max
+            .unwrap_or_else(|| panic!("{:?} {layout:?}", schur.summary()));
+        assert!((d - exact).abs() / exact < 1e-5);
+    }
+}
+
+#[test]
+fn small_stress_matrix_has_the_expected_verdicts_and_csv() {
+    let config = StressConfig {
+        kernels: vec![KernelKind::Cubic],
+        b: vec![BSpec::Ratio(0.92), BSpec::Root(1)],
+        geometries: vec![
+            Geometry::new(Polarization::OneD, Layout::Staggered),
+            Geometry::new(Polarization::OneD, Layout::Same),
+            Geometry::new(Polarization::TMz, Layout::Yee),
+        ],
+        jitter: vec![0.0, 0.2],
+        variants: vec![OperatorVariant::default()],
+        courant: vec![0.99, 1.01],
+        steps: 1500,
+        cells_1d: 40,
+        cells_2d: 10,
+        ..StressConfig::default()
+    };
+    let rows = run_stress(&config, &|_, _| {}).expect("stress");
+    assert_eq!(rows.len(), 3 * 2 * 2 * 2);
+    for r in &rows {
+        assert!(r.note.is_empty(), "{}: {}", r.geometry, r.note);
+        assert!(r.skew_defect < 1e-14);
+        // Exact and estimated dt_max agree for these skew-adjoint pairs.
+        assert!((r.dt_max_exact - r.dt_max_estimate).abs() / r.dt_max_exact < 1e-4);
+        if r.courant < 1.0 {
+            assert_eq!(r.verdict, "ok", "{r:?}");
+            assert!(r.measured_growth_per_1000.abs() < 1e-12);
+        } else {
+            assert_eq!(r.verdict, "exponential");
+            assert!(r.predicted_growth_per_1000 > 1e3);
+            assert!(r.measured_growth_per_1000 > 1.0);
+        }
+    }
+    let csv = stress_csv(&rows);
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(STRESS_CSV_HEADER));
+    assert_eq!(lines.count(), rows.len());
+    let cols = STRESS_CSV_HEADER.split(',').count();
+    assert!(csv.lines().all(|l| l.split(',').count() >= cols));
+}
+
+#[test]
+fn auto_without_a_root_is_reported_not_run() {
+    let config = StressConfig {
+        kernels: vec![KernelKind::Gaussian { sigma: 4.0 }],
+        b: vec![BSpec::Root(1)],
+        geometries: vec![Geometry::new(Polarization::OneD, Layout::Same)],
+        jitter: vec![0.0],
+        courant: vec![0.9],
+        steps: 100,
+        cells_1d: 20,
+        ..StressConfig::default()
+    };
+    let rows = run_stress(&config, &|_, _| {}).expect("stress");
+    assert_eq!(rows.len(), 1);
+    assert!(rows[0].note.contains("no root"), "{}", rows[0].note);
+    assert_eq!(rows[0].verdict, "n/a");
+}
+
+#[test]
+fn names_round_trip() {
+    for text in [
+        "plain",
+        "sph",
+        "drop=1e-3",
+        "sph+linear+skew",
+        "linear+skew_mean",
+    ] {
+        let v = OperatorVariant::parse(text, "v").unwrap();
+        assert_eq!(OperatorVariant::parse(&v.name(), "v").unwrap(), v);
+    }
+    let v = OperatorVariant::parse("sph+linear+skew_mean", "v").unwrap();
+    assert_eq!(v.volumes, VolumeRule::Sph);
+    assert_eq!(v.correction, Correction::Linear);
+    assert_eq!(v.pairing, Pairing::SkewMean);
+    assert!(OperatorVariant::parse("sph+bogus", "v").is_err());
+    assert!(OperatorVariant::parse("drop=2", "v").is_err());
+    assert_eq!(BSpec::parse("auto", "b").unwrap(), BSpec::Root(1));
+    assert_eq!(BSpec::parse("root3", "b").unwrap().label(), "root3");
+    assert_eq!(BSpec::parse("0.92", "b").unwrap().label(), "0.92");
+    assert!(BSpec::parse("root0", "b").is_err());
+    assert!(BSpec::parse("-1", "b").is_err());
+    for g in Geometry::ALL {
+        assert_eq!(Geometry::parse(&g.name(), "g").unwrap(), g);
+    }
+}
+
+#[test]
+fn first_residual_root_is_the_automatic_b() {
+    for (layout, dim) in [
+        (Layout::Staggered, 1),
+        (Layout::Yee, 2),
+        (Layout::Collocated, 2),
+    ] {
+        for kernel in [KernelKind::Cubic, KernelKind::Gaussian { sigma: 4.0 }] {
+            let roots = residual_roots(kernel, layout, dim, 2).unwrap();
+            let auto = SmoothingLength::Auto.ratio(kernel, layout, dim).unwrap();
+            assert!((roots[0] - auto).abs() < 1e-9, "{roots:?} vs {auto}");
+            assert!(roots.len() == 2 && roots[1] > roots[0] + 0.1);
+        }
+    }
+}
+
+#[test]
+fn sph_volumes_on_a_lattice() {
+    // 1-D cubic at b_V = Δx: the B-spline partition of unity gives V = Δx exactly in
+    // the interior; an end particle sees W(0) + W(Δx) = (2/3 + 1/6)/Δx and gets 1.2 Δx.
+    let arr =
+        Arrangement::lattice(Layout::Staggered, Polarization::OneD, &[40], 0.5, &[0.0]).unwrap();
+    let set = sph_volumes(&arr.sets[0], &CubicSpline, 0.5);
+    let v = set.volumes();
+    for &x in &v[3..v.len() - 3] {
+        assert!((x - 0.5).abs() < 1e-12, "{x}");
+    }
+    assert!((v[0] - 0.6).abs() < 1e-12, "end volume {}", v[0]);
+    // 2-D: the radial cubic spline's lattice sum is 1.00086 at b_V = Δx.
+    let arr =
+        Arrangement::lattice(Layout::Yee, Polarization::TMz, &[20, 20], 1.0, &[0.0, 0.0]).unwrap();
+    let set = sph_volumes(&arr.sets[0], &CubicSpline, 1.0);
+    let centre = set.nearest([10.0, 10.0, 0.0]).unwrap();
+    assert!((set.volumes()[centre] - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn long_run_stays_bounded_and_the_unremedied_correction_does_not() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let ok = long_run(&LongRunConfig {
+            cells: 100,
+            steps: 50_000,
+            ..LongRunConfig::default()
+        })
+        .unwrap();
+        assert!(ok.finite && ok.steps == 50_000);
+        assert!(
+            ok.energy_max_relative_change < 1e-12,
+            "{}",
+            ok.energy_max_relative_change
+        );
+        assert!(ok.norm_bound_ratio <= 1.0);
+        let bad = long_run(&LongRunConfig {
+            cells: 100,
+            steps: 50_000,
+            b: BSpec::Ratio(0.92),
+            jitter: 0.3,
+            variant: OperatorVariant::parse("sph+linear", "v").unwrap(),
+            ..LongRunConfig::default()
+        })
+        .unwrap();
+        assert!(
+            !bad.finite || bad.energy_max_relative_change > 1.0,
+            "{bad:?}"
+        );
+        let fixed = long_run(&LongRunConfig {
+            cells: 100,
+            steps: 50_000,
+            b: BSpec::Ratio(0.92),
+            jitter: 0.3,
+            variant: OperatorVariant::parse("sph+linear+skew_mean", "v").unwrap(),
+            ..LongRunConfig::default()
+        })
+        .unwrap();
+        assert!(fixed.finite && fixed.energy_max_relative_change < 1e-11);
+        assert!(fixed.norm_bound_ratio <= 1.0);
+    })
+}
