@@ -147,8 +147,8 @@ fn a_sweep_point_reports_its_error_time_and_work() {
     assert!(p.rel_l2.is_finite() && p.rel_l2 > 0.0 && p.rel_l2 < 2.0);
     assert!(p.step_s > 0.0 && p.build_s > 0.0);
     assert!((p.dx - std::f64::consts::PI / 10.0).abs() < 1e-12);
-    // The prediction (lattice nonzeros × steps) is close to the run's own count.
-    let actual = (p.nnz * p.steps) as f64;
+    // The prediction (lattice nonzeros × (steps + build)) is close to the run's count.
+    let actual = p.nnz as f64 * (p.steps as f64 + sph_op::analysis::BUILD_STEP_EQUIVALENTS);
     let pred = predicted_work(
         ValidationScene::Pulse1d,
         KernelKind::Cubic,

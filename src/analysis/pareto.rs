@@ -24,7 +24,7 @@ pub struct SweepConfig {
     pub courant: Vec<f64>,
     /// Timed runs per point (the median is reported).
     pub repeats: usize,
-    /// Points whose predicted work (nonzeros × steps) exceeds this are skipped.
+    /// Points whose predicted work ([`predicted_work`]) exceeds this are skipped.
     pub max_work: f64,
     /// Skip rows whose inputs are still zero (the scenes' default); off steps every
     /// row, as MEEP does.
@@ -70,9 +70,14 @@ pub struct SweepPoint {
     pub note: String,
 }
 
-/// Predicted work `nnz × steps` of a sph-op point, from the lattice symbol: nonzeros
-/// per particle of the central rows times the particle counts, steps from the lattice
-/// dt_max.
+/// Step-equivalents of the build (assembly and the Lanczos dt_max, up to 300
+/// iterations of both products), measured on the 2-D sweep: build time / time per
+/// step ≈ 430–760 over kernels, b and ppw (median about 550).
+pub const BUILD_STEP_EQUIVALENTS: f64 = 550.0;
+
+/// Predicted work `nnz × (steps + BUILD_STEP_EQUIVALENTS)` of one run of a sph-op
+/// point, from the lattice symbol: nonzeros per particle of the central rows times the
+/// particle counts, steps from the lattice dt_max.
 pub fn predicted_work(
     scene: ValidationScene,
     kernel: KernelKind,
@@ -88,7 +93,7 @@ pub fn predicted_work(
     let per_cell = sym.nnz_per_cell() as f64;
     let duration = s.time.duration.unwrap_or(0.0);
     let steps = duration / (courant * sym.dt_max(33) * dx);
-    cells * per_cell * steps
+    cells * per_cell * (steps + BUILD_STEP_EQUIVALENTS)
 }
 
 /// Runs one sph-op point `repeats` times (the error from the first run, the medians of
@@ -134,7 +139,7 @@ pub fn run_point(
     if work > config.max_work {
         return Ok(SweepPoint {
             note: format!(
-                "skipped: predicted work {work:.2e} nonzero-steps > budget {:.2e}",
+                "skipped: predicted work {work:.2e} nonzero-products > budget {:.2e}",
                 config.max_work
             ),
             ..base

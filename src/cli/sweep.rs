@@ -36,7 +36,8 @@ pub struct SweepArgs {
     /// Timed runs per point (median reported).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
-    /// Skip sph-op points whose predicted work (nonzeros × steps) exceeds this.
+    /// Skip sph-op points whose predicted work, nonzeros × (steps + 550 for assembly
+    /// and the Lanczos dt_max), exceeds this (3e9 is about 6 s per run here).
     #[arg(long, default_value_t = 3e9)]
     max_work: f64,
     /// Do not run MEEP.
