@@ -138,11 +138,18 @@ fn plot_throughput(r: &serde_json::Value, path: &Path) -> Result<()> {
         let gbs = x["throughput"]["gb_per_s"].as_f64().unwrap_or(f64::NAN);
         let dim = x["case"]["cells"].as_array().map_or(0, |v| v.len());
         let f32 = x["case"]["f32_values"].as_bool().unwrap_or(false);
+        let dict = x["case"]["dictionary"].as_bool().unwrap_or(false);
         let label = format!(
             "sph-op {}-D {}{}",
             dim,
             x["case"]["width"].as_str().unwrap_or("?"),
-            if f32 { " f32" } else { "" }
+            if f32 {
+                " f32"
+            } else if dict {
+                " dictionary"
+            } else {
+                ""
+            }
         );
         match groups.iter_mut().find(|g| g.0 == label) {
             Some(g) => {
