@@ -21,7 +21,7 @@ pub use geometry::Geometry;
 pub use long_run::{long_run, LongRunConfig, LongRunResult};
 pub use pareto::{
     pareto_front, pareto_plot, parse_sweep_csv, predicted_work, run_point, sweep_csv, ParetoFigure,
-    SweepConfig, SweepPoint, SWEEP_CSV_HEADER,
+    SweepConfig, SweepPoint, BUILD_STEP_EQUIVALENTS, SWEEP_CSV_HEADER,
 };
 pub use spectrum::{LeapfrogSpectrum, SpectrumSummary, REAL_TOLERANCE};
 pub use stress::{

@@ -333,8 +333,10 @@ pub fn pareto_plot(points: &[SweepPoint], title: &str, figure: ParetoFigure) -> 
             if !kernels.contains(&k.1) {
                 kernels.push(k.1.clone());
             }
-            if !bs.contains(&k.2) {
-                bs.push(k.2.clone());
+            // Colour per b, and a colour of its own for a run without the active set.
+            let bk = format!("{}{}", k.2, if k.4 { "" } else { " (every row)" });
+            if !bs.contains(&bk) {
+                bs.push(bk);
             }
         }
         if !qs.contains(&k.3) {
@@ -353,7 +355,8 @@ pub fn pareto_plot(points: &[SweepPoint], title: &str, figure: ParetoFigure) -> 
                 if meep {
                     ("MEEP (Yee FDTD)".to_string(), [0, 0, 0], SeriesStyle::Line)
                 } else {
-                    let bi = bs.iter().position(|b| *b == k.2).unwrap_or(0);
+                    let bk = format!("{}{full}", k.2);
+                    let bi = bs.iter().position(|b| *b == bk).unwrap_or(0);
                     let ki = kernels.iter().position(|x| *x == k.1).unwrap_or(0);
                     (
                         format!("{} b={}{full}", k.1, k.2),

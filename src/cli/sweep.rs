@@ -272,9 +272,9 @@ fn print_front(points: &[SweepPoint]) {
     let mut out = std::io::stdout().lock();
     let _ = writeln!(
         out,
-        "| kernel | b | b/Δx | ppw | dt/dt_max | rel L2 | step s | build s | MEEP rel L2 (same ppw) | MEEP step s |"
+        "| kernel | b | b/Δx | ppw | dt/dt_max | active set | rel L2 | step s | build s | MEEP rel L2 (same ppw, dt) | MEEP step s |"
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|---|");
     for p in on {
         let m = points.iter().find(|m| {
             m.solver == "meep"
@@ -286,8 +286,18 @@ fn print_front(points: &[SweepPoint]) {
         });
         let _ = writeln!(
             out,
-            "| {} | {} | {:.4} | {} | {} | {:.3e} | {:.4} | {:.4} | {} | {} |",
-            p.kernel, p.b, p.b_over_dx, p.ppw, p.courant, p.rel_l2, p.step_s, p.build_s, me, mt
+            "| {} | {} | {:.4} | {} | {} | {} | {:.3e} | {:.4} | {:.4} | {} | {} |",
+            p.kernel,
+            p.b,
+            p.b_over_dx,
+            p.ppw,
+            p.courant,
+            if p.active_set { "on" } else { "off" },
+            p.rel_l2,
+            p.step_s,
+            p.build_s,
+            me,
+            mt
         );
     }
 }
