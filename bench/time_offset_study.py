@@ -3,7 +3,7 @@
 
 Interpreter: /usr/bin/python3 (needs meep).
 
-    /work/main/target/release/sph-op step bench/scenes/line_current_ppw20.toml -q -o /tmp/sph_lc20
+    target/release/sph-op step bench/scenes/line_current_ppw20.toml -q -o /tmp/sph_lc20
     /usr/bin/python3 bench/time_offset_study.py --ppw 20 --sphop-out /tmp/sph_lc20
 
 sph-op stores E at half steps: after n steps its Ez is at (n − 1/2)·dt. MEEP stores E at

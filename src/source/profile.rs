@@ -50,7 +50,7 @@ pub enum TimeProfile {
     },
     /// `s = A sin(π f t)` on [0, 1/f], 0 elsewhere: one positive lobe of duration
     /// 1/f. The paper's 1-D pulse, eq. (15) `E_x0(t) = sin(π f0 t)`, read as a
-    /// half-sine (NOTES.md item 4).
+    /// half-sine (see the README, "Conventions and interpretations of the paper").
     HalfSine {
         /// f (Hz), > 0; the lobe lasts 1/f.
         frequency: f64,
