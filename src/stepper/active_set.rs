@@ -177,6 +177,39 @@ impl ActiveSet {
         }
     }
 
+    /// After an E update: records the E entries that turned non-zero among the rows
+    /// just updated (all rows once E is fully active) and the `driven` entries.
+    pub fn note_e_updated(&mut self, e: &[f64], driven: &[u32]) {
+        if self.h.all {
+            return;
+        }
+        if self.e.all {
+            self.note_e(0..e.len() as u32, e);
+        } else {
+            for k in 0..self.e.rows.len() {
+                let j = self.e.rows[k];
+                self.note_e(std::iter::once(j), e);
+            }
+        }
+        self.note_e(driven.iter().copied(), e);
+    }
+
+    /// After an H update: the counterpart of [`ActiveSet::note_e_updated`].
+    pub fn note_h_updated(&mut self, h: &[f64], driven: &[u32]) {
+        if self.e.all {
+            return;
+        }
+        if self.h.all {
+            self.note_h(0..h.len() as u32, h);
+        } else {
+            for k in 0..self.h.rows.len() {
+                let j = self.h.rows[k];
+                self.note_h(std::iter::once(j), h);
+            }
+        }
+        self.note_h(driven.iter().copied(), h);
+    }
+
     /// Brings the E row list up to date before an E product.
     pub fn settle_e(&mut self, c_eh: &SparseMatrix) {
         self.e.settle(c_eh);

@@ -317,18 +317,15 @@ impl Stepper {
         }
         if let Some(act) = &mut self.active {
             if !act.h.all {
+                // Only the driven entries need collecting; the updated rows are
+                // read in place.
                 self.scratch.clear();
-                if act.e.all {
-                    self.scratch.extend(0..self.e.len() as u32);
-                } else {
-                    self.scratch.extend_from_slice(&act.e.rows);
-                }
                 for d in self.drives.iter().filter(|d| d.on_e) {
                     if d.acts(d.stage_time(n, dt), n) {
                         self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
                     }
                 }
-                act.note_e(self.scratch.iter().copied(), &self.e);
+                act.note_e_updated(&self.e, &self.scratch);
             }
         }
         let u = if energy {
@@ -365,18 +362,15 @@ impl Stepper {
         }
         if let Some(act) = &mut self.active {
             if !act.e.all {
+                // Only the driven entries need collecting; the updated rows are
+                // read in place.
                 self.scratch.clear();
-                if act.h.all {
-                    self.scratch.extend(0..self.h.len() as u32);
-                } else {
-                    self.scratch.extend_from_slice(&act.h.rows);
-                }
                 for d in self.drives.iter().filter(|d| !d.on_e) {
                     if d.acts(d.stage_time(n, dt), n) {
                         self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
                     }
                 }
-                act.note_h(self.scratch.iter().copied(), &self.h);
+                act.note_h_updated(&self.h, &self.scratch);
             }
         }
         self.n += 1;
