@@ -59,11 +59,10 @@ fn model_with(
         kernel,
         b,
         Medium::vacuum(),
-        v.drop_tolerance,
-        v.correction,
-        v.pairing,
+        v.options(),
         Instant::now(),
     )
+    .expect("model assembles")
 }
 
 fn model(geometry: Geometry, kernel: KernelKind, b: f64, jitter: f64, variant: &str) -> Model {

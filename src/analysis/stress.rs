@@ -258,16 +258,17 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
     };
     let medium = Medium::vacuum();
     let v = case.variant;
-    let model = Model::assemble_with(
+    let model = match Model::assemble_with(
         arr,
         case.kernel,
         b_over_dx,
         medium,
-        v.drop_tolerance,
-        v.correction,
-        v.pairing,
+        v.options(),
         Instant::now(),
-    );
+    ) {
+        Ok(m) => m,
+        Err(e) => return vec![row(b_over_dx, e.to_string())],
+    };
     let (ew, hw) = model.energy_weights();
     let ops = &model.operators;
     let dx = model.arrangement.dx;

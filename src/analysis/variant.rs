@@ -9,7 +9,8 @@ use serde::Serialize;
 
 /// The construction options of an operator pair, written as `+`-joined tokens:
 /// `plain` (nothing), `sph` (SPH volumes), `drop=1e-3` (row-relative drop tolerance),
-/// `linear` (row-wise correction), `skew` / `skew_mean` (pairing), e.g.
+/// `linear` (row-wise correction), `global` / `global2` / `global3` (the global
+/// correction of degree 1, 2, 3), `skew` / `skew_mean` (pairing), e.g.
 /// `sph+linear+skew_mean`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OperatorVariant {
@@ -17,8 +18,10 @@ pub struct OperatorVariant {
     pub volumes: VolumeRule,
     /// Relative drop threshold of assembled entries.
     pub drop_tolerance: f64,
-    /// Row-wise correction of the derivatives.
+    /// Correction of the derivatives (row-wise or global).
     pub correction: Correction,
+    /// Degree of the global correction.
+    pub correction_degree: usize,
     /// How C_HE is related to C_EH.
     pub pairing: Pairing,
 }
@@ -29,6 +32,7 @@ impl Default for OperatorVariant {
             volumes: VolumeRule::Nominal,
             drop_tolerance: 0.0,
             correction: Correction::None,
+            correction_degree: 1,
             pairing: Pairing::Independent,
         }
     }
@@ -46,6 +50,18 @@ impl OperatorVariant {
                 "plain" | "" => {}
                 "sph" => v.volumes = VolumeRule::Sph,
                 "linear" => v.correction = Correction::Linear,
+                "global" | "global1" => {
+                    v.correction = Correction::Global;
+                    v.correction_degree = 1;
+                }
+                "global2" => {
+                    v.correction = Correction::Global;
+                    v.correction_degree = 2;
+                }
+                "global3" => {
+                    v.correction = Correction::Global;
+                    v.correction_degree = 3;
+                }
                 "skew" => v.pairing = Pairing::Skew,
                 "skew_mean" => v.pairing = Pairing::SkewMean,
                 t if t.starts_with("drop=") => {
@@ -65,7 +81,7 @@ impl OperatorVariant {
                         flag,
                         format!(
                             "unknown variant token `{other}` (expected plain, sph, drop=TOL, \
-                             linear, skew or skew_mean, joined by +)"
+                             linear, global, global2, global3, skew or skew_mean, joined by +)"
                         ),
                     ))
                 }
@@ -83,8 +99,11 @@ impl OperatorVariant {
         if self.drop_tolerance > 0.0 {
             parts.push(format!("drop={:e}", self.drop_tolerance));
         }
-        if self.correction == Correction::Linear {
-            parts.push("linear".into());
+        match (self.correction, self.correction_degree) {
+            (Correction::Linear, _) => parts.push("linear".into()),
+            (Correction::Global, 1) => parts.push("global".into()),
+            (Correction::Global, p) => parts.push(format!("global{p}")),
+            (Correction::None, _) => {}
         }
         if self.pairing != Pairing::Independent {
             parts.push(self.pairing.name().into());
@@ -96,6 +115,16 @@ impl OperatorVariant {
         }
     }
 
+    /// The assembly options of the variant (volumes are set on the particles).
+    pub fn options(&self) -> crate::simulation::OperatorOptions {
+        crate::simulation::OperatorOptions {
+            drop_tolerance: self.drop_tolerance,
+            correction: self.correction,
+            correction_degree: self.correction_degree,
+            pairing: self.pairing,
+        }
+    }
+
     /// Writes the variant into a scene's keys (`domain.volumes`, `domain.volume_b`,
     /// `kernel.drop_tolerance`, `kernel.correction`, `kernel.pairing`).
     pub fn apply_to_scene(&self, scene: &mut Scene) {
@@ -103,6 +132,7 @@ impl OperatorVariant {
         scene.domain.volume_b = VOLUME_B;
         scene.kernel.drop_tolerance = self.drop_tolerance;
         scene.kernel.correction = self.correction;
+        scene.kernel.correction_degree = self.correction_degree;
         scene.kernel.pairing = self.pairing;
     }
 }

@@ -14,6 +14,10 @@ pub enum Correction {
     /// Every row of every curl term is rescaled so that (8) and the diagonal of (9)
     /// hold exactly on that row (see [`correct_curl`]).
     Linear,
+    /// The pair is corrected as one object: exact for polynomials of degree
+    /// `kernel.correction_degree` in both directions on interior rows, and skew-adjoint
+    /// by construction (see [`super::correct_curl_global`]).
+    Global,
 }
 
 impl Correction {
@@ -22,6 +26,7 @@ impl Correction {
         match self {
             Correction::None => "none",
             Correction::Linear => "linear",
+            Correction::Global => "global",
         }
     }
 }

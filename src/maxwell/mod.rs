@@ -5,6 +5,7 @@ mod assembly;
 mod correction;
 mod curl_operators;
 mod curl_terms;
+mod global_correction;
 mod skew;
 mod term_blocks;
 
@@ -12,5 +13,8 @@ pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsist
 pub use correction::{correct_curl, Correction, CorrectionStats};
 pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
+pub use global_correction::{
+    correct_curl_global, monomials, GlobalCorrectionReport, MAX_DEGREE as MAX_CORRECTION_DEGREE,
+};
 pub use skew::{negative_adjoint, pair_operators, Pairing};
 pub use term_blocks::{all_terms, term_gradient, term_residual_stats};

@@ -12,4 +12,4 @@ pub use component::{Component, Polarization};
 pub use jitter::jitter;
 pub use layout::Layout;
 pub use particle_set::ParticleSet;
-pub use volumes::{sph_volumes, VolumeRule};
+pub use volumes::{sph_volumes, voronoi_volumes, VolumeRule};

@@ -16,6 +16,9 @@ pub enum VolumeRule {
     /// The SPH number-density estimate `V_i = 1 / Σ_j W(x_i − x_j, b_V)` over the
     /// particle's own set, j = i included (see [`sph_volumes`]).
     Sph,
+    /// The Voronoi (nearest-particle) cell of every particle within its own set, clipped
+    /// to the set's extent (see [`voronoi_volumes`]); 1-D only.
+    Voronoi,
 }
 
 impl VolumeRule {
@@ -24,6 +27,7 @@ impl VolumeRule {
         match self {
             VolumeRule::Nominal => "nominal",
             VolumeRule::Sph => "sph",
+            VolumeRule::Voronoi => "voronoi",
         }
     }
 }
@@ -67,4 +71,40 @@ pub fn sph_volumes(set: &ParticleSet, kernel: &dyn SmoothingKernel, b_v: f64) ->
         })
         .collect();
     ParticleSet::new((0..dim).map(|a| set.axis(a).to_vec()).collect(), volumes)
+}
+
+/// The set with its volumes replaced by the lengths of the 1-D Voronoi cells,
+///
+/// ```text
+/// V_i = (x_(i+1) − x_(i−1)) / 2      (positions sorted; the end cells reach the
+///                                    outermost particles' mirror, V = x_1 − x_0),
+/// ```
+/// the quadrature weights that integrate linear functions exactly away from the ends.
+/// They are the weights compatible with the global correction's first-order
+/// conditions on both sides (see [`crate::maxwell::correct_curl_global`]).
+///
+/// # Panics
+/// If the set is not one-dimensional or has fewer than two particles.
+pub fn voronoi_volumes(set: &ParticleSet) -> ParticleSet {
+    assert_eq!(set.dim(), 1, "voronoi volumes: 1-D only");
+    let x = set.axis(0);
+    let n = x.len();
+    assert!(n >= 2, "voronoi volumes: at least two particles");
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&a, &b| x[a].total_cmp(&x[b]));
+    let mut volumes = vec![0.0; n];
+    for (r, &i) in order.iter().enumerate() {
+        let left = if r == 0 {
+            x[order[1]] - x[i]
+        } else {
+            x[i] - x[order[r - 1]]
+        };
+        let right = if r + 1 == n {
+            x[i] - x[order[n - 2]]
+        } else {
+            x[order[r + 1]] - x[i]
+        };
+        volumes[i] = 0.5 * (left + right);
+    }
+    ParticleSet::new(vec![x.to_vec()], volumes)
 }

@@ -134,6 +134,10 @@ pub struct KernelSpec {
     /// (exact (8) and diagonal (9) on every row; see [`crate::maxwell::correct_curl`]).
     #[serde(default)]
     pub correction: Correction,
+    /// Polynomial degree made exact in both directions by `correction = "global"`:
+    /// 1 (default; conditions (8)–(9) on rows and columns), 2 or 3.
+    #[serde(default = "default_correction_degree")]
+    pub correction_degree: usize,
     /// `"independent"` (default), `"skew"` (C_HE = −M_H⁻¹ C_EHᵀ M_E) or `"skew_mean"`
     /// (the skew-adjoint part of the pair); see [`crate::maxwell::Pairing`].
     #[serde(default)]
@@ -148,6 +152,10 @@ fn default_sigma() -> f64 {
     4.0
 }
 
+fn default_correction_degree() -> usize {
+    1
+}
+
 impl Default for KernelSpec {
     fn default() -> Self {
         KernelSpec {
@@ -156,6 +164,7 @@ impl Default for KernelSpec {
             b: SmoothingSpec::default(),
             drop_tolerance: 0.0,
             correction: Correction::None,
+            correction_degree: default_correction_degree(),
             pairing: Pairing::Independent,
         }
     }

@@ -8,6 +8,6 @@ mod observers;
 mod run;
 
 pub use exact::ExactSolution;
-pub use model::{weights, Model};
+pub use model::{weights, Model, OperatorOptions};
 pub use observers::{Probe, ProbeRecord};
 pub use run::{ProbePhase, RunOptions, RunSummary, Simulation};

@@ -3,10 +3,10 @@
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::maxwell::{
-    assemble_curl, correct_curl, pair_operators, AssemblyReport, ComponentBlock, Correction,
-    CurlOperators, Medium, Pairing,
+    assemble_curl, correct_curl, correct_curl_global, pair_operators, AssemblyReport,
+    ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
-use crate::particles::{jitter, sph_volumes, Arrangement, VolumeRule};
+use crate::particles::{jitter, sph_volumes, voronoi_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
 use crate::scene::{Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
@@ -31,8 +31,35 @@ pub struct Model {
     pub report: Option<AssemblyReport>,
     /// dt_max and how it was found.
     pub stability: StabilityEstimate,
+    /// What the global correction did, when `kernel.correction = "global"`.
+    pub global_correction: Option<GlobalCorrectionReport>,
     /// Wall time of assembly and stability analysis (s).
     pub build_seconds: f64,
+}
+
+/// How the operator pair is built from the SPH sums.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatorOptions {
+    /// Relative drop threshold of assembled entries.
+    pub drop_tolerance: f64,
+    /// Correction of the derivatives.
+    pub correction: Correction,
+    /// Polynomial degree made exact by [`Correction::Global`].
+    pub correction_degree: usize,
+    /// How C_HE is related to C_EH (ignored by [`Correction::Global`], which is skew by
+    /// construction).
+    pub pairing: Pairing,
+}
+
+impl Default for OperatorOptions {
+    fn default() -> Self {
+        OperatorOptions {
+            drop_tolerance: 0.0,
+            correction: Correction::None,
+            correction_degree: 1,
+            pairing: Pairing::Independent,
+        }
+    }
 }
 
 /// Energy weights `ε V` (E) and `μ V` (H) per vector entry.
@@ -77,6 +104,23 @@ impl Model {
                 );
             }
         }
+        if scene.domain.volumes == VolumeRule::Voronoi {
+            if dim != 1 {
+                return Err(Error::scene(
+                    "domain.volumes",
+                    "\"voronoi\" volumes are implemented in 1-D only; use \"nominal\" or \"sph\"",
+                ));
+            }
+            for set in arrangement.sets.iter_mut() {
+                if set.len() < 2 {
+                    return Err(Error::scene(
+                        "domain.volumes",
+                        "\"voronoi\" volumes need at least two particles per set",
+                    ));
+                }
+                *set = voronoi_volumes(set);
+            }
+        }
         if scene.domain.volumes == VolumeRule::Sph {
             let k = kernel.kernel();
             let b_v = scene.domain.volume_b * scene.domain.dx;
@@ -95,16 +139,19 @@ impl Model {
             eps: crate::units::EPS0 * scene.medium.eps_r,
             mu: crate::units::MU0 * scene.medium.mu_r,
         };
-        Ok(Self::assemble_with(
+        Self::assemble_with(
             arrangement,
             kernel,
             b_over_dx,
             medium,
-            scene.kernel.drop_tolerance,
-            scene.kernel.correction,
-            scene.kernel.pairing,
+            OperatorOptions {
+                drop_tolerance: scene.kernel.drop_tolerance,
+                correction: scene.kernel.correction,
+                correction_degree: scene.kernel.correction_degree,
+                pairing: scene.kernel.pairing,
+            },
             t0,
-        ))
+        )
     }
 
     /// Assembles the operators of an arrangement and finds dt_max.
@@ -121,43 +168,59 @@ impl Model {
             kernel,
             b_over_dx,
             medium,
-            drop_tolerance,
-            Correction::None,
-            Pairing::Independent,
+            OperatorOptions {
+                drop_tolerance,
+                ..OperatorOptions::default()
+            },
             t0,
         )
+        .expect("plain SPH assembly cannot fail")
     }
 
-    /// [`Model::assemble`] followed by the row-wise `correction` of the derivatives
-    /// ([`correct_curl`]) and the `pairing` of C_HE with C_EH ([`pair_operators`]),
-    /// before dt_max is found. The consistency report describes the plain SPH sums.
-    #[allow(clippy::too_many_arguments)]
+    /// [`Model::assemble`] followed by the `correction` of the derivatives (row-wise,
+    /// [`correct_curl`], or global, [`correct_curl_global`]) and the `pairing` of C_HE
+    /// with C_EH ([`pair_operators`]), before dt_max is found. The consistency report
+    /// describes the plain SPH sums; the global correction reports its own residuals.
+    ///
+    /// # Errors
+    /// The global correction refuses particle sets on which its constraints cannot be
+    /// met (a row with too few neighbours), naming the row.
     pub fn assemble_with(
         arrangement: Arrangement,
         kernel: KernelKind,
         b_over_dx: f64,
         medium: Medium,
-        drop_tolerance: f64,
-        correction: Correction,
-        pairing: Pairing,
+        options: OperatorOptions,
         t0: Instant,
-    ) -> Model {
+    ) -> Result<Model> {
         let k = kernel.kernel();
-        let (mut operators, report) = assemble_curl(
-            &arrangement,
-            k.as_ref(),
-            b_over_dx * arrangement.dx,
-            medium,
-            drop_tolerance,
-        );
-        if correction == Correction::Linear {
-            correct_curl(&mut operators, &arrangement, medium.eps, medium.mu);
-        }
+        let b = b_over_dx * arrangement.dx;
+        let (mut operators, report) =
+            assemble_curl(&arrangement, k.as_ref(), b, medium, options.drop_tolerance);
         let ew = weights(&arrangement, &operators.e_blocks, medium.eps);
         let hw = weights(&arrangement, &operators.h_blocks, medium.mu);
-        pair_operators(&mut operators, &ew, &hw, pairing);
+        let mut global_correction = None;
+        match options.correction {
+            Correction::None => pair_operators(&mut operators, &ew, &hw, options.pairing),
+            Correction::Linear => {
+                correct_curl(&mut operators, &arrangement, medium.eps, medium.mu);
+                pair_operators(&mut operators, &ew, &hw, options.pairing);
+            }
+            Correction::Global => {
+                global_correction = Some(correct_curl_global(
+                    &mut operators,
+                    &arrangement,
+                    k.as_ref(),
+                    b,
+                    medium.eps,
+                    &ew,
+                    &hw,
+                    options.correction_degree,
+                )?);
+            }
+        }
         let stability = stable_dt(&operators, &ew, &hw);
-        Model {
+        Ok(Model {
             arrangement,
             kernel,
             b_over_dx,
@@ -165,8 +228,9 @@ impl Model {
             operators,
             report: Some(report),
             stability,
+            global_correction,
             build_seconds: t0.elapsed().as_secs_f64(),
-        }
+        })
     }
 
     /// Energy weights of E and H.

@@ -6,7 +6,7 @@ use super::model::Model;
 use super::observers::{Probe, ProbeRecord};
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
-use crate::maxwell::AssemblyReport;
+use crate::maxwell::{AssemblyReport, GlobalCorrectionReport};
 use crate::metrics::ErrorReport;
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene};
@@ -75,6 +75,8 @@ pub struct RunSummary {
     pub probe_phase: Vec<ProbePhase>,
     /// Output folder, if any.
     pub output_dir: Option<String>,
+    /// What the global correction did (`kernel.correction = "global"`), else null.
+    pub global_correction: Option<GlobalCorrectionReport>,
 }
 
 /// Phase error of one probe.
@@ -114,6 +116,8 @@ pub struct Simulation {
     pub report: Option<AssemblyReport>,
     /// dt_max.
     pub stability: StabilityEstimate,
+    /// What the global correction did, if it was applied.
+    pub global_correction: Option<GlobalCorrectionReport>,
     /// Kernel name and b/Δx.
     pub kernel_name: String,
     /// b/Δx.
@@ -174,6 +178,7 @@ impl Simulation {
             mut operators,
             report,
             stability,
+            global_correction,
             build_seconds,
         } = model;
         operators.set_dt(dt);
@@ -248,6 +253,7 @@ impl Simulation {
             arrangement,
             report,
             stability,
+            global_correction,
             kernel_name: kernel.name().to_string(),
             b_over_dx,
             stepper,
@@ -486,6 +492,7 @@ impl Simulation {
             error: error.map(|(e, _)| e),
             probe_phase,
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
+            global_correction: self.global_correction.clone(),
         };
         if let Some(dir) = &opts.out_dir {
             let text = serde_json::to_string_pretty(&summary).expect("summary serialises");

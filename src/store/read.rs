@@ -192,6 +192,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             method: "stored",
             skew_defect: f64::NAN,
         },
+        global_correction: None,
         build_seconds: t0.elapsed().as_secs_f64(),
     };
     Ok(LoadedOperators {

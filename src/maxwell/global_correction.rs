@@ -1,0 +1,689 @@
+//! The global, skew-compatible correction of the curl operators (scene key
+//! `kernel.correction = "global"`).
+//!
+//! # The problem it solves
+//! On irregular particles the plain SPH sums are skew-adjoint (stable, energy
+//! conserving) but not consistent, and the row-wise correction
+//! ([`super::correct_curl`]) is consistent but breaks the skew structure and blows up.
+//! Here the pair is corrected as one object. For every curl term pair, i.e. an E
+//! component e, an H component h and an axis a with `∂_t e ∝ ∂_a h` and
+//! `∂_t h ∝ ∂_a e`, the unknowns are the values `G_ik` of the E←H gradient on the SPH
+//! pattern, and the H←E gradient is *defined* as its negative adjoint
+//!
+//! ```text
+//! D = −M_H⁻¹ Gᵀ M_E,    D_ki = −(V_i / W_k) G_ik,
+//! ```
+//! (V_i, W_k the E and H volumes; ε and μ scale rows afterwards), so the leapfrog pair
+//! is skew-adjoint in the energy inner product for *any* G ([`super::pair_operators`]).
+//! With offsets `d_ik = y_k − x_i` and the monomials `m(d)` of degree ≤ p, both
+//! directions are made exact for polynomials of degree ≤ p on the constrained rows:
+//!
+//! ```text
+//! E row i:    Σ_k G_ik m(d_ik)             = ∂_a m(0)      (conditions (8)–(9) for p = 1)
+//! H row k:    Σ_i (V_i/W_k) G_ik m(d_ik)   = ∂_a m(0)      (the same for D, using m(−d) = ±m(d))
+//! ```
+//! Among all such G the one closest to the SPH operator G⁰ is taken,
+//! `min Σ (G_ik − G⁰_ik)² / ω_ik` with `ω_ik = W(|d_ik|, b)/W(0, b)` (so the change
+//! fades out smoothly at the edge of the support). With the constraints written as
+//! `C g = r`, the solution is `g = g⁰ + Ω Cᵀ λ` with the sparse symmetric positive
+//! definite system `(C Ω Cᵀ) λ = r − C g⁰`, whose unknowns are one multiplier vector of
+//! q = dim(monomials) entries per constrained E row and per constrained H row; it is
+//! factored with faer's sparse Cholesky (supernodal, AMD ordering).
+//!
+//! Rows whose support reaches outside the particles' bounding box are left free: a
+//! skew-adjoint pair with no boundary term cannot be exact for constants and linear
+//! functions on every row (take u = 1, v = x_a in `uᵀ M_E C_EH v = −vᵀ M_H C_HE u`), and the
+//! boundary rows absorb that mismatch, as the boundary closure of a
+//! summation-by-parts operator does. Degree p = 1 is the first-order consistency of the
+//! paper's (8)–(9) on both sides; p = 2 also cancels the quadratic moment, so the local
+//! truncation error on irregular particles is O(h²) instead of O(h).
+//!
+//! Relatives: Chiu, Wang, Hu, Jameson, SIAM J. Sci. Comput. 34 (2012) A2896
+//! (reciprocity and consistency of meshless operators); Kwan & Chan, arXiv:2411.03411
+//! (graph-Laplacian SBP operators on point clouds, without linear exactness); Hicken,
+//! Yan, Kaur, arXiv:2409.00809 (CloudSBP); Trask, Bochev, Perego, arXiv:1903.04621.
+
+use super::{e_terms, negative_adjoint, CurlOperators};
+use crate::error::{Error, Result};
+use crate::kernel::SmoothingKernel;
+use crate::particles::{Arrangement, ParticleSet};
+use faer::linalg::solvers::Solve;
+use faer::sparse::{SparseColMat, Triplet};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Largest polynomial degree the correction can impose.
+pub const MAX_DEGREE: usize = 3;
+
+/// What [`correct_curl_global`] did.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct GlobalCorrectionReport {
+    /// Polynomial degree p made exact.
+    pub degree: usize,
+    /// Curl term pairs corrected.
+    pub blocks: usize,
+    /// E rows constrained (summed over the blocks).
+    pub constrained_rows: usize,
+    /// H rows (columns of G) constrained.
+    pub constrained_columns: usize,
+    /// E and H rows left free (their support reaches the edge).
+    pub free_rows: usize,
+    /// Unknown values of G (nonzeros corrected).
+    pub values: usize,
+    /// Multipliers, the size of the constraint systems summed over the blocks.
+    pub multipliers: usize,
+    /// Nonzeros of the systems (both triangles), whether stored or applied matrix-free.
+    pub system_nnz: usize,
+    /// Wall time of the correction (s).
+    pub seconds: f64,
+    /// Largest constraint violation after the correction, over constrained E rows.
+    pub row_residual: f64,
+    /// Largest constraint violation after the correction, over constrained H rows.
+    pub column_residual: f64,
+    /// ‖G − G⁰‖ / ‖G⁰‖ (Frobenius) over all blocks.
+    pub relative_change: f64,
+}
+
+/// Exponent tuples of the monomials of degree ≤ `degree` in `dim` variables, degree 0
+/// first; the index of `x_a` (degree 1 on axis a) is `1 + a`.
+pub fn monomials(dim: usize, degree: usize) -> Vec<[u8; 3]> {
+    let mut out = Vec::new();
+    for total in 0..=degree {
+        let mut push = |e: [u8; 3]| out.push(e);
+        match dim {
+            1 => push([total as u8, 0, 0]),
+            2 => {
+                for ex in (0..=total).rev() {
+                    push([ex as u8, (total - ex) as u8, 0]);
+                }
+            }
+            _ => {
+                for ex in (0..=total).rev() {
+                    for ey in (0..=total - ex).rev() {
+                        push([ex as u8, ey as u8, (total - ex - ey) as u8]);
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The monomial values `m(d)` for the exponents `exps` into `out`.
+fn monomial_values(exps: &[[u8; 3]], d: [f64; 3], out: &mut [f64]) {
+    for (o, e) in out.iter_mut().zip(exps) {
+        *o = d[0].powi(e[0] as i32) * d[1].powi(e[1] as i32) * d[2].powi(e[2] as i32);
+    }
+}
+
+/// Whether a particle at `p` has its whole support (radius `r`) inside the box.
+fn interior(p: [f64; 3], dim: usize, lo: [f64; 3], hi: [f64; 3], r: f64) -> bool {
+    (0..dim).all(|a| p[a] - lo[a] >= r && hi[a] - p[a] >= r)
+}
+
+/// The bounding box of every set of the arrangement.
+fn bounding_box(arr: &Arrangement) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for s in &arr.sets {
+        if let Some((a, b)) = s.bounds() {
+            for d in 0..3 {
+                lo[d] = lo[d].min(a[d]);
+                hi[d] = hi[d].max(b[d]);
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// One E←H gradient block as a list of entries grouped by E row.
+struct Block {
+    /// Per E row (local index), the range of its entries in `cols`/`pos`.
+    row_ptr: Vec<usize>,
+    /// Local H index of each entry.
+    cols: Vec<usize>,
+    /// Position of each entry in `c_eh.data()`.
+    pos: Vec<usize>,
+}
+
+/// Applies the global correction of degree `degree` (1 ≤ degree ≤ [`MAX_DEGREE`]) to
+/// every E←H term of `ops` and rebuilds `C_HE = −M_H⁻¹ C_EHᵀ M_E` from the result
+/// (`e_weights = ε V_E`, `h_weights = μ V_H`). `kernel` and `b` give the weights ω of
+/// the least-squares distance; `eps` is the permittivity folded into the E rows.
+///
+/// Errors name the row that makes the constraint system infeasible (too few
+/// neighbours or a degenerate spread of them) with its position and neighbour count.
+#[allow(clippy::too_many_arguments)]
+pub fn correct_curl_global(
+    ops: &mut CurlOperators,
+    arr: &Arrangement,
+    kernel: &dyn SmoothingKernel,
+    b: f64,
+    eps: f64,
+    e_weights: &[f64],
+    h_weights: &[f64],
+    degree: usize,
+) -> Result<GlobalCorrectionReport> {
+    if !(1..=MAX_DEGREE).contains(&degree) {
+        return Err(Error::scene(
+            "kernel.correction_degree",
+            format!("must be 1, 2 or 3, got {degree}"),
+        ));
+    }
+    let t0 = Instant::now();
+    let pol = ops.polarization;
+    let dim = pol.dim();
+    let exps = monomials(dim, degree);
+    let q = exps.len();
+    let radius = kernel.support() * b;
+    let (lo, hi) = bounding_box(arr);
+    let h = arr.dx;
+    let w0 = kernel.value(0.0, b, dim);
+    let mut report = GlobalCorrectionReport {
+        degree,
+        ..Default::default()
+    };
+    let (mut change2, mut norm2) = (0.0, 0.0);
+    for t in e_terms(pol) {
+        let rb = ops.block(t.target).expect("target block");
+        let cb = ops.block(t.source).expect("source block");
+        let (xs, ys) = (&arr.sets[rb.set], &arr.sets[cb.set]);
+        let factor = f64::from(t.sign) * ops.dt / eps;
+        let block = extract_block(ops, rb.offset, rb.len, cb.offset, cb.len);
+        let target_index = 1 + t.axis;
+        let e_free: Vec<bool> = (0..rb.len)
+            .map(|i| !interior(xs.position(i), dim, lo, hi, radius))
+            .collect();
+        let h_free: Vec<bool> = (0..cb.len)
+            .map(|k| !interior(ys.position(k), dim, lo, hi, radius))
+            .collect();
+        let e_id = numbering(&e_free);
+        let h_id = numbering(&h_free);
+        let n_e = e_id.iter().flatten().count();
+        let n_h = h_id.iter().flatten().count();
+        report.constrained_rows += n_e;
+        report.constrained_columns += n_h;
+        report.free_rows += rb.len - n_e + cb.len - n_h;
+        report.values += block.cols.len();
+        report.blocks += 1;
+        let n = q * (n_e + n_h);
+        if n == 0 {
+            continue;
+        }
+        let data = ops.c_eh.data();
+        // Per entry: ω, ρ = V_i/W_k, g̃⁰ = h·G⁰, and the monomials of d/h.
+        let entries = block.cols.len();
+        let mut omega = vec![0.0; entries];
+        let mut rho = vec![0.0; entries];
+        let mut g0 = vec![0.0; entries];
+        let mut psi = vec![0.0; entries * q];
+        let (vx, vy) = (xs.volumes(), ys.volumes());
+        for (i, &v_i) in vx.iter().enumerate().take(rb.len) {
+            let p = xs.position(i);
+            for n in block.row_ptr[i]..block.row_ptr[i + 1] {
+                let k = block.cols[n];
+                let y = ys.position(k);
+                let d = [(y[0] - p[0]) / h, (y[1] - p[1]) / h, (y[2] - p[2]) / h];
+                let r =
+                    ((y[0] - p[0]).powi(2) + (y[1] - p[1]).powi(2) + (y[2] - p[2]).powi(2)).sqrt();
+                omega[n] = kernel.value(r, b, dim) / w0;
+                rho[n] = v_i / vy[k];
+                g0[n] = data[block.pos[n]] / factor * h;
+                monomial_values(&exps, d, &mut psi[n * q..(n + 1) * q]);
+            }
+        }
+        let system = System::new(q, &block, &e_id, &h_id, n_e, n_h, omega, rho, psi);
+        check_local_feasibility(
+            &system.diag,
+            q,
+            &e_id,
+            &h_id,
+            n_e,
+            xs,
+            ys,
+            &block,
+            cb.len,
+            t.target.name(),
+            t.source.name(),
+        )?;
+        let mut rhs = vec![0.0; n];
+        for m in 0..n / q {
+            rhs[m * q + target_index] = 1.0;
+        }
+        let applied = system.constraint_sums(&g0);
+        for (r, a) in rhs.iter_mut().zip(&applied) {
+            *r -= a;
+        }
+        report.multipliers += n;
+        let lambda = system.solve_direct(&rhs).map_err(|e| {
+            Error::scene(
+                "kernel.correction",
+                format!(
+                    "the global correction's constraint system for {} <- {} d/d{} could not \
+                     be factored ({e}); choose a larger kernel.b",
+                    t.target.name(),
+                    t.source.name(),
+                    super::axis_name(dim, t.axis)
+                ),
+            )
+        })?;
+        report.system_nnz += system.nnz_estimate();
+        let g = system.corrected(&g0, &lambda);
+        for (a, b) in g.iter().zip(&g0) {
+            change2 += (a - b).powi(2);
+            norm2 += b * b;
+        }
+        let data = ops.c_eh.data_mut();
+        for (&p, &v) in block.pos.iter().zip(&g) {
+            data[p] = v / h * factor;
+        }
+        // Residuals recomputed from the values written (scaled back exactly).
+        let written: Vec<f64> = block.pos.iter().map(|&p| data[p] / factor * h).collect();
+        let sums = system.constraint_sums(&written);
+        let violation = |m: usize| -> f64 {
+            (0..q)
+                .map(|s| {
+                    let target = if s == target_index { 1.0 } else { 0.0 };
+                    (sums[m * q + s] - target).abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let row_res = (0..n_e).map(violation).fold(0.0, f64::max);
+        let col_res = (n_e..n_e + n_h).map(violation).fold(0.0, f64::max);
+        report.row_residual = report.row_residual.max(row_res);
+        report.column_residual = report.column_residual.max(col_res);
+    }
+    ops.c_he = negative_adjoint(&ops.c_eh, e_weights, h_weights);
+    report.relative_change = if norm2 > 0.0 {
+        (change2 / norm2).sqrt()
+    } else {
+        0.0
+    };
+    report.seconds = t0.elapsed().as_secs_f64();
+    Ok(report)
+}
+
+/// Consecutive ids for the constrained (not free) entries.
+fn numbering(free: &[bool]) -> Vec<Option<usize>> {
+    let mut next = 0;
+    free.iter()
+        .map(|&f| {
+            if f {
+                None
+            } else {
+                next += 1;
+                Some(next - 1)
+            }
+        })
+        .collect()
+}
+
+/// The entries of the block rows `[r0, r0 + nr)` × columns `[c0, c0 + nc)` of `C_EH`.
+fn extract_block(ops: &CurlOperators, r0: usize, nr: usize, c0: usize, nc: usize) -> Block {
+    let m = &ops.c_eh;
+    let indptr = m.indptr();
+    let indptr = indptr.raw_storage();
+    let indices = m.indices();
+    let (lo, hi) = (c0 as u32, (c0 + nc) as u32);
+    let mut row_ptr = Vec::with_capacity(nr + 1);
+    row_ptr.push(0);
+    let (mut cols, mut pos) = (Vec::new(), Vec::new());
+    for i in 0..nr {
+        let span = indptr[r0 + i]..indptr[r0 + i + 1];
+        let first = span.start + indices[span.clone()].partition_point(|&j| j < lo);
+        let last = span.start + indices[span].partition_point(|&j| j < hi);
+        cols.extend(indices[first..last].iter().map(|&j| j as usize - c0));
+        pos.extend(first..last);
+        row_ptr.push(cols.len());
+    }
+    Block { row_ptr, cols, pos }
+}
+
+/// Cholesky of a small dense SPD matrix in place (lower); false if a pivot is not
+/// above `rel_tol` times the largest diagonal entry.
+fn dense_cholesky_ok(a: &mut [f64], q: usize, rel_tol: f64) -> bool {
+    let scale = (0..q).map(|s| a[s * q + s]).fold(0.0f64, f64::max);
+    if scale.is_nan() || scale <= 0.0 {
+        return false;
+    }
+    for j in 0..q {
+        let mut d = a[j * q + j];
+        for k in 0..j {
+            d -= a[j * q + k] * a[j * q + k];
+        }
+        if d.is_nan() || d <= rel_tol * scale {
+            return false;
+        }
+        let d = d.sqrt();
+        a[j * q + j] = d;
+        for i in j + 1..q {
+            let mut s = a[i * q + j];
+            for k in 0..j {
+                s -= a[i * q + k] * a[j * q + k];
+            }
+            a[i * q + j] = s / d;
+        }
+    }
+    true
+}
+
+/// Refuses a constrained row whose own q × q block is singular: too few neighbours, or
+/// neighbours that cannot tell the monomials apart (all on one line, say).
+#[allow(clippy::too_many_arguments)]
+fn check_local_feasibility(
+    diag: &[f64],
+    q: usize,
+    e_id: &[Option<usize>],
+    h_id: &[Option<usize>],
+    n_e: usize,
+    xs: &ParticleSet,
+    ys: &ParticleSet,
+    block: &Block,
+    h_len: usize,
+    e_name: &str,
+    h_name: &str,
+) -> Result<()> {
+    const REL_TOL: f64 = 1e-10;
+    let mut scratch = vec![0.0; q * q];
+    for (i, id) in e_id.iter().enumerate() {
+        if let Some(m) = id {
+            scratch.copy_from_slice(&diag[m * q * q..(m + 1) * q * q]);
+            if !dense_cholesky_ok(&mut scratch, q, REL_TOL) {
+                let count = block.row_ptr[i + 1] - block.row_ptr[i];
+                return Err(infeasible(e_name, h_name, i, xs.position(i), count, q));
+            }
+        }
+    }
+    let mut counts = vec![0usize; h_len];
+    for &k in &block.cols {
+        counts[k] += 1;
+    }
+    for (k, id) in h_id.iter().enumerate() {
+        if let Some(m) = id {
+            let m = n_e + m;
+            scratch.copy_from_slice(&diag[m * q * q..(m + 1) * q * q]);
+            if !dense_cholesky_ok(&mut scratch, q, REL_TOL) {
+                return Err(infeasible(h_name, e_name, k, ys.position(k), counts[k], q));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn infeasible(comp: &str, other: &str, index: usize, p: [f64; 3], count: usize, q: usize) -> Error {
+    Error::scene(
+        "kernel.b",
+        format!(
+            "the global correction is infeasible at {comp} particle {index} ({:.6}, {:.6}, \
+             {:.6}): {count} {other} neighbours in its support cannot fit the {q} \
+             polynomial conditions; choose a larger kernel.b",
+            p[0], p[1], p[2]
+        ),
+    )
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The constraint system `S = C Ω Cᵀ` of one block, kept matrix-free: per entry of G its
+/// weight ω, volume ratio ρ and monomials ψ = m(d/h); per constrained row the dense
+/// q × q diagonal block (for the feasibility check and the block-Jacobi preconditioner).
+///
+/// Multipliers: q per constrained E row (ids `0..n_e`), then q per constrained H row
+/// (ids `n_e..n_e + n_h`). The E row functional of entry (i, k) is ψ, the H row
+/// functional ρψ.
+struct System {
+    q: usize,
+    /// Per entry: multiplier group of its E row and of its H row (`usize::MAX`: free).
+    e_group: Vec<usize>,
+    h_group: Vec<usize>,
+    omega: Vec<f64>,
+    rho: Vec<f64>,
+    psi: Vec<f64>,
+    /// Entries of each E row (`row_ptr`), and entries grouped by H row.
+    row_ptr: Vec<usize>,
+    col_ptr: Vec<usize>,
+    col_entries: Vec<usize>,
+    n_e: usize,
+    /// Dense diagonal blocks, q × q per multiplier group, row-major.
+    diag: Vec<f64>,
+}
+
+const FREE: usize = usize::MAX;
+
+impl System {
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        q: usize,
+        block: &Block,
+        e_id: &[Option<usize>],
+        h_id: &[Option<usize>],
+        n_e: usize,
+        n_h: usize,
+        omega: Vec<f64>,
+        rho: Vec<f64>,
+        psi: Vec<f64>,
+    ) -> System {
+        let entries = block.cols.len();
+        let mut e_group = vec![FREE; entries];
+        let mut h_group = vec![FREE; entries];
+        for (i, id) in e_id.iter().enumerate() {
+            for n in block.row_ptr[i]..block.row_ptr[i + 1] {
+                e_group[n] = id.unwrap_or(FREE);
+                h_group[n] = h_id[block.cols[n]].map_or(FREE, |k| n_e + k);
+            }
+        }
+        let h_len = h_id.len();
+        let mut col_ptr = vec![0usize; h_len + 1];
+        for &k in &block.cols {
+            col_ptr[k + 1] += 1;
+        }
+        for k in 0..h_len {
+            col_ptr[k + 1] += col_ptr[k];
+        }
+        let mut fill = col_ptr.clone();
+        let mut col_entries = vec![0usize; entries];
+        for (n, &k) in block.cols.iter().enumerate() {
+            col_entries[fill[k]] = n;
+            fill[k] += 1;
+        }
+        let groups = n_e + n_h;
+        let mut diag = vec![0.0; groups * q * q];
+        for n in 0..entries {
+            let ps = &psi[n * q..(n + 1) * q];
+            for (g, scale) in [(e_group[n], 1.0), (h_group[n], rho[n])] {
+                if g == FREE {
+                    continue;
+                }
+                let w = omega[n] * scale * scale;
+                let d = &mut diag[g * q * q..(g + 1) * q * q];
+                for s in 0..q {
+                    for u in 0..q {
+                        d[s * q + u] += w * ps[s] * ps[u];
+                    }
+                }
+            }
+        }
+        System {
+            q,
+            e_group,
+            h_group,
+            omega,
+            rho,
+            psi,
+            row_ptr: block.row_ptr.clone(),
+            col_ptr,
+            col_entries,
+            n_e,
+            diag,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.diag.len() / self.q
+    }
+
+    /// Nonzeros of S: the diagonal blocks and one q × q block per entry coupling a
+    /// constrained E row with a constrained H row (twice, both triangles).
+    fn nnz_estimate(&self) -> usize {
+        let coupled = self
+            .e_group
+            .iter()
+            .zip(&self.h_group)
+            .filter(|(e, h)| **e != FREE && **h != FREE)
+            .count();
+        self.diag.len() + 2 * coupled * self.q * self.q
+    }
+
+    /// `C g`: the constraint functionals of the entry values `g`, per multiplier.
+    fn constraint_sums(&self, g: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.len()];
+        self.gather(|n| g[n], &mut out);
+        out
+    }
+
+    /// `out[group] = Σ_entries of the group (ψ or ρψ) · value(entry)`.
+    fn gather(&self, value: impl Fn(usize) -> f64 + Sync, out: &mut [f64]) {
+        let q = self.q;
+        let (e_out, h_out) = out.split_at_mut(self.n_e * q);
+        // E rows: the entries of a row are contiguous.
+        let rows = self.row_ptr.len() - 1;
+        let mut e_rows: Vec<(usize, &mut [f64])> = Vec::with_capacity(self.n_e);
+        let mut rest = e_out;
+        for i in 0..rows {
+            let start = self.row_ptr[i];
+            if start < self.row_ptr[i + 1] && self.e_group[start] != FREE {
+                let (head, tail) = std::mem::take(&mut rest).split_at_mut(q);
+                e_rows.push((i, head));
+                rest = tail;
+            }
+        }
+        e_rows.into_par_iter().for_each(|(i, o)| {
+            o.iter_mut().for_each(|v| *v = 0.0);
+            for n in self.row_ptr[i]..self.row_ptr[i + 1] {
+                let v = value(n);
+                let ps = &self.psi[n * q..(n + 1) * q];
+                for s in 0..q {
+                    o[s] += ps[s] * v;
+                }
+            }
+        });
+        h_out
+            .par_chunks_mut(q)
+            .enumerate()
+            .for_each(|(_, o)| o.iter_mut().for_each(|v| *v = 0.0));
+        let cols = self.col_ptr.len() - 1;
+        let mut h_cols: Vec<(usize, &mut [f64])> = Vec::new();
+        let mut rest = h_out;
+        for k in 0..cols {
+            let (a, b) = (self.col_ptr[k], self.col_ptr[k + 1]);
+            if a < b && self.h_group[self.col_entries[a]] != FREE {
+                let (head, tail) = std::mem::take(&mut rest).split_at_mut(q);
+                h_cols.push((k, head));
+                rest = tail;
+            }
+        }
+        h_cols.into_par_iter().for_each(|(k, o)| {
+            for &n in &self.col_entries[self.col_ptr[k]..self.col_ptr[k + 1]] {
+                let v = self.rho[n] * value(n);
+                let ps = &self.psi[n * q..(n + 1) * q];
+                for s in 0..q {
+                    o[s] += ps[s] * v;
+                }
+            }
+        });
+    }
+
+    /// `Ω Cᵀ λ` at entry n.
+    fn spread(&self, n: usize, lambda: &[f64]) -> f64 {
+        let q = self.q;
+        let ps = &self.psi[n * q..(n + 1) * q];
+        let mut t = 0.0;
+        if self.e_group[n] != FREE {
+            let g = self.e_group[n];
+            t += dot(ps, &lambda[g * q..(g + 1) * q]);
+        }
+        if self.h_group[n] != FREE {
+            let g = self.h_group[n];
+            t += self.rho[n] * dot(ps, &lambda[g * q..(g + 1) * q]);
+        }
+        self.omega[n] * t
+    }
+
+    /// `g⁰ + Ω Cᵀ λ`.
+    fn corrected(&self, g0: &[f64], lambda: &[f64]) -> Vec<f64> {
+        (0..g0.len())
+            .into_par_iter()
+            .map(|n| g0[n] + self.spread(n, lambda))
+            .collect()
+    }
+
+    /// Solves `S λ = b` by faer's sparse Cholesky factorisation (lower triangle; AMD
+    /// ordering, supernodal).
+    fn solve_direct(&self, b: &[f64]) -> std::result::Result<Vec<f64>, String> {
+        let q = self.q;
+        let n = self.len();
+        let mut triplets: Vec<Triplet<usize, usize, f64>> = Vec::new();
+        for g in 0..n / q {
+            for s in 0..q {
+                for u in 0..=s {
+                    triplets.push(Triplet::new(
+                        g * q + s,
+                        g * q + u,
+                        self.diag[(g * q + s) * q + u],
+                    ));
+                }
+            }
+        }
+        for e in 0..self.omega.len() {
+            let (ge, gh) = (self.e_group[e], self.h_group[e]);
+            if ge == FREE || gh == FREE {
+                continue;
+            }
+            let ps = &self.psi[e * q..(e + 1) * q];
+            let w = self.omega[e] * self.rho[e];
+            // gh > ge: the H groups follow the E groups, so this is the lower triangle.
+            for s in 0..q {
+                for u in 0..q {
+                    triplets.push(Triplet::new(gh * q + s, ge * q + u, w * ps[s] * ps[u]));
+                }
+            }
+        }
+        let system = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
+            .map_err(|e| format!("{e:?}"))?;
+        drop(triplets);
+        let llt = system
+            .sp_cholesky(faer::Side::Lower)
+            .map_err(|e| e.to_string())?;
+        drop(system);
+        let mut lambda = faer::Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
+        llt.solve_in_place(&mut lambda);
+        Ok((0..n).map(|i| lambda[(i, 0)]).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn monomials_are_listed_by_degree_with_the_linear_ones_at_one_plus_axis() {
+        assert_eq!(monomials(1, 3).len(), 4);
+        assert_eq!(monomials(2, 1), vec![[0, 0, 0], [1, 0, 0], [0, 1, 0]]);
+        assert_eq!(monomials(2, 2).len(), 6);
+        assert_eq!(monomials(2, 3).len(), 10);
+        let m3 = monomials(3, 1);
+        assert_eq!(m3, vec![[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]);
+        assert_eq!(monomials(3, 2).len(), 10);
+    }
+
+    #[test]
+    fn dense_cholesky_refuses_a_singular_block() {
+        let mut a = vec![1.0, 1.0, 1.0, 1.0];
+        assert!(!dense_cholesky_ok(&mut a, 2, 1e-10));
+        let mut b = vec![2.0, 1.0, 1.0, 2.0];
+        assert!(dense_cholesky_ok(&mut b, 2, 1e-10));
+    }
+}

@@ -1,0 +1,274 @@
+//! The global, skew-compatible correction (`kernel.correction = "global"`): both
+//! directions consistent on interior rows, skew-adjoint by construction (energy
+//! conserved, dt_max from Lanczos holds), convergence on jittered 1-D particles with
+//! Voronoi volumes, and clear refusals of sets it cannot correct.
+
+use sph_op::maxwell::{all_terms, term_residual_stats};
+use sph_op::scene::parse_scene;
+use sph_op::simulation::{Model, RunOptions, RunSummary, Simulation};
+use sph_op::units::C0;
+use sph_op::Error;
+use std::path::Path;
+
+fn scene(text: &str) -> sph_op::scene::Scene {
+    parse_scene(text, "<test>", Path::new(".")).expect("scene parses")
+}
+
+/// The 1-D travelling Gaussian pulse of `data/scenes/validation_1d_pulse.toml` (width
+/// 1 m on a 60 m line, compared with the exact pulse after 100 ns) at spacing `dx`.
+fn pulse_1d(dx: f64, jitter: f64, b: &str, volumes: &str, correction: &str) -> String {
+    format!(
+        r#"
+[domain]
+polarization = "1d"
+layout = "staggered"
+size = [60.0]
+dx = {dx}
+jitter = {jitter}
+volumes = "{volumes}"
+[kernel]
+name = "cubic"
+b = {b}
+correction = "{correction}"
+[time]
+duration = 1.0006922855944561e-7
+courant = 0.9
+[initial]
+center = 15.0
+width = 1.0
+direction = 1.0
+amplitude = 1.0
+[reference]
+kind = "pulse_1d"
+"#
+    )
+}
+
+fn run(text: &str) -> RunSummary {
+    let mut sim = Simulation::new(scene(text)).expect("simulation builds");
+    sim.run(&RunOptions::default()).expect("run succeeds")
+}
+
+/// A jittered TMz Yee patch, 24 × 24 cells of 0.1 m.
+fn patch_2d(jitter: f64, b: &str) -> String {
+    format!(
+        r#"
+[domain]
+polarization = "tmz"
+layout = "yee"
+size = [2.4, 2.4]
+dx = 0.1
+jitter = {jitter}
+seed = 7
+[kernel]
+name = "cubic"
+b = {b}
+correction = "global"
+[time]
+steps = 10
+"#
+    )
+}
+
+/// Worst interior (8) and (9) residuals over every term of both operators, measured
+/// on the assembled matrices (rows whose support lies inside the source set's box).
+fn worst_interior_residuals(model: &Model) -> (f64, f64) {
+    let ops = &model.operators;
+    let radius = model.kernel.kernel().support() * model.b();
+    let (mut g0, mut g1) = (0.0f64, 0.0f64);
+    for t in all_terms(ops) {
+        let (r0, r1) = term_residual_stats(
+            ops,
+            &t,
+            model.medium.eps,
+            model.medium.mu,
+            model.arrangement.set(t.target),
+            model.arrangement.set(t.source),
+            radius,
+        );
+        assert!(r1.interior_rows > 0, "term {t:?} has interior rows");
+        g0 = g0.max(r0.interior_max);
+        g1 = g1.max(r1.interior_max);
+    }
+    (g0, g1)
+}
+
+#[test]
+fn both_directions_are_first_order_consistent_on_jittered_sets() {
+    for (text, what) in [
+        (
+            pulse_1d(0.1, 0.2, "1.6", "voronoi", "global"),
+            "1-D, 20 % jitter",
+        ),
+        (patch_2d(0.2, "1.0"), "TMz yee, 20 % jitter"),
+        (patch_2d(0.3, "1.2"), "TMz yee, 30 % jitter"),
+    ] {
+        let plain = Model::build(&scene(&text.replace("\"global\"", "\"none\""))).expect("plain");
+        let (p0, p1) = worst_interior_residuals(&plain);
+        let model = Model::build(&scene(&text)).expect("corrected model builds");
+        let (c0, c1) = worst_interior_residuals(&model);
+        let report = model.global_correction.as_ref().expect("report");
+        println!(
+            "{what}: plain (8) {p0:.2e} (9) {p1:.2e}; corrected (8) {c0:.2e} (9) {c1:.2e}; \
+             rows {} columns {} free {} multipliers {} in {:.3} s, change {:.3}, skew defect {:.1e}",
+            report.constrained_rows,
+            report.constrained_columns,
+            report.free_rows,
+            report.multipliers,
+            report.seconds,
+            report.relative_change,
+            model.stability.skew_defect
+        );
+        assert!(
+            p1 > 1e-2,
+            "{what}: the plain SPH sums are inconsistent, (9) = {p1:e}"
+        );
+        assert!(c0 <= 1e-9 && c1 <= 1e-9, "{what}: (8) {c0:e}, (9) {c1:e}");
+        assert!(report.row_residual <= 1e-9 && report.column_residual <= 1e-9);
+        assert!(
+            model.stability.skew_defect <= 1e-13,
+            "{what}: skew defect {:e}",
+            model.stability.skew_defect
+        );
+    }
+}
+
+#[test]
+fn jittered_1d_pulse_converges_at_second_order_with_voronoi_volumes() {
+    let mut previous: Option<f64> = None;
+    for dx in [0.1, 0.05, 0.025] {
+        let s = run(&pulse_1d(dx, 0.2, "1.6", "voronoi", "global"));
+        let lattice = run(&pulse_1d(dx, 0.0, "1.6", "voronoi", "global"));
+        let e = s.error.as_ref().expect("reference").rel_l2;
+        let e_lattice = lattice.error.as_ref().expect("reference").rel_l2;
+        println!(
+            "dx {dx}: 20 % jitter rel L2 {e:.4e} (same operator on the lattice {e_lattice:.4e}), \
+             c dt_max/dx {:.4} (lattice {:.4}), nnz/unknown {:.2}",
+            C0 * s.dt_max / dx,
+            C0 * lattice.dt_max / dx,
+            s.nnz as f64 / s.unknowns as f64
+        );
+        assert!(
+            e <= 1.5 * e_lattice,
+            "jittered error {e} vs lattice {e_lattice}"
+        );
+        assert!(
+            s.dt_max >= 0.9 * lattice.dt_max,
+            "dt_max collapsed under jitter: {} vs {}",
+            s.dt_max,
+            lattice.dt_max
+        );
+        if let Some(coarse) = previous {
+            let order = (coarse / e).log2();
+            println!("  observed order {order:.3}");
+            assert!(order >= 1.8, "order {order}");
+        }
+        previous = Some(e);
+    }
+}
+
+#[test]
+fn plain_sph_on_the_same_jittered_particles_does_not_converge() {
+    let coarse = run(&pulse_1d(0.1, 0.2, "1.6", "voronoi", "none"));
+    let fine = run(&pulse_1d(0.05, 0.2, "1.6", "voronoi", "none"));
+    let (a, b) = (
+        coarse.error.expect("reference").rel_l2,
+        fine.error.expect("reference").rel_l2,
+    );
+    println!("plain SPH, 20 % jitter: rel L2 {a:.4e} -> {b:.4e}");
+    assert!(
+        a / b < 2.0,
+        "plain SPH improved by {} under refinement",
+        a / b
+    );
+}
+
+#[test]
+fn corrected_pair_conserves_energy_for_1e5_steps_and_stops_above_dt_max() {
+    // A closed line: 200 cells, 20 % jitter, Voronoi volumes, a pulse at the centre.
+    let text = |courant: f64| {
+        format!(
+            r#"
+[domain]
+polarization = "1d"
+size = [10.0]
+dx = 0.05
+jitter = 0.2
+volumes = "voronoi"
+[kernel]
+b = 1.6
+correction = "global"
+[time]
+steps = 100000
+courant = {courant}
+allow_unstable = true
+[initial]
+center = 5.0
+width = 0.5
+"#
+        )
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    pool.install(|| {
+        let mut sim = Simulation::new(scene(&text(0.99))).expect("builds");
+        assert_eq!(sim.stability.method, "lanczos");
+        let mut u0 = 0.0;
+        let mut worst = 0.0f64;
+        for n in 0..100_000 {
+            let u = sim.stepper.step_with_energy().expect("stable step");
+            if n == 0 {
+                u0 = u;
+            }
+            worst = worst.max(((u - u0) / u0).abs());
+        }
+        println!("global correction, 20 % jitter, 0.99 dt_max: max |U − U0|/U0 over 1e5 steps = {worst:.3e}");
+        assert!(worst <= 1e-12, "energy drift {worst:e}");
+        let mut sim = Simulation::new(scene(&text(1.02))).expect("builds");
+        let mut failure = None;
+        for _ in 0..100_000 {
+            if let Err(e) = sim.stepper.step() {
+                failure = Some(e);
+                break;
+            }
+        }
+        match failure {
+            Some(Error::NonFinite(msg)) => assert!(msg.contains("dt/dt_max = 1.0200"), "{msg}"),
+            other => panic!("expected a non-finite stop at 1.02 dt_max, got {other:?}"),
+        }
+    });
+}
+
+#[test]
+fn too_narrow_a_support_is_refused_naming_the_particle() {
+    // b = 0.6 Δx on a 30 %-jittered Yee patch: the support holds about one H particle
+    // per E row, too few for three conditions.
+    match Model::build(&scene(&patch_2d(0.3, "0.6"))) {
+        Err(Error::Scene { key, reason }) => {
+            assert_eq!(key, "kernel.b");
+            assert!(reason.contains("infeasible at"), "{reason}");
+            assert!(reason.contains("particle"), "{reason}");
+            assert!(reason.contains("neighbours"), "{reason}");
+        }
+        other => panic!("expected a kernel.b error, got {other:?}"),
+    }
+}
+
+#[test]
+fn voronoi_volumes_are_refused_in_2d_and_a_bad_degree_names_its_key() {
+    let text = patch_2d(0.1, "1.0").replace("seed = 7", "seed = 7\nvolumes = \"voronoi\"");
+    match Model::build(&scene(&text)) {
+        Err(Error::Scene { key, .. }) => assert_eq!(key, "domain.volumes"),
+        other => panic!("expected a domain.volumes error, got {other:?}"),
+    }
+    let text = patch_2d(0.1, "1.0").replace(
+        "correction = \"global\"",
+        "correction = \"global\"\ncorrection_degree = 7",
+    );
+    match Model::build(&scene(&text)) {
+        Err(Error::Scene { key, .. }) => assert_eq!(key, "kernel.correction_degree"),
+        other => panic!("expected a kernel.correction_degree error, got {other:?}"),
+    }
+}
