@@ -27,6 +27,7 @@ pub mod error;
 pub mod io;
 pub mod kernel;
 pub mod maxwell;
+pub mod memory;
 pub mod metrics;
 pub mod neighbours;
 pub mod operator;

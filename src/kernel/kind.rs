@@ -40,15 +40,10 @@ impl KernelKind {
         Ok(kind)
     }
 
-    /// Checks the parameters (σ > 0 and finite).
+    /// Checks the parameters (0 < σ ≤ [`super::MAX_SIGMA`]).
     pub fn validate(&self, flag: &str) -> Result<()> {
         if let KernelKind::Gaussian { sigma } = self {
-            if !(sigma.is_finite() && *sigma > 0.0) {
-                return Err(Error::arg(
-                    flag,
-                    format!("gaussian sigma must be a positive number, got {sigma}"),
-                ));
-            }
+            super::check_sigma(*sigma).map_err(|reason| Error::arg(flag, reason))?;
         }
         Ok(())
     }

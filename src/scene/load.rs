@@ -8,6 +8,17 @@ use std::path::Path;
 /// Parses and validates scene text. `origin` names the text in errors (a file name or
 /// `<embedded default>`); `base_dir` resolves relative file names inside the scene.
 pub fn parse_scene(text: &str, origin: &str, base_dir: &Path) -> Result<Scene> {
+    parse_scene_with(text, origin, base_dir, |_| {})
+}
+
+/// Like [`parse_scene`], with `adjust` applied between parsing and validation (the
+/// command-line overrides, e.g. `--allow-unstable`, which validation must see).
+pub fn parse_scene_with(
+    text: &str,
+    origin: &str,
+    base_dir: &Path,
+    adjust: impl FnOnce(&mut Scene),
+) -> Result<Scene> {
     let de = toml::Deserializer::new(text);
     let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
@@ -26,13 +37,19 @@ pub fn parse_scene(text: &str, origin: &str, base_dir: &Path) -> Result<Scene> {
         };
         Error::scene(key, reason)
     })?;
+    adjust(&mut scene);
     validate(&mut scene, base_dir)?;
     Ok(scene)
 }
 
 /// Reads and validates a scene file.
 pub fn load_scene(path: &Path) -> Result<Scene> {
+    load_scene_with(path, |_| {})
+}
+
+/// Like [`load_scene`], with `adjust` applied before validation.
+pub fn load_scene_with(path: &Path, adjust: impl FnOnce(&mut Scene)) -> Result<Scene> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
     let base = path.parent().unwrap_or(Path::new("."));
-    parse_scene(&text, &path.display().to_string(), base)
+    parse_scene_with(&text, &path.display().to_string(), base, adjust)
 }

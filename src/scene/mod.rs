@@ -1,13 +1,20 @@
 //! Scenes: the TOML description of a run (SI units), its validation and the embedded
 //! default.
 
+mod budget;
 mod default_scene;
+mod limits;
 mod load;
+mod particle_checks;
+mod smoothing_de;
 mod spec;
 mod validate;
 
+pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;
-pub use load::{load_scene, parse_scene};
+pub use limits::{check_dx, MAX_DX, MAX_MATERIAL, MIN_DX, MIN_MATERIAL};
+pub use load::{load_scene, load_scene_with, parse_scene, parse_scene_with};
+pub use particle_checks::COINCIDENT_FRACTION;
 pub use spec::{
     AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
     ReferenceSpec, Scene, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,

@@ -91,7 +91,7 @@ fn default_seed() -> u64 {
 }
 
 /// `b` in `[kernel]`: a number (b/Δx) or `"auto"`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum SmoothingSpec {
     /// b/Δx.
@@ -106,6 +106,12 @@ pub enum SmoothingSpec {
 pub enum AutoTag {
     /// `"auto"`.
     Auto,
+}
+
+impl<'de> Deserialize<'de> for SmoothingSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(super::smoothing_de::SmoothingVisitor)
+    }
 }
 
 impl Default for SmoothingSpec {

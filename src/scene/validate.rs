@@ -1,5 +1,6 @@
 //! Semantic checks of a parsed scene; every error names the key path.
 
+use super::limits;
 use super::spec::{ReferenceKind, Scene, SmoothingSpec, SourceKind};
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
@@ -56,10 +57,13 @@ impl Scene {
             .unwrap_or_else(|| vec![0.0; self.dim()])
     }
 
-    /// The kernel.
+    /// The kernel. An unknown name is an error of `kernel.name`, a bad σ of
+    /// `kernel.sigma`.
     pub fn kernel_kind(&self) -> Result<KernelKind> {
-        KernelKind::parse(&self.kernel.name, self.kernel.sigma, "kernel.name")
-            .map_err(|e| Error::scene("kernel.name", strip(e)))
+        KernelKind::parse(&self.kernel.name, crate::kernel::MAX_SIGMA, "kernel.name")
+            .map_err(|e| Error::scene("kernel.name", strip(e)))?;
+        KernelKind::parse(&self.kernel.name, self.kernel.sigma, "kernel.sigma")
+            .map_err(|e| Error::scene("kernel.sigma", strip(e)))
     }
 
     /// Lattice bounds `(lo, hi)` per axis.
@@ -132,12 +136,37 @@ fn inside(scene: &Scene, p: &[f64], key: &str) -> Result<()> {
     Ok(())
 }
 
+/// A scene name becomes the default output folder `out/<name>`: it must be a plain
+/// file name (no separator, not `.` or `..`, not empty, no control characters).
+fn check_name(name: &str) -> Result<()> {
+    let bad = name.is_empty()
+        || name == "."
+        || name == ".."
+        || name.len() > 200
+        || name
+            .chars()
+            .any(|c| c == '/' || c == '\\' || c.is_control());
+    if bad {
+        return Err(Error::scene(
+            "name",
+            format!(
+                "`{}` is not a plain file name (it names the output folder out/<name>: no \
+                 `/` or `\\`, not `.` or `..`, not empty, at most 200 bytes)",
+                name.escape_debug()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Checks the scene and resolves file references relative to `base_dir`.
 pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     let dim = scene.dim();
     let pol = scene.domain.polarization;
+    check_name(&scene.name)?;
     let d = &scene.domain;
     positive("domain.dx", d.dx)?;
+    limits::check_dx(d.dx)?;
     if d.size.len() != dim {
         return Err(Error::scene(
             "domain.size",
@@ -171,6 +200,7 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
                 format!("expected {dim} finite coordinates"),
             ));
         }
+        limits::check_origin(o, d.dx)?;
     }
     if !(0.0..0.5).contains(&d.jitter) {
         return Err(Error::scene(
@@ -179,6 +209,8 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
         ));
     }
     positive("domain.volume_b", d.volume_b)?;
+    crate::kernel::check_b_over_dx(d.volume_b)
+        .map_err(|reason| Error::scene("domain.volume_b", reason))?;
     scene
         .layout()
         .check_dim(dim, "domain.layout")
@@ -197,18 +229,16 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
         };
         let set = crate::io::read_particles(&path, dim, Some(d.dx.powi(dim as i32)))
             .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
+        let (lo, hi) = scene.bounds();
+        super::particle_checks::check_file_particles(&set, &lo, &hi, scene.domain.dx, &path)?;
         drop(set);
         scene.domain.particles = Some(path);
     }
 
     scene.kernel_kind()?;
     if let SmoothingSpec::Ratio(r) = scene.kernel.b {
-        if !(r.is_finite() && r > 0.0 && r <= 20.0) {
-            return Err(Error::scene(
-                "kernel.b",
-                format!("b/dx must be in (0, 20] or \"auto\", got {r}"),
-            ));
-        }
+        crate::kernel::check_b_over_dx(r)
+            .map_err(|reason| Error::scene("kernel.b", format!("{reason}; or use \"auto\"")))?;
     }
     if !(0.0..1.0).contains(&scene.kernel.drop_tolerance) {
         return Err(Error::scene(
@@ -218,6 +248,8 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     }
     positive("medium.eps_r", scene.medium.eps_r)?;
     positive("medium.mu_r", scene.medium.mu_r)?;
+    limits::check_material("medium.eps_r", scene.medium.eps_r)?;
+    limits::check_material("medium.mu_r", scene.medium.mu_r)?;
 
     let t = &scene.time;
     match (t.steps, t.duration) {
@@ -229,6 +261,12 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
         }
         (None, None) => return Err(Error::scene("time", "missing `steps` or `duration`")),
         (None, Some(dur)) => positive("time.duration", dur)?,
+        (Some(0), None) => {
+            return Err(Error::scene(
+                "time.steps",
+                "must be at least 1 (a run of 0 steps computes nothing)",
+            ))
+        }
         (Some(_), None) => {}
     }
     positive("time.courant", t.courant)?;
@@ -318,6 +356,24 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
         }
         if !(r.min_radius.is_finite() && r.min_radius >= 0.0) {
             return Err(Error::scene("reference.min_radius", "must be ≥ 0"));
+        }
+        if let Some(m) = r.max_radius {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(Error::scene(
+                    "reference.max_radius",
+                    format!("must be a positive number, got {m}"),
+                ));
+            }
+            if m <= r.min_radius {
+                return Err(Error::scene(
+                    "reference.max_radius",
+                    format!(
+                        "{m} is not above reference.min_radius = {}: no particle would be \
+                         compared",
+                        r.min_radius
+                    ),
+                ));
+            }
         }
         let first = scene.sources.first();
         let need = |ok: bool, what: &str| -> Result<()> {

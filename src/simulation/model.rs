@@ -51,21 +51,33 @@ impl Model {
         let kernel = scene.kernel_kind()?;
         let layout = scene.layout();
         let dim = scene.dim();
+        // b first: the memory estimate needs it, and it needs no particles.
+        let choice = match scene.kernel.b {
+            SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
+            SmoothingSpec::Auto(_) => SmoothingLength::Auto,
+        };
+        let b_over_dx = choice
+            .ratio(kernel, layout, dim)
+            .map_err(|e| Error::scene("kernel.b", e.to_string()))?;
         let mut arrangement = match &scene.domain.particles {
             Some(path) => {
                 let set =
                     crate::io::read_particles(path, dim, Some(scene.domain.dx.powi(dim as i32)))
                         .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
+                crate::scene::estimate(scene, kernel, b_over_dx, Some(set.len())).check(true)?;
                 Arrangement::single_set(scene.domain.polarization, set, scene.domain.dx)
             }
-            None => Arrangement::lattice(
-                layout,
-                scene.domain.polarization,
-                &scene.cells(),
-                scene.domain.dx,
-                &scene.origin(),
-            )
-            .map_err(|e| Error::scene("domain", e.to_string()))?,
+            None => {
+                crate::scene::estimate(scene, kernel, b_over_dx, None).check(false)?;
+                Arrangement::lattice(
+                    layout,
+                    scene.domain.polarization,
+                    &scene.cells(),
+                    scene.domain.dx,
+                    &scene.origin(),
+                )
+                .map_err(|e| Error::scene("domain", e.to_string()))?
+            }
         };
         if scene.domain.jitter > 0.0 {
             for (k, set) in arrangement.sets.iter_mut().enumerate() {
@@ -84,13 +96,6 @@ impl Model {
                 *set = sph_volumes(set, k.as_ref(), b_v);
             }
         }
-        let choice = match scene.kernel.b {
-            SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
-            SmoothingSpec::Auto(_) => SmoothingLength::Auto,
-        };
-        let b_over_dx = choice
-            .ratio(kernel, layout, dim)
-            .map_err(|e| Error::scene("kernel.b", e.to_string()))?;
         let medium = Medium {
             eps: crate::units::EPS0 * scene.medium.eps_r,
             mu: crate::units::MU0 * scene.medium.mu_r,
