@@ -48,6 +48,9 @@ pub enum Error {
     /// The fields became NaN or infinite.
     #[error("{0}")]
     NonFinite(String),
+    /// The run was stopped by SIGINT or SIGTERM.
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 /// Result alias of the crate.

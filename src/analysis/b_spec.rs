@@ -48,9 +48,7 @@ impl BSpec {
         let r: f64 = t
             .parse()
             .map_err(|_| Error::arg(flag, format!("`{t}` is not auto, rootN or a number")))?;
-        if !(r.is_finite() && r > 0.0) {
-            return Err(Error::arg(flag, format!("b/Δx must be positive, got {r}")));
-        }
+        crate::kernel::check_b_flag(r, flag)?;
         Ok(BSpec::Ratio(r))
     }
 

@@ -36,8 +36,8 @@ pub struct BenchArgs {
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
     /// Size of the operator file for the load/write benchmark (bytes).
-    #[arg(long, default_value_t = 1_000_000_000)]
-    io_bytes: u64,
+    #[arg(long, default_value_t = 1e9)]
+    io_bytes: f64,
     /// Internal: run one case in this process and print its JSON line.
     #[arg(long, hide = true)]
     case: Option<String>,
@@ -54,6 +54,22 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
     if !(a.seconds.is_finite() && a.seconds > 0.0) {
         return Err(Error::arg("--seconds", "must be a positive number"));
+    }
+    if !(a.io_bytes.is_finite() && a.io_bytes >= 1e6) {
+        return Err(Error::arg(
+            "--io-bytes",
+            format!("must be a number of bytes ≥ 1e6, got {}", a.io_bytes),
+        ));
+    }
+    // The writer holds a model of about the file's size, the reader the file.
+    sph_op::memory::check_budget(
+        1.5 * a.io_bytes,
+        "the operator-file benchmark's model and file",
+        "--io-bytes",
+        false,
+    )?;
+    if let Some(p) = &a.plot {
+        sph_op::plot::check_png_path(p, "--plot")?;
     }
     if let Some(name) = &a.case {
         return match name.as_str() {
@@ -373,9 +389,9 @@ fn active_set_comparison() -> Result<serde_json::Value> {
 /// another (from the page cache), so that the loader's peak memory is its own.
 fn io_benchmark(a: &BenchArgs, exe: &Path) -> Result<serde_json::Value> {
     let bytes = if a.quick {
-        a.io_bytes.min(100_000_000)
+        a.io_bytes.min(1e8) as u64
     } else {
-        a.io_bytes
+        a.io_bytes as u64
     };
     let file = std::env::temp_dir().join(format!("sph-op-bench-io-{}.sphop", std::process::id()));
     let run = |case: &str| -> Result<serde_json::Value> {
@@ -449,7 +465,7 @@ fn io_write_child(a: &BenchArgs) -> Result<()> {
         .io_file
         .clone()
         .ok_or_else(|| Error::arg("--io-file", "missing"))?;
-    let model = io_model(a.io_bytes)?;
+    let model = io_model(a.io_bytes as u64)?;
     let mut times = Vec::new();
     let mut size = 0;
     for _ in 0..a.repeats.clamp(1, 3) {

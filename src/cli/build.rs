@@ -25,7 +25,13 @@ pub fn read_scene_text(path: &Path) -> Result<(String, sph_op::scene::Scene)> {
 }
 
 pub fn run(a: BuildArgs) -> Result<()> {
+    // Refused before anything is assembled: a non-regular output, or the scene itself.
+    sph_op::io::check_output_file(&a.output).map_err(|e| Error::arg("--output", e.to_string()))?;
+    sph_op::io::check_not_input(&a.output, &[&a.scene], "--output")?;
     let (text, scene) = read_scene_text(&a.scene)?;
+    if let Some(p) = &scene.domain.particles {
+        sph_op::io::check_not_input(&a.output, &[p], "--output")?;
+    }
     let mut model = Model::build(&scene)?;
     let dt = match scene.time.dt {
         Some(dt) => {

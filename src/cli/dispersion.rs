@@ -64,6 +64,25 @@ pub fn run(a: DispersionArgs) -> Result<()> {
     if !(a.ppw_min >= 2.0 && a.ppw_max > a.ppw_min) {
         return Err(Error::arg("--ppw-min", "need 2 ≤ ppw-min < ppw-max"));
     }
+    if !a.direction.is_finite() {
+        return Err(Error::arg(
+            "--direction",
+            format!("must be a finite angle in degrees, got {}", a.direction),
+        ));
+    }
+    if !(a.ppw_min.is_finite() && a.ppw_max.is_finite() && a.ppw_max <= 1e6) {
+        return Err(Error::arg("--ppw-max", "must be a finite number ≤ 1e6"));
+    }
+    for (p, flag) in [(&a.plot, "--plot"), (&a.branch, "--branch")] {
+        if let Some(p) = p {
+            sph_op::plot::check_png_path(p, flag)?;
+        }
+    }
+    if let (Some(p), Some(q)) = (&a.plot, &a.branch) {
+        if p == q {
+            return Err(Error::arg("--branch", "is the same file as --plot"));
+        }
+    }
     let theta = a.direction.to_radians();
     let mut kernels = Vec::new();
     for k in a
@@ -72,7 +91,8 @@ pub fn run(a: DispersionArgs) -> Result<()> {
         .map(str::trim)
         .filter(|s| !s.is_empty())
     {
-        kernels.push(KernelKind::parse(k, a.sigma, "--kernels")?);
+        KernelKind::parse(k, sph_op::kernel::MAX_SIGMA, "--kernels")?;
+        kernels.push(KernelKind::parse(k, a.sigma, "--sigma")?);
     }
     let mut bs = Vec::new();
     for b in a.b.split(',').map(str::trim).filter(|s| !s.is_empty()) {

@@ -31,19 +31,48 @@ pub struct ExportArgs {
 
 pub fn run(a: ExportArgs) -> Result<()> {
     let loaded = read_operator_file(&a.file)?;
+    let target = &a.output;
+    if sph_op::io::is_inside(&a.file, target) {
+        return Err(Error::arg(
+            "--output",
+            format!(
+                "{} holds the input {}; the export replaces the folder as a whole",
+                target.display(),
+                a.file.display()
+            ),
+        ));
+    }
+    let stage = sph_op::io::StagedFolder::new(target)?;
+    let count = match write_export(&a, &loaded, stage.path()) {
+        Ok(n) => n,
+        Err(e) => {
+            stage.discard();
+            return Err(e);
+        }
+    };
+    stage.commit()?;
+    println!("exported {count} files to {}", target.display());
+    Ok(())
+}
+
+/// Writes every export file into `dir`; returns how many.
+fn write_export(
+    a: &ExportArgs,
+    loaded: &sph_op::store::LoadedOperators,
+    dir: &std::path::Path,
+) -> Result<usize> {
     let m = &loaded.model;
     let ops = &m.operators;
-    std::fs::create_dir_all(&a.output).map_err(|e| Error::io(&a.output, e))?;
     let mut written = Vec::new();
     for (name, mat) in [("C_EH", &ops.c_eh), ("C_HE", &ops.c_he)] {
         let path = match a.format {
             Format::Npz => {
-                let p = a.output.join(format!("{name}.npz"));
+                let p = dir.join(format!("{name}.npz"));
                 write_scipy_csr_npz(&p, mat)?;
                 p
             }
             Format::Mtx => {
-                let p = a.output.join(format!("{name}.mtx"));
+                let p = dir.join(format!("{name}.mtx"));
                 write_matrix_market(&p, mat)?;
                 p
             }
@@ -53,15 +82,15 @@ pub fn run(a: ExportArgs) -> Result<()> {
     for b in ops.e_blocks.iter().chain(&ops.h_blocks) {
         let set = &m.arrangement.sets[b.set];
         written.push(write_coordinates_npy(
-            &a.output,
+            dir,
             &format!("coords_{}", b.component.name()),
             set,
         )?);
     }
     let ew = weights(&m.arrangement, &ops.e_blocks, m.medium.eps);
     let hw = weights(&m.arrangement, &ops.h_blocks, m.medium.mu);
-    written.push(write_field_npy(&a.output, "energy_weights_E", &ew)?);
-    written.push(write_field_npy(&a.output, "energy_weights_H", &hw)?);
+    written.push(write_field_npy(dir, "energy_weights_E", &ew)?);
+    written.push(write_field_npy(dir, "energy_weights_H", &hw)?);
     let meta = serde_json::json!({
         "update": "E += C_EH @ H; then H += C_HE @ E (E at half steps, H at whole steps)",
         "dt": ops.dt,
@@ -76,7 +105,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
         "h_blocks": ops.h_blocks.iter().map(|b| serde_json::json!({"component": b.component.name(), "offset": b.offset, "len": b.len})).collect::<Vec<_>>(),
         "energy": "U = 0.5 * (H·(w_H*H) + E_prev·(w_E*E_next)) with w from energy_weights_*.npy",
     });
-    let meta_path = a.output.join("meta.json");
+    let meta_path = dir.join("meta.json");
     write_atomic(
         &meta_path,
         serde_json::to_string_pretty(&meta)
@@ -84,6 +113,5 @@ pub fn run(a: ExportArgs) -> Result<()> {
             .as_bytes(),
     )?;
     written.push(meta_path);
-    println!("exported {} files to {}", written.len(), a.output.display());
-    Ok(())
+    Ok(written.len())
 }

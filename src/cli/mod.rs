@@ -19,6 +19,10 @@ use sph_op::Result;
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Memory limit for the memory estimates (e.g. 4G, 512M; default: the memory the
+    /// machine has available, MemAvailable of /proc/meminfo, or SPH_OP_MAX_MEMORY).
+    #[arg(long, global = true, value_name = "BYTES")]
+    max_memory: Option<String>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -48,6 +52,9 @@ enum Command {
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
+    if let Some(m) = &cli.max_memory {
+        sph_op::memory::set_memory_limit(sph_op::memory::parse_bytes(m, "--max-memory")?);
+    }
     match cli.command {
         Command::Scan(a) => scan::run(a),
         Command::Step(a) => step::run(a),

@@ -47,7 +47,19 @@ pub struct ScanArgs {
 }
 
 pub fn run(a: ScanArgs) -> Result<()> {
-    let kernel = KernelKind::parse(&a.kernel, a.sigma, "--kernel")?;
+    KernelKind::parse(&a.kernel, sph_op::kernel::MAX_SIGMA, "--kernel")?;
+    let kernel = KernelKind::parse(&a.kernel, a.sigma, "--sigma")?;
+    if let Some(p) = &a.plot {
+        sph_op::plot::check_png_path(p, "--plot")?;
+    }
+    if let Some(p) = &a.csv {
+        sph_op::io::check_output_file(p).map_err(|e| sph_op::Error::arg("--csv", e.to_string()))?;
+        if let Some(q) = &a.plot {
+            if p == q {
+                return Err(sph_op::Error::arg("--csv", "is the same file as --plot"));
+            }
+        }
+    }
     let layout = match &a.layout {
         Some(l) => Layout::parse(l, "--layout")?,
         None if a.dim == 2 => Layout::Yee,

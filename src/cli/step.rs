@@ -1,8 +1,10 @@
 //! `sph-op step`.
 
 use clap::Args;
-use sph_op::scene::{load_scene, parse_scene, Scene, DEFAULT_SCENE};
-use sph_op::simulation::{RunOptions, RunSummary, Simulation};
+use sph_op::scene::{load_scene_with, parse_scene_with, Scene, DEFAULT_SCENE};
+use sph_op::simulation::{
+    check_scene_fits, install_interrupt_handler, RunOptions, RunSummary, Simulation,
+};
 use sph_op::store::read_operator_file;
 use sph_op::{Error, Result};
 use std::io::IsTerminal;
@@ -37,26 +39,39 @@ pub struct StepArgs {
     no_active_set: bool,
 }
 
-/// Loads the scene named on the command line or the embedded default.
-pub fn scene_from(path: Option<&Path>) -> Result<Scene> {
-    match path {
-        Some(p) => load_scene(p),
-        None => parse_scene(DEFAULT_SCENE, "<embedded default scene>", Path::new(".")),
-    }
-}
-
 pub fn run(a: StepArgs) -> Result<()> {
+    if a.steps == Some(0) {
+        return Err(Error::arg("--steps", "must be at least 1"));
+    }
     let loaded = match &a.ops {
         Some(f) => Some(read_operator_file(f)?),
         None => None,
     };
-    let mut scene = match (&loaded, &a.scene) {
-        (Some(l), None) => parse_scene(
+    // The flags that change the scene act before its validation (a Courant number
+    // above 1 is valid only with allow_unstable).
+    let (allow_unstable, no_active_set) = (a.allow_unstable, a.no_active_set);
+    let adjust = move |s: &mut Scene| {
+        if allow_unstable {
+            s.time.allow_unstable = true;
+        }
+        if no_active_set {
+            s.time.active_set = false;
+        }
+    };
+    let scene = match (&loaded, &a.scene) {
+        (Some(l), None) => parse_scene_with(
             &l.header.scene,
             &format!("scene stored in {}", a.ops.as_ref().expect("ops").display()),
             Path::new("."),
+            adjust,
         )?,
-        _ => scene_from(a.scene.as_deref())?,
+        (_, Some(p)) => load_scene_with(p, adjust)?,
+        (None, None) => parse_scene_with(
+            DEFAULT_SCENE,
+            "<embedded default scene>",
+            Path::new("."),
+            adjust,
+        )?,
     };
     if let Some(l) = &loaded {
         if scene.domain.polarization != l.header.polarization {
@@ -69,15 +84,7 @@ pub fn run(a: StepArgs) -> Result<()> {
                 ),
             ));
         }
-    }
-    if a.allow_unstable {
-        scene.time.allow_unstable = true;
-    }
-    if a.no_active_set {
-        scene.time.active_set = false;
-    }
-    if a.steps == Some(0) {
-        return Err(Error::arg("--steps", "must be at least 1"));
+        check_scene_fits(&scene, &l.model.arrangement)?;
     }
     let out = a
         .out
@@ -91,7 +98,9 @@ pub fn run(a: StepArgs) -> Result<()> {
         steps: a.steps,
         out_dir: Some(out),
         progress: !a.quiet && !a.json && std::io::stderr().is_terminal(),
+        inputs: a.scene.iter().chain(&a.ops).cloned().collect(),
     };
+    install_interrupt_handler();
     let summary = sim.run(&opts)?;
     if a.json {
         println!(
@@ -134,6 +143,15 @@ fn print_report(s: &RunSummary) {
         );
     }
     if let Some(d) = &s.output_dir {
-        println!("  outputs in {d}/ (summary.json, probes.csv, snapshots/)");
+        let mut shown: Vec<String> = s
+            .files
+            .iter()
+            .filter(|f| !f.starts_with("coords_"))
+            .cloned()
+            .collect();
+        if s.snapshots > 0 {
+            shown.push(format!("{} snapshot steps in snapshots/", s.snapshots));
+        }
+        println!("  outputs in {d}/ ({})", shown.join(", "));
     }
 }

@@ -124,7 +124,8 @@ pub fn run(a: StressArgs) -> Result<()> {
     let sigma = a.sigma;
     let config = StressConfig {
         kernels: list(&a.kernels, "--kernels", |s, f| {
-            KernelKind::parse(s, sigma, f)
+            KernelKind::parse(s, sph_op::kernel::MAX_SIGMA, f)?;
+            KernelKind::parse(s, sigma, "--sigma")
         })?,
         b: list(&a.b, "--b", BSpec::parse)?,
         geometries: list(&a.geometries, "--geometries", Geometry::parse)?,
@@ -158,12 +159,7 @@ pub fn run(a: StressArgs) -> Result<()> {
             "must be one of the --courant fractions",
         ));
     }
-    if config.steps < 8 || config.cells_1d < 4 || config.cells_2d < 4 {
-        return Err(Error::arg(
-            "--steps",
-            "need at least 8 steps and 4 cells per axis",
-        ));
-    }
+    check_sizes(&config)?;
     let t0 = std::time::Instant::now();
     let quiet = a.json;
     let rows = run_stress(&config, &|done, total| {
@@ -342,6 +338,47 @@ fn merge_csv(path: &std::path::Path, fresh: &str) -> Result<String> {
     Ok(out)
 }
 
+/// Largest cells of the 1-D patch (the exact spectrum is a dense eigenproblem of the
+/// whole patch, O(n³) in time).
+const MAX_CELLS_1D: usize = 2000;
+/// Largest cells per axis of the 2-D patch (likewise).
+const MAX_CELLS_2D: usize = 48;
+/// Largest steps per energy run.
+const MAX_STEPS: usize = 100_000_000;
+
+/// Bounds of the sizes, each naming its flag, then the memory estimate of the largest
+/// case (the exact spectrum's dense matrix of the 2-D patch).
+fn check_sizes(c: &StressConfig) -> Result<()> {
+    let range = |flag: &str, v: usize, lo: usize, hi: usize, what: &str| {
+        if (lo..=hi).contains(&v) {
+            Ok(())
+        } else {
+            Err(Error::arg(flag, format!("{v} {what}: must be in [{lo}, {hi}]")))
+        }
+    };
+    range("--steps", c.steps, 8, MAX_STEPS, "steps")?;
+    range("--cells-1d", c.cells_1d, 4, MAX_CELLS_1D, "cells")?;
+    range("--cells-2d", c.cells_2d, 4, MAX_CELLS_2D, "cells per axis")?;
+    // The dense C_EH of the largest patch (E rows × H columns), four copies of f64.
+    let e2 = ((c.cells_2d + 1) as f64).powi(2);
+    let n2 = 2.0 * e2 * e2;
+    let n1 = ((c.cells_1d + 1) as f64).powi(2);
+    let dense = 8.0 * 4.0 * n2.max(n1);
+    sph_op::memory::check_budget(
+        dense,
+        "the exact spectrum of the largest patch (a dense matrix)",
+        "--cells-2d or --cells-1d",
+        false,
+    )
+    .map_err(|e| match e {
+        Error::InvalidArgument { reason, .. } => Error::arg(
+            if n2 >= n1 { "--cells-2d" } else { "--cells-1d" },
+            reason,
+        ),
+        other => other,
+    })
+}
+
 fn run_long(a: &StressArgs) -> Result<()> {
     let config = LongRunConfig {
         cells: a.long_cells,
@@ -356,6 +393,15 @@ fn run_long(a: &StressArgs) -> Result<()> {
     };
     if !(config.courant > 0.0 && config.courant.is_finite()) {
         return Err(Error::arg("--long-courant", "must be positive"));
+    }
+    if !(4..=10_000_000).contains(&config.cells) {
+        return Err(Error::arg("--long-cells", "must be in [4, 1e7]"));
+    }
+    if !(1..=10_000_000_000).contains(&config.steps) {
+        return Err(Error::arg("--long-steps", "must be in [1, 1e10]"));
+    }
+    if !(0.0..0.5).contains(&config.jitter) {
+        return Err(Error::arg("--long-jitter", "must be in [0, 0.5)"));
     }
     let r = long_run(&config)?;
     if a.json {

@@ -1,4 +1,5 @@
 //! Write-then-rename, so that a failed write never leaves a half-written file.
+//! Only regular files are written ([`super::check_output_file`]).
 
 use crate::error::{Error, Result};
 use std::io::Write;
@@ -6,6 +7,8 @@ use std::path::Path;
 
 /// Writes `bytes` to `path` through a temporary file in the same folder, then renames
 /// it into place. On error the destination is untouched and the temporary removed.
+/// A destination that exists and is not a regular file (a symbolic link, a device, a
+/// FIFO, a folder) is refused.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
@@ -24,9 +27,16 @@ pub fn write_atomic_with(
         .ok_or_else(|| Error::bad_file(path, "not a file name"))?
         .to_string_lossy()
         .into_owned();
+    super::check_output_file(path)?;
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     let result = (|| -> std::io::Result<()> {
-        let file = std::fs::File::create(&tmp)?;
+        // A leftover of an earlier process with the same id goes first; create_new
+        // never follows a link planted at the temporary name.
+        let _ = std::fs::remove_file(&tmp);
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
         let mut w = std::io::BufWriter::new(file);
         fill(&mut w)?;
         let file = w.into_inner().map_err(|e| e.into_error())?;

@@ -136,6 +136,12 @@ fn columns_text(dim: usize) -> String {
     )
 }
 
+/// Longest accepted line of a particle CSV file.
+pub const MAX_LINE_BYTES: usize = 4096;
+
+/// Most particles accepted from one file (the scene's particle limit).
+pub const MAX_FILE_PARTICLES: usize = 50_000_000;
+
 fn read_csv_particles(path: &Path, dim: usize, default_volume: Option<f64>) -> Result<ParticleSet> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = std::io::BufReader::new(file);
@@ -148,13 +154,28 @@ fn read_csv_particles(path: &Path, dim: usize, default_volume: Option<f64>) -> R
     let mut number = 0usize;
     loop {
         buf.clear();
-        let n = reader
+        // Bounded lines, so that a file without newlines (`/dev/zero`) is an error
+        // rather than an ever-growing buffer.
+        let n = (&mut reader)
+            .take(MAX_LINE_BYTES as u64 + 1)
             .read_until(b'\n', &mut buf)
             .map_err(|e| Error::io(path, e))?;
         if n == 0 {
             break;
         }
         number += 1;
+        if n > MAX_LINE_BYTES {
+            return Err(bad(
+                number,
+                format!("longer than {MAX_LINE_BYTES} bytes (not a particle table)"),
+            ));
+        }
+        if out.volumes.len() >= MAX_FILE_PARTICLES {
+            return Err(bad(
+                number,
+                format!("more than {MAX_FILE_PARTICLES} particles (the scene limit)"),
+            ));
+        }
         let text = std::str::from_utf8(&buf).map_err(|_| bad(number, "not UTF-8 text".into()))?;
         let text = text.split('#').next().unwrap_or("").trim();
         if text.is_empty() {

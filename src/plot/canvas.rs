@@ -36,6 +36,13 @@ pub(crate) fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Res
         3 * width as usize * height as usize,
         "RGB buffer size does not match {width}×{height}"
     );
+    if !super::is_png_path(path) {
+        return Err(Error::bad_file(
+            path,
+            "figures are written as PNG images; the file name must end in .png",
+        ));
+    }
+    crate::io::check_output_file(path)?;
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => std::path::PathBuf::from("."),
@@ -49,7 +56,12 @@ pub(crate) fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Res
     let tmp = dir.join(format!(".{name}.tmp{}.png", std::process::id()));
     let result = (|| -> Result<()> {
         // Creating the file first gives a proper I/O error (missing folder, permissions).
-        std::fs::File::create(&tmp).map_err(|e| Error::io(path, e))?;
+        let _ = std::fs::remove_file(&tmp);
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+            .map_err(|e| Error::io(path, e))?;
         {
             let mut backend = BitMapBackend::new(&tmp, (width, height));
             backend

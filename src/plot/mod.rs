@@ -19,6 +19,7 @@ mod field_map;
 mod font;
 mod legend;
 mod line_plot;
+mod png_path;
 mod scan_figure;
 mod series;
 
@@ -29,5 +30,6 @@ pub use condition::Condition;
 pub use field_map::FieldMap;
 pub use font::FONT_FAMILY;
 pub use line_plot::LinePlot;
+pub use png_path::{check_png_path, is_png_path};
 pub use scan_figure::{condition_color, scan_figure, ScanPlot, SCAN_FIGURE_SIZE};
 pub use series::{Series, SeriesStyle};

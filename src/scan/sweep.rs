@@ -49,7 +49,12 @@ impl ScanConfig {
         positive("--from", self.from)?;
         positive("--to", self.to)?;
         positive("--step", self.step)?;
-        positive("--tol", self.tol)?;
+        if !(self.tol.is_finite() && self.tol > 0.0) {
+            return Err(Error::arg(
+                "--tol",
+                format!("must be a positive number (a residual tolerance), got {}", self.tol),
+            ));
+        }
         if self.from > self.to {
             return Err(Error::arg(
                 "--from",
@@ -62,10 +67,15 @@ impl ScanConfig {
                 "more than a million samples; use a larger step",
             ));
         }
-        if self.to > 20.0 {
+        if self.to > crate::kernel::MAX_B_OVER_DX {
             return Err(Error::arg(
                 "--to",
-                format!("b/Δx = {} is beyond the supported range (≤ 20)", self.to),
+                format!(
+                    "b/Δx = {} is beyond the supported range (≤ {}): {}",
+                    self.to,
+                    crate::kernel::MAX_B_OVER_DX,
+                    crate::kernel::check_b_over_dx(self.to).unwrap_err()
+                ),
             ));
         }
         Ok(())

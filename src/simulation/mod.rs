@@ -3,11 +3,19 @@
 
 mod drives;
 mod exact;
+mod fit;
+mod interrupt;
 mod model;
 mod observers;
+mod probe_stream;
 mod run;
+mod run_folder;
 
 pub use exact::ExactSolution;
+pub use fit::check_scene_fits;
+pub use interrupt::{install_interrupt_handler, interrupted};
+pub use probe_stream::ProbeStream;
+pub use run_folder::{RunFolder, LOCK_FILE};
 pub use model::{weights, Model};
 pub use observers::{Probe, ProbeRecord};
 pub use run::{ProbePhase, RunOptions, RunSummary, Simulation};

@@ -4,6 +4,8 @@ use super::drives::{build_drives, drives_end};
 use super::exact::ExactSolution;
 use super::model::Model;
 use super::observers::{Probe, ProbeRecord};
+use super::probe_stream::ProbeStream;
+use super::run_folder::RunFolder;
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
 use crate::maxwell::AssemblyReport;
@@ -25,11 +27,19 @@ pub struct RunOptions {
     pub out_dir: Option<PathBuf>,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Files the run reads (scene, operator file); none may lie inside `out_dir`.
+    pub inputs: Vec<PathBuf>,
 }
 
-/// What `sph-op step --json` prints.
+/// Samples kept in memory per probe for the phase error (64 MiB per probe); beyond
+/// them the probe is still written to `probes.csv` but gets no phase error.
+pub const MAX_PHASE_SAMPLES: usize = 1 << 22;
+
+/// What `sph-op step --json` prints, and `summary.json` of a completed run.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// `"completed"`.
+    pub status: String,
     /// Scene name.
     pub scene: String,
     /// Steps taken.
@@ -75,6 +85,36 @@ pub struct RunSummary {
     pub probe_phase: Vec<ProbePhase>,
     /// Output folder, if any.
     pub output_dir: Option<String>,
+    /// Files written into the output folder, relative to it, besides the snapshots.
+    pub files: Vec<String>,
+    /// Snapshot steps written (`snapshots/<component>_<step>.npy`, one file per
+    /// component and step).
+    pub snapshots: usize,
+    /// The last snapshot file, relative to the output folder.
+    pub last_snapshot: Option<String>,
+}
+
+/// `summary.json` of a run that stopped early.
+#[derive(Debug, Clone, Serialize)]
+pub struct FailedRun {
+    /// `"failed"`.
+    pub status: String,
+    /// Scene name.
+    pub scene: String,
+    /// Why the run stopped.
+    pub reason: String,
+    /// Steps asked for.
+    pub steps_requested: usize,
+    /// Last step whose fields were finite (the steps taken before the failure).
+    pub last_good_step: usize,
+    /// Snapshot steps written.
+    pub snapshots: usize,
+    /// The last snapshot written, relative to the output folder.
+    pub last_snapshot: Option<String>,
+    /// Rows in `probes.csv`.
+    pub probe_rows: usize,
+    /// Files in the output folder besides the snapshots, relative to it.
+    pub files: Vec<String>,
 }
 
 /// Phase error of one probe.
@@ -154,6 +194,9 @@ impl Simulation {
             }
             None => t.courant * dt_max,
         };
+        if !(dt_max.is_finite() && dt_max > 0.0) {
+            return Err(Error::Unstable(degenerate_dt_max(&scene, &model, dt_max)));
+        }
         if !(dt.is_normal() && dt > 0.0) {
             return Err(Error::Unstable(format!(
                 "the time step {dt:e} s (from dt_max = {dt_max:e} s) is not a positive normal \
@@ -162,7 +205,19 @@ impl Simulation {
         }
         let steps = match (t.steps, t.duration) {
             (Some(n), _) => n,
-            (None, Some(d)) => (d / dt).round() as usize,
+            (None, Some(d)) => {
+                let n = (d / dt).round();
+                if n < 1.0 {
+                    return Err(Error::scene(
+                        "time.duration",
+                        format!(
+                            "{d:e} s is shorter than half a time step (dt = {dt:e} s): the \
+                             run would take 0 steps"
+                        ),
+                    ));
+                }
+                n.min(usize::MAX as f64) as usize
+            }
             (None, None) => unreachable!("validated"),
         };
         let (ew, hw) = model.energy_weights();
@@ -204,6 +259,9 @@ impl Simulation {
             });
         }
         let exact = ExactSolution::from_scene(&scene, &arrangement, &operators)?;
+        if let Some((ex, c)) = &exact {
+            check_reference_window(&scene, &arrangement, &operators, ex, *c)?;
+        }
         let mut stepper = Stepper::new(operators, ew, hw);
         stepper.set_dt_max(dt_max);
         for d in drives {
@@ -294,6 +352,10 @@ impl Simulation {
                 Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
             })
             .collect();
+        if pairs.is_empty() {
+            // No particle to compare: no score rather than a perfect one.
+            return None;
+        }
         let (num, ex): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
         Some((ErrorReport::new(&num, &ex), *c))
     }
@@ -336,9 +398,13 @@ impl Simulation {
         Ok(last)
     }
 
-    /// Runs the scene. Observers run between steps at their cadences; on a non-finite
-    /// field the run stops within one step, what was recorded so far is written and
-    /// the error names the last good snapshot.
+    /// Runs the scene. Observers run between steps at their cadences; probes are
+    /// streamed to `probes.csv` and flushed at every snapshot. On a non-finite field
+    /// (or SIGINT/SIGTERM once [`super::install_interrupt_handler`] is installed) the
+    /// run stops within one step, writes `summary.json` with `status = "failed"`, the
+    /// reason and the last good step, and the error names the last good snapshot.
+    /// The output folder is claimed first ([`RunFolder::claim`]): locked, and emptied
+    /// of an earlier run's outputs.
     pub fn run(&mut self, opts: &RunOptions) -> Result<RunSummary> {
         let t0 = Instant::now();
         let steps = opts.steps.unwrap_or(self.steps);
@@ -348,24 +414,37 @@ impl Simulation {
         let energy_every = out.energy_every;
         let probe_every = out.probe_every.unwrap_or(1);
         let comps = self.snapshot_components();
+        let mut inputs = opts.inputs.clone();
+        inputs.extend(self.scene.domain.particles.clone());
+        let folder = match &opts.out_dir {
+            Some(dir) => Some(RunFolder::claim(dir, &inputs)?),
+            None => None,
+        };
         let snap_dir = opts.out_dir.as_ref().map(|d| d.join("snapshots"));
-        if let Some(dir) = &opts.out_dir {
-            std::fs::create_dir_all(dir.join("snapshots")).map_err(|e| Error::io(dir, e))?;
+        let mut files: Vec<String> = Vec::new();
+        let mut stream = None;
+        if let Some(f) = &folder {
+            let dir = f.path();
             for &c in &comps {
                 let blk = self.stepper.operators().block(c).expect("component");
-                write_coordinates_npy(
-                    dir,
-                    &format!("coords_{}", c.name()),
-                    &self.arrangement.sets[blk.set],
-                )?;
+                let name = format!("coords_{}", c.name());
+                write_coordinates_npy(dir, &name, &self.arrangement.sets[blk.set])?;
+                files.push(format!("{name}.npy"));
+            }
+            if !self.probes.is_empty() {
+                let names: Vec<String> = self.probes.iter().map(|p| p.name.clone()).collect();
+                stream = Some(ProbeStream::create(&dir.join("probes.csv"), &names)?);
+                files.push("probes.csv".into());
             }
         }
+        // Probes kept in memory: only those whose phase error the summary reports.
+        let keep: Vec<bool> = self.probes.iter().map(|p| self.wants_phase(p)).collect();
         let mut records = vec![ProbeRecord::default(); self.probes.len()];
-        let mut record_steps = Vec::new();
         let mut energy: Vec<(usize, f64, f64)> = Vec::new();
         let mut energy_ref: Option<f64> = None;
         let mut energy_last: Option<f64> = None;
         let mut last_snapshot: Option<PathBuf> = None;
+        let mut snapshots = 0usize;
         let bar = if opts.progress {
             indicatif::ProgressBar::new(steps as u64)
         } else {
@@ -380,8 +459,15 @@ impl Simulation {
         );
         let dt = self.stepper.dt();
         let t_step = Instant::now();
-        let mut failure = None;
+        let mut failure: Option<Error> = None;
         for s in 0..steps {
+            if super::interrupted() {
+                failure = Some(Error::Interrupted(format!(
+                    "interrupted by a signal after step {}",
+                    self.stepper.steps()
+                )));
+                break;
+            }
             let n = self.stepper.steps();
             let quiet_from_here = n as f64 * dt > self.drives_end + dt;
             let want_energy = (energy_every > 0 && n % energy_every == 0)
@@ -413,15 +499,20 @@ impl Simulation {
             let done = self.stepper.steps();
             if done % probe_every == 0 && !self.probes.is_empty() {
                 let (e, h) = (self.stepper.e(), self.stepper.h());
-                record_steps.push(done);
-                for (p, r) in self.probes.iter().zip(records.iter_mut()) {
-                    let t = if p.component.is_electric() {
-                        self.stepper.time_e()
-                    } else {
-                        self.stepper.time_h()
-                    };
-                    r.t.push(t);
-                    r.v.push(p.read(e, h));
+                let (te, th) = (self.stepper.time_e(), self.stepper.time_h());
+                let time = |p: &Probe| if p.component.is_electric() { te } else { th };
+                for ((p, r), &k) in self.probes.iter().zip(records.iter_mut()).zip(&keep) {
+                    if k && r.t.len() < MAX_PHASE_SAMPLES {
+                        r.t.push(time(p));
+                        r.v.push(p.read(e, h));
+                    }
+                }
+                if let Some(w) = stream.as_mut() {
+                    let row = self.probes.iter().map(|p| (time(p), p.read(e, h)));
+                    if let Err(e) = w.row(done, row) {
+                        failure = Some(e);
+                        break;
+                    }
                 }
             }
             if let Some(dir) = &snap_dir {
@@ -429,29 +520,85 @@ impl Simulation {
                     || snap_steps.contains(&done)
                     || s + 1 == steps
                 {
-                    last_snapshot = Some(self.write_snapshot(dir, &comps)?);
+                    let written = self.write_snapshot(dir, &comps).and_then(|p| {
+                        if let Some(w) = stream.as_mut() {
+                            w.flush()?;
+                        }
+                        Ok(p)
+                    });
+                    match written {
+                        Ok(p) => {
+                            snapshots += 1;
+                            last_snapshot = Some(p);
+                        }
+                        Err(e) => {
+                            failure = Some(e);
+                            break;
+                        }
+                    }
                 }
             }
             bar.inc(1);
         }
         bar.finish_and_clear();
         let step_s = t_step.elapsed().as_secs_f64();
-        if let Some(dir) = &opts.out_dir {
-            self.write_probes(dir, &record_steps, &records)?;
-            if !energy.is_empty() {
-                let mut text = String::from("step,t,energy\n");
-                for (n, t, u) in &energy {
-                    text.push_str(&format!("{n},{t:e},{u:e}\n"));
+        if let Some(f) = &folder {
+            let dir = f.path();
+            let mut tail = || -> Result<()> {
+                if let Some(w) = stream.as_mut() {
+                    w.flush()?;
                 }
-                write_atomic(&dir.join("energy.csv"), text.as_bytes())?;
+                if !energy.is_empty() {
+                    let mut text = String::from("step,t,energy\n");
+                    for (n, t, u) in &energy {
+                        text.push_str(&format!("{n},{t:e},{u:e}\n"));
+                    }
+                    write_atomic(&dir.join("energy.csv"), text.as_bytes())?;
+                    files.push("energy.csv".into());
+                }
+                Ok(())
+            };
+            if let Err(e) = tail() {
+                failure.get_or_insert(e);
             }
         }
+        let relative = |p: &Path| {
+            opts.out_dir
+                .as_ref()
+                .and_then(|d| p.strip_prefix(d).ok())
+                .unwrap_or(p)
+                .display()
+                .to_string()
+        };
         if let Some(e) = failure {
             let kept = match &last_snapshot {
                 Some(p) => format!("; last good snapshot: {}", p.display()),
                 None => String::new(),
             };
-            return Err(Error::NonFinite(format!("{e}{kept}")));
+            if let Some(f) = &folder {
+                let failed = FailedRun {
+                    status: "failed".into(),
+                    scene: self.scene.name.clone(),
+                    reason: e.to_string(),
+                    steps_requested: steps,
+                    last_good_step: self.stepper.steps().saturating_sub(match e {
+                        Error::NonFinite(_) => 1,
+                        _ => 0,
+                    }),
+                    snapshots,
+                    last_snapshot: last_snapshot.as_deref().map(relative),
+                    probe_rows: stream.as_ref().map_or(0, ProbeStream::rows),
+                    files: files.clone(),
+                };
+                let text = serde_json::to_string_pretty(&failed).expect("summary serialises");
+                // The run's own error is the one to report; a full disk may refuse this.
+                let _ = write_atomic(&f.path().join("summary.json"), text.as_bytes());
+            }
+            return Err(match e {
+                Error::NonFinite(m) => Error::NonFinite(format!("{m}{kept}")),
+                Error::Interrupted(m) => Error::Interrupted(format!("{m}{kept}")),
+                other => other,
+            });
         }
         let error = self.error_now();
         let probe_phase = self.probe_phases(&records);
@@ -460,7 +607,11 @@ impl Simulation {
             _ => None,
         };
         let ops = self.stepper.operators();
+        if folder.is_some() {
+            files.push("summary.json".into());
+        }
         let summary = RunSummary {
+            status: "completed".into(),
             scene: self.scene.name.clone(),
             steps: self.stepper.steps(),
             dt,
@@ -486,12 +637,29 @@ impl Simulation {
             error: error.map(|(e, _)| e),
             probe_phase,
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
+            files,
+            snapshots,
+            last_snapshot: last_snapshot.as_deref().map(relative),
         };
-        if let Some(dir) = &opts.out_dir {
+        if let Some(f) = &folder {
             let text = serde_json::to_string_pretty(&summary).expect("summary serialises");
-            write_atomic(&dir.join("summary.json"), text.as_bytes())?;
+            write_atomic(&f.path().join("summary.json"), text.as_bytes())?;
         }
         Ok(summary)
+    }
+
+    /// Whether the summary reports a phase error for `p` (so its samples are kept).
+    fn wants_phase(&self, p: &Probe) -> bool {
+        let Some((_, c)) = &self.exact else {
+            return false;
+        };
+        p.component == *c
+            && self
+                .scene
+                .sources
+                .first()
+                .and_then(|s| profile_frequency(&s.profile))
+                .is_some()
     }
 
     /// Phase errors of the probes that record the reference component.
@@ -526,23 +694,78 @@ impl Simulation {
             })
             .collect()
     }
+}
 
-    fn write_probes(&self, dir: &Path, steps: &[usize], records: &[ProbeRecord]) -> Result<()> {
-        if self.probes.is_empty() {
-            return Ok(());
+/// Why dt_max is not a positive finite number, and which key to change.
+fn degenerate_dt_max(scene: &Scene, model: &Model, dt_max: f64) -> String {
+    let ops = &model.operators;
+    let radius = model.kernel.kernel().support() * model.b_over_dx * model.arrangement.dx;
+    let cause = if ops.nnz() == 0 || dt_max.is_infinite() {
+        let n = model.arrangement.particle_count();
+        if n < 2 {
+            format!("there is {n} particle, and SPH derivatives need neighbours")
+        } else {
+            format!(
+                "the operators are zero: no particle has a neighbour of the other field \
+                 within the kernel support {radius:e} m ({} nonzeros); coincident \
+                 particles or a spacing far from dx give this — change kernel.b, domain.dx \
+                 or domain.particles",
+                ops.nnz()
+            )
         }
-        let mut text = String::from("step");
-        for p in &self.probes {
-            text.push_str(&format!(",t_{0},{0}", p.name));
-        }
-        text.push('\n');
-        for (k, s) in steps.iter().enumerate() {
-            text.push_str(&s.to_string());
-            for r in records {
-                text.push_str(&format!(",{:e},{:e}", r.t[k], r.v[k]));
-            }
-            text.push('\n');
-        }
-        write_atomic(&dir.join("probes.csv"), text.as_bytes())
+    } else {
+        "the operators' entries are degenerate (spacing or material constants out of \
+         range): change domain.dx, medium.eps_r or medium.mu_r"
+            .to_string()
+    };
+    format!(
+        "dt_max = {dt_max:e} s: {cause} (scene `{}`)",
+        scene.name
+    )
+}
+
+/// Refuses a `[reference]` whose radii leave no particle of `c` to compare.
+fn check_reference_window(
+    scene: &Scene,
+    arr: &Arrangement,
+    ops: &crate::maxwell::CurlOperators,
+    exact: &ExactSolution,
+    c: Component,
+) -> Result<()> {
+    let Some(r) = scene.reference.as_ref() else {
+        return Ok(());
+    };
+    let Some(blk) = ops.block(c) else {
+        return Ok(());
+    };
+    let set = &arr.sets[blk.set];
+    let center = exact.center();
+    let dim = set.dim();
+    let rmax = r.max_radius.unwrap_or(f64::INFINITY);
+    let any = (0..set.len()).into_par_iter().any(|i| {
+        let p = set.position(i);
+        let rad = (0..dim)
+            .map(|a| (p[a] - center[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        rad >= r.min_radius && rad <= rmax
+    });
+    if any {
+        return Ok(());
     }
+    let key = if r.max_radius.is_some() {
+        "reference.max_radius"
+    } else {
+        "reference.min_radius"
+    };
+    Err(Error::scene(
+        key,
+        format!(
+            "no {} particle lies between min_radius = {} m and max_radius = {} m of the \
+             source at {center:?}: the error would be computed over zero particles",
+            c.name(),
+            r.min_radius,
+            rmax
+        ),
+    ))
 }

@@ -31,9 +31,39 @@ pub fn encode_header<T: serde::Serialize>(h: &T) -> Vec<u8> {
     bincode::serde::encode_to_vec(h, config()).expect("header encodes")
 }
 
-/// Decodes the header; the error text is bincode's.
+/// Decodes the header; the error says what is wrong in words (bincode's own text is
+/// a debug dump).
 pub fn decode_header<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Result<(T, usize), String> {
-    bincode::serde::decode_from_slice(bytes, config()).map_err(|e| e.to_string())
+    bincode::serde::decode_from_slice(bytes, config()).map_err(|e| describe_decode(&e))
+}
+
+/// A sentence for a bincode decoding error.
+fn describe_decode(e: &bincode::error::DecodeError) -> String {
+    use bincode::error::DecodeError as D;
+    match e {
+        D::UnexpectedEnd { additional } => {
+            format!("the header ends {additional} byte(s) too early")
+        }
+        D::LimitExceeded => {
+            format!("a length in the header exceeds the header limit of {MAX_HEADER_BYTES} bytes")
+        }
+        D::InvalidIntegerType { .. } | D::OutsideUsizeRange(_) => {
+            "an integer in the header is out of range".into()
+        }
+        D::UnexpectedVariant { type_name, found, .. } => {
+            format!("unknown variant {found} of {type_name} in the header")
+        }
+        D::Utf8 { .. } => "a text field of the header is not valid UTF-8".into(),
+        D::InvalidCharEncoding(_) => "a character in the header is not valid".into(),
+        D::InvalidBooleanValue(v) => format!("a flag in the header is {v}, not 0 or 1"),
+        D::ArrayLengthMismatch { required, found } => {
+            format!("an array in the header has {found} entries, expected {required}")
+        }
+        D::OtherString(s) => s.clone(),
+        D::Other(s) => (*s).to_string(),
+        D::Io { inner, .. } => format!("read error in the header: {inner}"),
+        _ => "the header does not decode".into(),
+    }
 }
 
 /// A writer that keeps the CRC-32 of what passes through.
