@@ -94,6 +94,7 @@ fn run_scene(
             steps: Some(todo),
             out_dir: None,
             progress: false,
+            ..Default::default()
         })?;
         // Every chunk's wall time includes the one assembly; count it once.
         wall += summary.wall_s - if last.is_some() { summary.build_s } else { 0.0 };

@@ -53,6 +53,17 @@ pub enum Error {
     Interrupted(String),
 }
 
+/// A number for a message: plain when it is short, in exponent form when it is very
+/// large or very small (`1e-200`, not two hundred zeros).
+pub fn show_number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e7).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Result alias of the crate.
 pub type Result<T> = std::result::Result<T, Error>;
 

@@ -43,4 +43,4 @@ pub mod stepper;
 pub mod store;
 pub mod units;
 
-pub use error::{Error, Result};
+pub use error::{show_number, Error, Result};

@@ -18,7 +18,7 @@ pub struct BuildArgs {
 
 /// Reads a scene file, returning its text too.
 pub fn read_scene_text(path: &Path) -> Result<(String, sph_op::scene::Scene)> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = sph_op::io::read_text_file(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     let scene = parse_scene(&text, &path.display().to_string(), base)?;
     Ok((text, scene))

@@ -353,7 +353,10 @@ fn check_sizes(c: &StressConfig) -> Result<()> {
         if (lo..=hi).contains(&v) {
             Ok(())
         } else {
-            Err(Error::arg(flag, format!("{v} {what}: must be in [{lo}, {hi}]")))
+            Err(Error::arg(
+                flag,
+                format!("{v} {what}: must be in [{lo}, {hi}]"),
+            ))
         }
     };
     range("--steps", c.steps, 8, MAX_STEPS, "steps")?;
@@ -371,10 +374,9 @@ fn check_sizes(c: &StressConfig) -> Result<()> {
         false,
     )
     .map_err(|e| match e {
-        Error::InvalidArgument { reason, .. } => Error::arg(
-            if n2 >= n1 { "--cells-2d" } else { "--cells-1d" },
-            reason,
-        ),
+        Error::InvalidArgument { reason, .. } => {
+            Error::arg(if n2 >= n1 { "--cells-2d" } else { "--cells-1d" }, reason)
+        }
         other => other,
     })
 }

@@ -9,6 +9,7 @@ mod npz;
 mod output_target;
 mod particles_file;
 mod staged_folder;
+mod text_file;
 mod zip;
 
 pub use atomic::{write_atomic, write_atomic_with};
@@ -19,7 +20,8 @@ pub use npy::{
     read_npy, read_npy_f64, write_npy_f64, NpyArray, NpyData,
 };
 pub use npy_header::NpyDtype;
-pub use output_target::{check_not_input, check_output_file, is_inside, same_file};
 pub use npz::{read_npz_members, read_scipy_csr_npz, write_scipy_csr_npz};
+pub use output_target::{check_not_input, check_output_file, is_inside, same_file};
 pub use particles_file::{read_particles, write_particles_csv};
 pub use staged_folder::{StagedFolder, STAGE_MARKER};
+pub use text_file::{read_text_file, MAX_TEXT_BYTES};

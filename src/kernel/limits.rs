@@ -7,7 +7,7 @@
 //!   double-precision rounding (2.2e-16) from σ ≈ 6; a larger σ adds neighbours whose
 //!   weights do not change a single bit of the sums.
 
-use crate::error::{Error, Result};
+use crate::error::{show_number, Error, Result};
 
 /// Largest accepted b/Δx.
 pub const MAX_B_OVER_DX: f64 = 4.0;
@@ -21,8 +21,9 @@ pub fn check_b_over_dx(r: f64) -> std::result::Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "b/dx must be in (0, {MAX_B_OVER_DX}], got {r} (wider supports only add \
-             neighbours: every consistency condition that can be met is met below 2)"
+            "b/dx must be in (0, {MAX_B_OVER_DX}], got {} (wider supports only add \
+             neighbours: every consistency condition that can be met is met below 2)",
+            show_number(r)
         ))
     }
 }
@@ -38,9 +39,10 @@ pub fn check_sigma(sigma: f64) -> std::result::Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "gaussian sigma must be a positive number ≤ {MAX_SIGMA}, got {sigma} (beyond σ ≈ 6 the \
+            "gaussian sigma must be a positive number ≤ {MAX_SIGMA}, got {} (beyond σ ≈ 6 the \
              kernel's tail exp(−σ²) is below double-precision rounding and only adds \
-             neighbours)"
+             neighbours)",
+            show_number(sigma)
         ))
     }
 }

@@ -56,7 +56,7 @@ pub fn parse_bytes(text: &str, flag: &str) -> Result<u64> {
         )
     })?;
     let bytes = v * mult;
-    if !(bytes.is_finite() && bytes >= 1.0 && bytes < 1.0e18) {
+    if !(1.0..1.0e18).contains(&bytes) {
         return Err(Error::arg(
             flag,
             format!("`{t}` must be a positive size below 1e18 bytes"),
@@ -82,7 +82,9 @@ fn address_space_limit() -> Option<u64> {
     let ok = unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut r) } == 0;
     if ok && r.rlim_cur != libc::RLIM_INFINITY {
         // Code, stacks and thread arenas take part of the address space.
-        Some((r.rlim_cur as u64).saturating_sub(256 << 20) / 10 * 8)
+        #[allow(clippy::unnecessary_cast)]
+        let cur = r.rlim_cur as u64;
+        Some(cur.saturating_sub(256 << 20) / 10 * 8)
     } else {
         None
     }
@@ -98,7 +100,11 @@ pub fn memory_limit() -> MemoryLimit {
     let mut best: Option<MemoryLimit> = None;
     let mut consider = |bytes: Option<u64>, source: &'static str| {
         if let Some(b) = bytes {
-            if best.as_ref().is_none_or(|l| b < l.bytes) {
+            let smaller = match &best {
+                Some(l) => b < l.bytes,
+                None => true,
+            };
+            if smaller {
                 best = Some(MemoryLimit { bytes: b, source });
             }
         }

@@ -52,7 +52,10 @@ impl ScanConfig {
         if !(self.tol.is_finite() && self.tol > 0.0) {
             return Err(Error::arg(
                 "--tol",
-                format!("must be a positive number (a residual tolerance), got {}", self.tol),
+                format!(
+                    "must be a positive number (a residual tolerance), got {}",
+                    self.tol
+                ),
             ));
         }
         if self.from > self.to {
@@ -71,10 +74,10 @@ impl ScanConfig {
             return Err(Error::arg(
                 "--to",
                 format!(
-                    "b/Δx = {} is beyond the supported range (≤ {}): {}",
-                    self.to,
-                    crate::kernel::MAX_B_OVER_DX,
-                    crate::kernel::check_b_over_dx(self.to).unwrap_err()
+                    "b/Δx = {} is beyond the supported range (≤ {}; wider supports only add \
+                     neighbours)",
+                    crate::show_number(self.to),
+                    crate::kernel::MAX_B_OVER_DX
                 ),
             ));
         }

@@ -9,7 +9,7 @@
 //! - ε_r, μ_r in [[`MIN_MATERIAL`], [`MAX_MATERIAL`]]: the same overflow through
 //!   c = 1/√(εμ).
 
-use crate::error::{Error, Result};
+use crate::error::{show_number, Error, Result};
 
 /// Smallest Δx (m).
 pub const MIN_DX: f64 = 1e-9;
@@ -30,8 +30,9 @@ pub fn check_dx(dx: f64) -> Result<()> {
         Err(Error::scene(
             "domain.dx",
             format!(
-                "{dx} m is outside [{MIN_DX:e}, {MAX_DX:e}] m (the operators scale as 1/dx \
-                 and their squares would leave double precision)"
+                "{} m is outside [{MIN_DX:e}, {MAX_DX:e}] m (the operators scale as 1/dx \
+                 and their squares would leave double precision)",
+                show_number(dx)
             ),
         ))
     }
@@ -44,8 +45,10 @@ pub fn check_origin(origin: &[f64], dx: f64) -> Result<()> {
             return Err(Error::scene(
                 format!("domain.origin[{a}]"),
                 format!(
-                    "{o} m is more than {MAX_ORIGIN_CELLS:e} cells of dx = {dx} m from 0: \
-                     coordinates would lose their spacing in double precision"
+                    "{} m is more than {MAX_ORIGIN_CELLS:e} cells of dx = {} m from 0: \
+                     coordinates would lose their spacing in double precision",
+                    show_number(*o),
+                    show_number(dx)
                 ),
             ));
         }
@@ -61,8 +64,9 @@ pub fn check_material(key: &str, v: f64) -> Result<()> {
         Err(Error::scene(
             key,
             format!(
-                "{v} is outside [{MIN_MATERIAL:e}, {MAX_MATERIAL:e}] (the speed of light \
-                 1/√(εμ) and dt_max would leave double precision)"
+                "{} is outside [{MIN_MATERIAL:e}, {MAX_MATERIAL:e}] (the speed of light \
+                 1/√(εμ) and dt_max would leave double precision)",
+                show_number(v)
             ),
         ))
     }

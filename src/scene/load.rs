@@ -49,7 +49,7 @@ pub fn load_scene(path: &Path) -> Result<Scene> {
 
 /// Like [`load_scene`], with `adjust` applied before validation.
 pub fn load_scene_with(path: &Path, adjust: impl FnOnce(&mut Scene)) -> Result<Scene> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let text = crate::io::read_text_file(path)?;
     let base = path.parent().unwrap_or(Path::new("."));
     parse_scene_with(&text, &path.display().to_string(), base, adjust)
 }

@@ -8,8 +8,9 @@ use std::path::Path;
 /// Two particles closer than this fraction of Δx are coincident.
 pub const COINCIDENT_FRACTION: f64 = 1e-6;
 
-/// Refuses a set with fewer than two particles, a particle outside `[lo, hi]`, or two
-/// particles within [`COINCIDENT_FRACTION`] · `dx` of each other (naming their rows).
+/// Refuses a set with fewer than two particles, a particle more than `dx/2` outside
+/// `[lo, hi]` (a perturbed lattice may stick out a little), or two particles within
+/// [`COINCIDENT_FRACTION`] · `dx` of each other (naming their rows).
 pub fn check_file_particles(
     set: &ParticleSet,
     lo: &[f64],
@@ -30,7 +31,7 @@ pub fn check_file_particles(
         ));
     }
     let dim = set.dim();
-    let slack = 1e-9 * dx;
+    let slack = 0.5 * dx;
     for i in 0..n {
         let p = set.position(i);
         for a in 0..dim {
@@ -39,7 +40,7 @@ pub fn check_file_particles(
                     key,
                     format!(
                         "{file}: particle {i} at {:?} is outside the domain box [{lo:?}, \
-                         {hi:?}] (domain.origin, domain.size)",
+                         {hi:?}] by more than dx/2 (domain.origin, domain.size)",
                         &p[..dim]
                     ),
                 ));

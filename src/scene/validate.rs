@@ -17,7 +17,7 @@ fn positive(key: &str, v: f64) -> Result<()> {
     } else {
         Err(Error::scene(
             key,
-            format!("must be a positive number, got {v}"),
+            format!("must be a positive number, got {}", crate::show_number(v)),
         ))
     }
 }

@@ -718,10 +718,7 @@ fn degenerate_dt_max(scene: &Scene, model: &Model, dt_max: f64) -> String {
          range): change domain.dx, medium.eps_r or medium.mu_r"
             .to_string()
     };
-    format!(
-        "dt_max = {dt_max:e} s: {cause} (scene `{}`)",
-        scene.name
-    )
+    format!("dt_max = {dt_max:e} s: {cause} (scene `{}`)", scene.name)
 }
 
 /// Refuses a `[reference]` whose radii leave no particle of `c` to compare.

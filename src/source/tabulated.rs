@@ -116,7 +116,7 @@ impl Tabulated {
                 "column 0 holds the times; the value column must be ≥ 1",
             ));
         }
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        let text = crate::io::read_text_file(&path)?;
         let (times, values) = parse_csv(&text, &path, self.column)?;
         self.times = times;
         self.values = values;

@@ -50,7 +50,9 @@ fn describe_decode(e: &bincode::error::DecodeError) -> String {
         D::InvalidIntegerType { .. } | D::OutsideUsizeRange(_) => {
             "an integer in the header is out of range".into()
         }
-        D::UnexpectedVariant { type_name, found, .. } => {
+        D::UnexpectedVariant {
+            type_name, found, ..
+        } => {
             format!("unknown variant {found} of {type_name} in the header")
         }
         D::Utf8 { .. } => "a text field of the header is not valid UTF-8".into(),
