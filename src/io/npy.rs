@@ -201,7 +201,12 @@ fn decode<E>(
 ) -> std::result::Result<std::result::Result<NpyData, String>, E> {
     macro_rules! numbers {
         ($t:ty, $n:expr, $variant:ident) => {{
-            let mut out: Vec<$t> = Vec::with_capacity(count);
+            let mut out: Vec<$t> = Vec::new();
+            if out.try_reserve_exact(count).is_err() {
+                return Ok(Err(format!(
+                    "cannot allocate {count} elements (out of memory)"
+                )));
+            }
             let mut buf = vec![0u8; CHUNK.min(count * $n).max($n)];
             let mut left = count;
             while left > 0 {

@@ -114,9 +114,13 @@ impl Builder {
                 )
             })?,
         };
+        // Fallible growth: the count comes from the file.
+        let full = || format!("{at}: out of memory for the particles read so far");
         for (a, c) in self.coords.iter_mut().enumerate() {
+            c.try_reserve(1).map_err(|_| full())?;
             c.push(row[a]);
         }
+        self.volumes.try_reserve(1).map_err(|_| full())?;
         self.volumes.push(volume);
         Ok(())
     }

@@ -165,7 +165,12 @@ impl<R: Read> CrcReader<R> {
                     self.remaining
                 )
             })?;
-        let mut v: Vec<T> = vec![T::zeroed(); bytes as usize / std::mem::size_of::<T>().max(1)];
+        let len = bytes as usize / std::mem::size_of::<T>().max(1);
+        let mut v: Vec<T> = Vec::new();
+        v.try_reserve_exact(len).map_err(|_| {
+            format!("cannot allocate {bytes} bytes for an array of {n} elements (out of memory)")
+        })?;
+        v.resize(len, T::zeroed());
         self.take(bytemuck::cast_slice_mut(&mut v))
             .map_err(describe)?;
         Ok(v)
