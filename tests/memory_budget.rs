@@ -33,7 +33,7 @@ fn the_default_scene_is_estimated_high_but_close_and_refused_under_a_small_limit
     assert!(e.bytes > 65e6 && e.bytes < 300e6, "{e:?}");
     set_memory_limit(10 << 20);
     assert_eq!(memory_limit().bytes, 10 << 20);
-    let err = Model::build(&scene).err().expect("refused under 10 MiB");
+    let err = Model::build(&scene).expect_err("refused under 10 MiB");
     let m = err.to_string();
     assert!(m.starts_with("scene key `domain.dx`"), "{m}");
     assert!(
