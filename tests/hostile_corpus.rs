@@ -34,7 +34,7 @@ fn every_bad_scene_is_one_line_error_naming_its_key() {
         .filter(|p| p.extension().is_some_and(|e| e == "toml"))
         .collect();
     files.sort();
-    assert!(files.len() >= 70, "corpus has only {} scenes", files.len());
+    assert!(files.len() >= 77, "corpus has only {} scenes", files.len());
     let work = tempfile::tempdir().expect("tempdir");
     for f in &files {
         let text = std::fs::read_to_string(f).expect("case");

@@ -707,9 +707,10 @@ fn degenerate_dt_max(scene: &Scene, model: &Model, dt_max: f64) -> String {
         } else {
             format!(
                 "the operators are zero: no particle has a neighbour of the other field \
-                 within the kernel support {radius:e} m ({} nonzeros); coincident \
-                 particles or a spacing far from dx give this — change kernel.b, domain.dx \
-                 or domain.particles",
+                 within the kernel support {} m ({} nonzeros); coincident particles or a \
+                 spacing far from dx give this — change kernel.b, domain.dx or \
+                 domain.particles",
+                crate::show_number(radius),
                 ops.nnz()
             )
         }
