@@ -291,7 +291,8 @@ impl Source<'_> {
                 )))
             }
         }
-        let mut buf = vec![0u8; len as usize];
+        let mut buf =
+            crate::memory::try_vec(len as usize, 0u8, self.path.to_string_lossy().as_ref())?;
         self.file
             .seek(SeekFrom::Start(offset))
             .and_then(|_| self.file.read_exact(&mut buf))
