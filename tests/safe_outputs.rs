@@ -204,7 +204,14 @@ fn a_second_run_on_the_same_folder_is_refused_and_sigint_keeps_probes() {
         .lines()
         .count();
     assert_eq!(rows as u64 - 1, v["probe_rows"].as_u64().unwrap());
-    assert!(v["last_good_step"].as_u64().unwrap() >= 200, "{v}");
+    // Four snapshot files (steps 50 and 100) were on disk before the signal.
+    let last = v["last_good_step"].as_u64().unwrap();
+    assert!(last >= 100, "{v}");
+    assert_eq!(
+        last,
+        v["probe_rows"].as_u64().unwrap(),
+        "one probe row per step"
+    );
 }
 
 #[test]
