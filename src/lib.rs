@@ -27,6 +27,7 @@ pub mod error;
 pub mod io;
 pub mod kernel;
 pub mod maxwell;
+pub mod memory;
 pub mod metrics;
 pub mod neighbours;
 pub mod operator;
@@ -42,4 +43,4 @@ pub mod stepper;
 pub mod store;
 pub mod units;
 
-pub use error::{Error, Result};
+pub use error::{show_number, Error, Result};
