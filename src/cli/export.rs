@@ -2,9 +2,10 @@
 
 use clap::{Args, ValueEnum};
 use sph_op::io::{
-    write_atomic, write_coordinates_npy, write_field_npy, write_matrix_market, write_scipy_csr_npz,
+    write_atomic, write_coordinates_npy, write_dir_atomic, write_field_npy, write_matrix_market,
+    write_scipy_csr_npz, PetscIndex,
 };
-use sph_op::simulation::weights;
+use sph_op::simulation::{check_petsc_export, weights, write_petsc_export, Simulation};
 use sph_op::store::read_operator_file;
 use sph_op::{Error, Result};
 use std::path::PathBuf;
@@ -15,6 +16,10 @@ enum Format {
     Npz,
     /// MatrixMarket coordinate (`scipy.io.mmread`, MATLAB, Julia).
     Mtx,
+    /// PETSc binary matrices and vectors (`MatLoad`, `VecLoad`) in a locality order,
+    /// with the sources, probes and permutations of a run, for
+    /// `python/sph_op_petsc/step.py` under `mpiexec`.
+    Petsc,
 }
 
 #[derive(Debug, Args)]
@@ -24,12 +29,31 @@ pub struct ExportArgs {
     /// Export format.
     #[arg(long, value_enum)]
     format: Format,
-    /// Output folder.
+    /// Output folder (`--format petsc`: a new or empty folder, filled as a whole).
     #[arg(long, short = 'o')]
     output: PathBuf,
+    /// `--format petsc`: width of PETSc's indices in the files, 32 (default PETSc
+    /// builds) or 64 (`--with-64-bit-indices`).
+    #[arg(long, value_name = "32|64")]
+    petsc_index: Option<String>,
+    /// `--format petsc`: scene whose sources, probes and time the export carries
+    /// (default: the scene stored in FILE), as `sph-op step --ops FILE SCENE`.
+    #[arg(long, value_name = "SCENE.toml")]
+    scene: Option<PathBuf>,
 }
 
 pub fn run(a: ExportArgs) -> Result<()> {
+    if let Format::Petsc = a.format {
+        return run_petsc(a);
+    }
+    for (flag, given) in [
+        ("--petsc-index", a.petsc_index.is_some()),
+        ("--scene", a.scene.is_some()),
+    ] {
+        if given {
+            return Err(Error::arg(flag, "only with --format petsc"));
+        }
+    }
     let loaded = read_operator_file(&a.file)?;
     let m = &loaded.model;
     let ops = &m.operators;
@@ -47,6 +71,7 @@ pub fn run(a: ExportArgs) -> Result<()> {
                 write_matrix_market(&p, mat)?;
                 p
             }
+            Format::Petsc => unreachable!("handled by run_petsc"),
         };
         written.push(path);
     }
@@ -85,5 +110,44 @@ pub fn run(a: ExportArgs) -> Result<()> {
     )?;
     written.push(meta_path);
     println!("exported {} files to {}", written.len(), a.output.display());
+    Ok(())
+}
+
+/// `--format petsc`: prepares the run `sph-op step --ops FILE [SCENE]` would take and
+/// writes it for PETSc (see `sph_op::simulation::write_petsc_export`).
+fn run_petsc(a: ExportArgs) -> Result<()> {
+    let index = match a.petsc_index.as_deref().unwrap_or("32") {
+        "32" => PetscIndex::I32,
+        "64" => PetscIndex::I64,
+        other => {
+            return Err(Error::arg(
+                "--petsc-index",
+                format!("must be 32 or 64, got '{other}'"),
+            ))
+        }
+    };
+    let loaded = read_operator_file(&a.file)?;
+    let scene = super::step::scene_for_ops(&loaded, &a.file, a.scene.as_deref())?;
+    let header = loaded.header.clone();
+    let sim = Simulation::from_model(scene, loaded.model)?;
+    check_petsc_export(&sim, index)?;
+    let mut extra = serde_json::Map::new();
+    extra.insert("scene".into(), serde_json::json!(sim.scene.name));
+    extra.insert("dt_max".into(), serde_json::json!(header.dt_max));
+    extra.insert("kernel".into(), serde_json::json!(header.kernel));
+    extra.insert("b".into(), serde_json::json!(header.b));
+    extra.insert("b_over_dx".into(), serde_json::json!(header.b_over_dx));
+    extra.insert("eps".into(), serde_json::json!(header.eps));
+    extra.insert("mu".into(), serde_json::json!(header.mu));
+    let files = write_dir_atomic(&a.output, "-o", |dir| {
+        write_petsc_export(&sim, dir, index, extra)
+    })?;
+    println!(
+        "exported {} files ({}-bit PETSc indices, {} steps) to {}",
+        files.len(),
+        index.bits(),
+        sim.steps,
+        a.output.display()
+    );
     Ok(())
 }

@@ -3,7 +3,7 @@
 use clap::Args;
 use sph_op::scene::{load_scene, parse_scene, Scene, DEFAULT_SCENE};
 use sph_op::simulation::{RunOptions, RunSummary, Simulation};
-use sph_op::store::read_operator_file;
+use sph_op::store::{read_operator_file, LoadedOperators};
 use sph_op::{Error, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -45,31 +45,39 @@ pub fn scene_from(path: Option<&Path>) -> Result<Scene> {
     }
 }
 
+/// The scene to step an operator file with: `scene` if given (its polarization must
+/// match the file's), else the scene stored in the file.
+pub fn scene_for_ops(loaded: &LoadedOperators, file: &Path, scene: Option<&Path>) -> Result<Scene> {
+    let scene = match scene {
+        None => parse_scene(
+            &loaded.header.scene,
+            &format!("scene stored in {}", file.display()),
+            Path::new("."),
+        )?,
+        Some(p) => load_scene(p)?,
+    };
+    if scene.domain.polarization != loaded.header.polarization {
+        return Err(Error::scene(
+            "domain.polarization",
+            format!(
+                "`{}` does not match the operator file's `{}`",
+                scene.domain.polarization.name(),
+                loaded.header.polarization.name()
+            ),
+        ));
+    }
+    Ok(scene)
+}
+
 pub fn run(a: StepArgs) -> Result<()> {
     let loaded = match &a.ops {
         Some(f) => Some(read_operator_file(f)?),
         None => None,
     };
-    let mut scene = match (&loaded, &a.scene) {
-        (Some(l), None) => parse_scene(
-            &l.header.scene,
-            &format!("scene stored in {}", a.ops.as_ref().expect("ops").display()),
-            Path::new("."),
-        )?,
-        _ => scene_from(a.scene.as_deref())?,
+    let mut scene = match &loaded {
+        Some(l) => scene_for_ops(l, a.ops.as_deref().expect("ops"), a.scene.as_deref())?,
+        None => scene_from(a.scene.as_deref())?,
     };
-    if let Some(l) = &loaded {
-        if scene.domain.polarization != l.header.polarization {
-            return Err(Error::scene(
-                "domain.polarization",
-                format!(
-                    "`{}` does not match the operator file's `{}`",
-                    scene.domain.polarization.name(),
-                    l.header.polarization.name()
-                ),
-            ));
-        }
-    }
     if a.allow_unstable {
         scene.time.allow_unstable = true;
     }

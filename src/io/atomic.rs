@@ -39,3 +39,46 @@ pub fn write_atomic_with(
     }
     Ok(())
 }
+
+/// Fills a new folder `dir` as a whole: `fill` writes into a temporary sibling folder,
+/// which is renamed to `dir` only when `fill` succeeded, so a failed export leaves no
+/// half-written folder. `dir` must not exist or be an empty folder; `flag` (e.g.
+/// `-o`) names it in errors.
+pub fn write_dir_atomic<T>(
+    dir: &Path,
+    flag: &str,
+    fill: impl FnOnce(&Path) -> Result<T>,
+) -> Result<T> {
+    let bad = |reason: String| Error::arg(flag, format!("{}: {reason}", dir.display()));
+    match std::fs::read_dir(dir) {
+        Ok(mut entries) => {
+            if entries.next().is_some() {
+                return Err(bad("exists and is not empty; choose a new folder".into()));
+            }
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(_) if dir.exists() && !dir.is_dir() => {
+            return Err(bad("exists and is not a folder".into()));
+        }
+        Err(e) => return Err(bad(e.to_string())),
+    }
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = dir
+        .file_name()
+        .ok_or_else(|| bad("not a folder name".into()))?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = parent.join(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).map_err(|e| bad(format!("cannot create a folder: {e}")))?;
+    let result = fill(&tmp).and_then(|v| {
+        std::fs::rename(&tmp, dir).map_err(|e| bad(format!("cannot rename into place: {e}")))?;
+        Ok(v)
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}

@@ -7,9 +7,10 @@ mod npy;
 mod npy_header;
 mod npz;
 mod particles_file;
+mod petsc;
 mod zip;
 
-pub use atomic::{write_atomic, write_atomic_with};
+pub use atomic::{write_atomic, write_atomic_with, write_dir_atomic};
 pub use field_output::{write_coordinates_npy, write_field_npy};
 pub use mtx::{read_matrix_market, write_matrix_market};
 pub use npy::{
@@ -19,3 +20,7 @@ pub use npy::{
 pub use npy_header::NpyDtype;
 pub use npz::{read_npz_members, read_scipy_csr_npz, write_scipy_csr_npz};
 pub use particles_file::{read_particles, write_particles_csv};
+pub use petsc::{
+    check_petsc_counts, write_petsc_matrix, write_petsc_vector, PetscIndex, PETSC_MAT_CLASSID,
+    PETSC_VEC_CLASSID,
+};

@@ -4,6 +4,7 @@ mod arrangement;
 mod component;
 mod jitter;
 mod layout;
+mod morton;
 mod particle_set;
 mod volumes;
 
@@ -11,5 +12,6 @@ pub use arrangement::Arrangement;
 pub use component::{Component, Polarization};
 pub use jitter::jitter;
 pub use layout::Layout;
+pub use morton::{inverse_permutation, morton_order};
 pub use particle_set::ParticleSet;
 pub use volumes::{sph_volumes, VolumeRule};

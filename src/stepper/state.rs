@@ -220,6 +220,16 @@ impl Stepper {
         }
     }
 
+    /// The drives, in the order they are applied.
+    pub fn drives(&self) -> &[Drive] {
+        &self.drives
+    }
+
+    /// Energy weights `(ε V per E entry, μ V per H entry)`.
+    pub fn energy_weights(&self) -> (&[f64], &[f64]) {
+        (&self.e_weights, &self.h_weights)
+    }
+
     /// Records dt_max, quoted in the non-finite error.
     pub fn set_dt_max(&mut self, dt_max: f64) {
         self.dt_max = Some(dt_max);
