@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -95,8 +96,10 @@ def main():
             fail(f"-o {out}: {e}")
     lf = Leapfrog(PETSc, x, comm)
     comm.barrier()
+    t0 = time.perf_counter()
     lf.run(steps)
     comm.barrier()
+    wall = time.perf_counter() - t0
 
     e_all = lf.gather_to_zero(lf.e)
     h_all = lf.gather_to_zero(lf.h)
@@ -141,6 +144,7 @@ def main():
         "unknowns": int(x.meta["e_len"] + x.meta["h_len"]),
         "nnz": int(x.meta["nnz_C_EH"] + x.meta["nnz_C_HE"]),
         "ms_per_step": 1e3 * max(r["median_step_s"] for r in reports),
+        "ms_per_step_mean": 1e3 * wall / steps,
         "per_rank": reports,
     }
     write_atomic(out / "ranks.json", json.dumps(summary, indent=2))
@@ -149,7 +153,8 @@ def main():
     else:
         print(
             f"{size} rank(s), {steps} steps, {summary['unknowns']} unknowns: "
-            f"{summary['ms_per_step']:.3f} ms/step (median, slowest rank)"
+            f"{summary['ms_per_step']:.3f} ms/step (median, slowest rank), "
+            f"{summary['ms_per_step_mean']:.3f} ms/step (mean wall)"
         )
         for r in reports:
             print(
