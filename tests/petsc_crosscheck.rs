@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The line-current validation scene (`data/scenes/validation_2d_line_current_tmz.toml`)
-/// reduced to 4 m × 4 m and 80 steps, with a nearest and an interpolating probe.
+/// reduced to 4 m × 4 m and 80 steps, plus a magnetic current (an H drive) and a
+/// prescribed field over a region for 3 steps (an imposed drive), with a nearest and
+/// an interpolating probe.
 const SCENE: &str = r#"
 name = "petsc_crosscheck"
 [domain]
@@ -32,6 +34,18 @@ component = "Ez"
 type = "current"
 position = [2.0, 2.0]
 profile = { kind = "ricker", frequency = 6e8 }
+[[source]]
+component = "Hx"
+type = "current"
+position = [1.2, 2.6]
+profile = { kind = "gaussian", width = 1e-9 }
+[[source]]
+component = "Ez"
+type = "region"
+position = [2.8, 1.3]
+radius_max = 0.25
+steps = 3
+profile = { kind = "sine", frequency = 2e8, phase = 1.0 }
 [[probe]]
 component = "Ez"
 position = [2.5, 2.0]
