@@ -5,7 +5,7 @@ use sph_op::scene::{load_scene_with, parse_scene_with, Scene, DEFAULT_SCENE};
 use sph_op::simulation::{
     check_scene_fits, install_interrupt_handler, RunOptions, RunSummary, Simulation,
 };
-use sph_op::store::read_operator_file;
+use sph_op::store::{read_operator_file, LoadedOperators};
 use sph_op::{Error, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -39,6 +39,38 @@ pub struct StepArgs {
     no_active_set: bool,
 }
 
+/// The scene to step an operator file with: `scene` if given, else the scene stored
+/// in the file, with `adjust` applied before validation. Its polarization must match
+/// the file's and its domain must fit the file's particles.
+pub fn scene_for_ops(
+    loaded: &LoadedOperators,
+    file: &Path,
+    scene: Option<&Path>,
+    adjust: impl FnOnce(&mut Scene),
+) -> Result<Scene> {
+    let scene = match scene {
+        None => parse_scene_with(
+            &loaded.header.scene,
+            &format!("scene stored in {}", file.display()),
+            Path::new("."),
+            adjust,
+        )?,
+        Some(p) => load_scene_with(p, adjust)?,
+    };
+    if scene.domain.polarization != loaded.header.polarization {
+        return Err(Error::scene(
+            "domain.polarization",
+            format!(
+                "`{}` does not match the operator file's `{}`",
+                scene.domain.polarization.name(),
+                loaded.header.polarization.name()
+            ),
+        ));
+    }
+    check_scene_fits(&scene, &loaded.model.arrangement)?;
+    Ok(scene)
+}
+
 pub fn run(a: StepArgs) -> Result<()> {
     if a.steps == Some(0) {
         return Err(Error::arg("--steps", "must be at least 1"));
@@ -59,13 +91,10 @@ pub fn run(a: StepArgs) -> Result<()> {
         }
     };
     let scene = match (&loaded, &a.scene) {
-        (Some(l), None) => parse_scene_with(
-            &l.header.scene,
-            &format!("scene stored in {}", a.ops.as_ref().expect("ops").display()),
-            Path::new("."),
-            adjust,
-        )?,
-        (_, Some(p)) => load_scene_with(p, adjust)?,
+        (Some(l), scene) => {
+            scene_for_ops(l, a.ops.as_deref().expect("ops"), scene.as_deref(), adjust)?
+        }
+        (None, Some(p)) => load_scene_with(p, adjust)?,
         (None, None) => parse_scene_with(
             DEFAULT_SCENE,
             "<embedded default scene>",
@@ -73,19 +102,6 @@ pub fn run(a: StepArgs) -> Result<()> {
             adjust,
         )?,
     };
-    if let Some(l) = &loaded {
-        if scene.domain.polarization != l.header.polarization {
-            return Err(Error::scene(
-                "domain.polarization",
-                format!(
-                    "`{}` does not match the operator file's `{}`",
-                    scene.domain.polarization.name(),
-                    l.header.polarization.name()
-                ),
-            ));
-        }
-        check_scene_fits(&scene, &l.model.arrangement)?;
-    }
     let out = a
         .out
         .clone()

@@ -8,11 +8,12 @@ mod npy_header;
 mod npz;
 mod output_target;
 mod particles_file;
+mod petsc;
 mod staged_folder;
 mod text_file;
 mod zip;
 
-pub use atomic::{write_atomic, write_atomic_with};
+pub use atomic::{write_atomic, write_atomic_with, write_dir_atomic};
 pub use field_output::{write_coordinates_npy, write_field_npy};
 pub use mtx::{read_matrix_market, write_matrix_market};
 pub use npy::{
@@ -23,5 +24,9 @@ pub use npy_header::NpyDtype;
 pub use npz::{read_npz_members, read_scipy_csr_npz, write_scipy_csr_npz};
 pub use output_target::{check_not_input, check_output_file, is_inside, same_file};
 pub use particles_file::{read_particles, write_particles_csv};
+pub use petsc::{
+    check_petsc_counts, write_petsc_matrix, write_petsc_vector, PetscIndex, PETSC_MAT_CLASSID,
+    PETSC_VEC_CLASSID,
+};
 pub use staged_folder::{StagedFolder, STAGE_MARKER};
 pub use text_file::{read_text_file, MAX_TEXT_BYTES};
