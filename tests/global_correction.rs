@@ -141,6 +141,11 @@ fn jittered_1d_pulse_converges_at_second_order_with_voronoi_volumes() {
         let lattice = run(&pulse_1d(dx, 0.0, "1.6", "voronoi", "global"));
         let e = s.error.as_ref().expect("reference").rel_l2;
         let e_lattice = lattice.error.as_ref().expect("reference").rel_l2;
+        let yee = run(&pulse_1d(dx, 0.0, "\"auto\"", "nominal", "none"));
+        println!(
+            "dx {dx}: Yee (b = auto, lattice) rel L2 {:.4e}",
+            yee.error.as_ref().expect("reference").rel_l2
+        );
         println!(
             "dx {dx}: 20 % jitter rel L2 {e:.4e} (same operator on the lattice {e_lattice:.4e}), \
              c dt_max/dx {:.4} (lattice {:.4}), nnz/unknown {:.2}",
