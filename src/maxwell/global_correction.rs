@@ -261,7 +261,7 @@ pub fn correct_curl_global(
                 "kernel.correction",
                 format!(
                     "the global correction's constraint system for {} <- {} d/d{} could not \
-                     be factored ({e}); choose a larger kernel.b",
+                     be factored: {e}; choose a larger kernel.b or a lower kernel.correction_degree",
                     t.target.name(),
                     t.source.name(),
                     super::axis_name(dim, t.axis)
@@ -654,9 +654,11 @@ impl System {
         let system = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
             .map_err(|e| format!("{e:?}"))?;
         drop(triplets);
-        let llt = system
-            .sp_cholesky(faer::Side::Lower)
-            .map_err(|e| e.to_string())?;
+        let llt = system.sp_cholesky(faer::Side::Lower).map_err(|_| {
+            "its conditions are redundant or conflict (a non-positive pivot in the Cholesky \
+             factorisation)"
+                .to_string()
+        })?;
         drop(system);
         let mut lambda = faer::Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
         llt.solve_in_place(&mut lambda);
