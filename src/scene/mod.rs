@@ -1,6 +1,7 @@
 //! Scenes: the TOML description of a run (SI units), its validation and the embedded
 //! default.
 
+mod boundary_spec;
 mod budget;
 mod default_scene;
 mod limits;
@@ -10,6 +11,7 @@ mod smoothing_de;
 mod spec;
 mod validate;
 
+pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;
 pub use limits::{check_dx, MAX_DX, MAX_MATERIAL, MIN_DX, MIN_MATERIAL};

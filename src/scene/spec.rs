@@ -42,6 +42,9 @@ pub struct Scene {
     /// The exact solution the run is compared with, if any.
     #[serde(default)]
     pub reference: Option<ReferenceSpec>,
+    /// Conditions on the faces of the domain box (`[boundary]`; default: cut box).
+    #[serde(default)]
+    pub boundary: super::BoundarySpec,
 }
 
 fn default_name() -> String {
