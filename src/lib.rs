@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod boundary;
 pub mod error;
 pub mod io;
 pub mod kernel;

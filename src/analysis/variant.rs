@@ -122,6 +122,7 @@ impl OperatorVariant {
             correction: self.correction,
             correction_degree: self.correction_degree,
             pairing: self.pairing,
+            walls: None,
         }
     }
 

@@ -457,6 +457,7 @@ fn io_model(bytes: u64) -> Result<sph_op::simulation::Model> {
             skew_defect: f64::NAN,
         },
         global_correction: None,
+        walls: None,
         build_seconds: t0.elapsed().as_secs_f64(),
     })
 }

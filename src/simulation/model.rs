@@ -1,5 +1,6 @@
 //! The model: particles, kernel, smoothing length and the assembled curl operators.
 
+use crate::boundary::{hold_tangential_zero, wall_entries, WallFaces, WallReport};
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::maxwell::{
@@ -33,6 +34,8 @@ pub struct Model {
     pub stability: StabilityEstimate,
     /// What the global correction did, when `kernel.correction = "global"`.
     pub global_correction: Option<GlobalCorrectionReport>,
+    /// What the PEC and PMC faces hold at zero, if there are any.
+    pub walls: Option<WallReport>,
     /// Wall time of assembly and stability analysis (s).
     pub build_seconds: f64,
 }
@@ -49,6 +52,8 @@ pub struct OperatorOptions {
     /// How C_HE is related to C_EH (ignored by [`Correction::Global`], which is skew by
     /// construction).
     pub pairing: Pairing,
+    /// PEC and PMC faces of the domain box, applied after the correction.
+    pub walls: Option<WallFaces>,
 }
 
 impl Default for OperatorOptions {
@@ -58,6 +63,7 @@ impl Default for OperatorOptions {
             correction: Correction::None,
             correction_degree: 1,
             pairing: Pairing::Independent,
+            walls: None,
         }
     }
 }
@@ -154,6 +160,11 @@ impl Model {
                 correction: scene.kernel.correction,
                 correction_degree: scene.kernel.correction_degree,
                 pairing: scene.kernel.pairing,
+                walls: {
+                    let (lo, hi) = scene.bounds();
+                    let w = WallFaces::new(&scene.boundary, dim, &lo, &hi);
+                    w.any().then_some(w)
+                },
             },
             t0,
         )
@@ -224,6 +235,13 @@ impl Model {
                 )?);
             }
         }
+        let walls = match &options.walls {
+            Some(w) => {
+                let (e_zero, h_zero) = wall_entries(&arrangement, &operators, w)?;
+                Some(hold_tangential_zero(&mut operators, &e_zero, &h_zero))
+            }
+            None => None,
+        };
         let stability = stable_dt(&operators, &ew, &hw);
         Ok(Model {
             arrangement,
@@ -234,6 +252,7 @@ impl Model {
             report: Some(report),
             stability,
             global_correction,
+            walls,
             build_seconds: t0.elapsed().as_secs_f64(),
         })
     }

@@ -6,6 +6,7 @@ use super::model::Model;
 use super::observers::{Probe, ProbeRecord};
 use super::probe_stream::ProbeStream;
 use super::run_folder::RunFolder;
+use crate::boundary::{build_cpml, CpmlReport, PmlStage};
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
 use crate::maxwell::{AssemblyReport, GlobalCorrectionReport};
@@ -168,6 +169,8 @@ pub struct Simulation {
     pub steps: usize,
     /// Probes.
     pub probes: Vec<Probe>,
+    /// The PML, if any face has one.
+    pub pml: Option<CpmlReport>,
     exact: Option<(ExactSolution, Component)>,
     drives_end: f64,
     build_seconds: f64,
@@ -234,9 +237,24 @@ impl Simulation {
             report,
             stability,
             global_correction,
+            walls: _,
             build_seconds,
         } = model;
         operators.set_dt(dt);
+        let (pml_e, pml_h, pml) = if scene.boundary.has_pml(scene.dim()) {
+            let (lo, hi) = scene.bounds();
+            let (e, h, r) = build_cpml(
+                &arrangement,
+                &mut operators,
+                &scene.boundary,
+                &lo,
+                &hi,
+                medium,
+            );
+            (e, h, Some(r))
+        } else {
+            (PmlStage::default(), PmlStage::default(), None)
+        };
         let drives = build_drives(&scene, &arrangement, &operators, medium.eps, medium.mu)?;
         let drives_end = drives_end(&drives, dt);
         let k = kernel.kernel();
@@ -269,6 +287,7 @@ impl Simulation {
         }
         let mut stepper = Stepper::new(operators, ew, hw);
         stepper.set_dt_max(dt_max);
+        stepper.set_pml(pml_e, pml_h);
         for d in drives {
             stepper.add_drive(d);
         }
@@ -317,6 +336,7 @@ impl Simulation {
             stepper,
             steps,
             probes,
+            pml,
             exact,
             drives_end,
             build_seconds,

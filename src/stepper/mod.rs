@@ -1,12 +1,14 @@
 //! Leapfrog time stepping by sparse matrix–vector products.
 
 mod active_set;
+mod loss;
 mod spmv;
 mod stability;
 mod state;
 mod value_store;
 
 pub use active_set::{ActiveRows, ActiveSet};
+pub use loss::LossRows;
 pub use spmv::{RowPartition, SpmvKernel, StoredValue};
 pub use stability::{skew_defect, stable_dt, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};

@@ -1,8 +1,10 @@
 //! The stepper: operators, field buffers and the fixed stage order of a step.
 
 use super::active_set::ActiveSet;
+use super::loss::LossRows;
 use super::SpmvKernel;
 use super::{ValueDictionary, ValueStore};
+use crate::boundary::PmlStage;
 use crate::error::{Error, Result};
 use crate::maxwell::CurlOperators;
 use std::sync::Arc;
@@ -92,10 +94,13 @@ impl Drive {
 ///
 /// State after `n` steps: `E^{n−½}` (time (n−½)·dt) and `H^n` (time n·dt). One
 /// [`Stepper::step`] runs, in this order:
-/// 1. `E ← E + C_EH·H` (parallel SpMV);
-/// 2. E drives (currents at t^n, imposed fields at t^{n+½});
-/// 3. `H ← H + C_HE·E`;
-/// 4. H drives (magnetic currents at t^{n+½}, imposed fields at t^{n+1});
+/// 1. `E ← E + C_EH·H` (parallel SpMV), then the PML auxiliary fields of E
+///    ([`PmlStage`]);
+/// 2. E drives (currents at t^n, imposed fields at t^{n+½}), then the conductive
+///    loss of lossy E rows ([`LossRows`]);
+/// 3. `H ← H + C_HE·E` and the PML of H;
+/// 4. H drives (magnetic currents at t^{n+½}, imposed fields at t^{n+1}) and the
+///    magnetic loss;
 /// 5. the non-finite guard: the sums of the updated entries, computed inside the
 ///    products, must be finite.
 ///
@@ -118,6 +123,8 @@ pub struct Stepper {
     active_stale: bool,
     values: (ValueStore, ValueStore),
     scratch: Vec<u32>,
+    loss: (Option<LossRows>, Option<LossRows>),
+    pml: (PmlStage, PmlStage),
 }
 
 impl Stepper {
@@ -144,7 +151,34 @@ impl Stepper {
             active_stale: false,
             values: (ValueStore::F64, ValueStore::F64),
             scratch: Vec::new(),
+            loss: (None, None),
+            pml: (PmlStage::default(), PmlStage::default()),
         }
+    }
+
+    /// Semi-implicit conductive loss on the rows of E and H that have one (see
+    /// [`LossRows`]); the factors must have been made for the stepper's dt.
+    pub fn set_loss(&mut self, e: Option<LossRows>, h: Option<LossRows>) {
+        self.loss = (e, h);
+    }
+
+    /// Lossy rows `(E, H)`.
+    pub fn lossy_rows(&self) -> (usize, usize) {
+        (
+            self.loss.0.as_ref().map_or(0, LossRows::len),
+            self.loss.1.as_ref().map_or(0, LossRows::len),
+        )
+    }
+
+    /// The auxiliary PML fields of the E and H updates (see [`PmlStage`]); their
+    /// coefficients must have been made for the stepper's dt.
+    pub fn set_pml(&mut self, e: PmlStage, h: PmlStage) {
+        self.pml = (e, h);
+    }
+
+    /// The PML stages `(E, H)`.
+    pub fn pml(&self) -> (&PmlStage, &PmlStage) {
+        (&self.pml.0, &self.pml.1)
     }
 
     /// Adds a drive.
@@ -318,12 +352,19 @@ impl Stepper {
             Some(act) if !act.e.all => Some((&act.e.rows[..], &act.e.cuts[..])),
             _ => None,
         };
+        if let Some(l) = &mut self.loss.0 {
+            l.save(&self.e);
+        }
         let se = self
             .values
             .0
             .apply(&self.ke, &self.ops.c_eh, &self.h, &mut self.e, listed);
+        self.pml.0.apply(&self.h, &mut self.e);
         for d in self.drives.iter().filter(|d| d.on_e) {
             d.apply(&mut self.e, d.stage_time(n, dt), n);
+        }
+        if let Some(l) = &self.loss.0 {
+            l.apply(&mut self.e);
         }
         if let Some(act) = &mut self.active {
             if !act.h.all {
@@ -363,12 +404,19 @@ impl Stepper {
             Some(act) if !act.h.all => Some((&act.h.rows[..], &act.h.cuts[..])),
             _ => None,
         };
+        if let Some(l) = &mut self.loss.1 {
+            l.save(&self.h);
+        }
         let sh = self
             .values
             .1
             .apply(&self.kh, &self.ops.c_he, &self.e, &mut self.h, listed);
+        self.pml.1.apply(&self.e, &mut self.h);
         for d in self.drives.iter().filter(|d| !d.on_e) {
             d.apply(&mut self.h, d.stage_time(n, dt), n);
+        }
+        if let Some(l) = &self.loss.1 {
+            l.apply(&mut self.h);
         }
         if let Some(act) = &mut self.active {
             if !act.e.all {

@@ -193,6 +193,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             skew_defect: f64::NAN,
         },
         global_correction: None,
+        walls: None,
         build_seconds: t0.elapsed().as_secs_f64(),
     };
     Ok(LoadedOperators {
