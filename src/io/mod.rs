@@ -1,6 +1,7 @@
 //! Files: atomic writes, particle files, `.npy`/`.npz` arrays, operator exports.
 
 mod atomic;
+mod complex_npy;
 mod field_output;
 mod mtx;
 mod npy;
@@ -14,6 +15,7 @@ mod text_file;
 mod zip;
 
 pub use atomic::{write_atomic, write_atomic_with, write_dir_atomic};
+pub use complex_npy::write_npy_c128;
 pub use field_output::{write_coordinates_npy, write_field_npy};
 pub use mtx::{read_matrix_market, write_matrix_market};
 pub use npy::{

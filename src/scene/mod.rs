@@ -1,9 +1,11 @@
 //! Scenes: the TOML description of a run (SI units), its validation and the embedded
 //! default.
 
+mod boundary_checks;
 mod boundary_spec;
 mod budget;
 mod default_scene;
+mod dft_spec;
 mod limits;
 mod load;
 mod particle_checks;
@@ -11,9 +13,11 @@ mod smoothing_de;
 mod spec;
 mod validate;
 
+pub use boundary_checks::pml_free_box;
 pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;
+pub use dft_spec::DftSpec;
 pub use limits::{check_dx, MAX_DX, MAX_MATERIAL, MIN_DX, MIN_MATERIAL};
 pub use load::{load_scene, load_scene_with, parse_scene, parse_scene_with};
 pub use particle_checks::COINCIDENT_FRACTION;

@@ -45,6 +45,9 @@ pub struct Scene {
     /// Conditions on the faces of the domain box (`[boundary]`; default: cut box).
     #[serde(default)]
     pub boundary: super::BoundarySpec,
+    /// Running DFTs (`[[dft]]` tables).
+    #[serde(default, rename = "dft")]
+    pub dfts: Vec<super::DftSpec>,
 }
 
 fn default_name() -> String {
@@ -265,6 +268,12 @@ pub enum SourceKind {
     /// A prescribed field `A(r)·s(t − r/c)` over a disc/interval around `center`,
     /// imposed during the first `steps` steps (the paper's 2-D source).
     Region,
+    /// A plane wave `A p s(t − k̂·(x − position)/c − t₀)` injected on the faces of
+    /// `total_field_box` (total-field/scattered-field), travelling at `angle`
+    /// (degrees from +x; in 1-D 0 = +z, 180 = −z); `component` is the reference
+    /// component (Ex in 1-D, Ez in TMz, Hz in TEz) and `position` the phase origin.
+    #[serde(rename = "plane_wave")]
+    PlaneWave,
 }
 
 /// Spatial amplitude law of a region source.
@@ -284,7 +293,7 @@ pub enum SpatialLaw {
 pub struct SourceSpec {
     /// Driven component (`Ez`, `Hx`, ...).
     pub component: String,
-    /// `hard`, `current` or `region`.
+    /// `hard`, `current`, `region` or `plane_wave`.
     #[serde(rename = "type")]
     pub kind: SourceKind,
     /// Position (m) of a hard or current source; the centre of a region source.
@@ -294,7 +303,7 @@ pub struct SourceSpec {
     /// Region: amplitude law (default uniform).
     #[serde(default)]
     pub law: SpatialLaw,
-    /// Region: amplitude factor (default 1).
+    /// Region and plane wave: amplitude factor (default 1).
     #[serde(default = "one")]
     pub amplitude: f64,
     /// Region: inner radius (m); default Δx. Inside it the inverse-r law is capped.
@@ -309,6 +318,12 @@ pub struct SourceSpec {
     /// Region: number of initial steps during which the field is imposed (default 2).
     #[serde(default = "two")]
     pub steps: usize,
+    /// Plane wave: direction of travel in degrees from +x (default 0).
+    #[serde(default)]
+    pub angle: f64,
+    /// Plane wave: the total-field region `[[min...], [max...]]` (m).
+    #[serde(default)]
+    pub total_field_box: Option<Vec<Vec<f64>>>,
 }
 
 fn yes() -> bool {

@@ -328,6 +328,9 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     if scene.output.probe_every == Some(0) {
         return Err(Error::scene("output.probe_every", "must be at least 1"));
     }
+    super::boundary_checks::check_boundary(scene)?;
+    super::boundary_checks::check_plane_waves(scene)?;
+    super::boundary_checks::check_dfts(scene)?;
     if let Some(init) = &scene.initial {
         if dim != 1 {
             return Err(Error::scene(

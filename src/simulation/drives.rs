@@ -1,7 +1,8 @@
 //! Scene sources → stepper drives.
 
+use super::plane_wave::{plane_wave_drives, IncidentWave};
 use crate::error::Result;
-use crate::maxwell::CurlOperators;
+use crate::maxwell::{CurlOperators, Medium};
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene, SourceKind, SpatialLaw};
 use crate::source::Signal;
@@ -24,18 +25,26 @@ pub fn nearest_entry(
     (k, block.offset + k)
 }
 
-/// Builds the drives of every `[[source]]`.
+/// Builds the drives of every `[[source]]`, and the incident wave of the first plane
+/// wave source, if any (the reference of the DFT normalisation).
 pub fn build_drives(
     scene: &Scene,
     arr: &Arrangement,
     ops: &CurlOperators,
     eps: f64,
     mu: f64,
-) -> Result<Vec<Drive>> {
+) -> Result<(Vec<Drive>, Option<IncidentWave>)> {
     let dt = ops.dt;
     let c_light = 1.0 / (eps * mu).sqrt();
     let mut drives = Vec::new();
+    let mut incident = None;
     for (n, s) in scene.sources.iter().enumerate() {
+        if s.kind == SourceKind::PlaneWave {
+            let (wave, pair) = plane_wave_drives(s, n, arr, ops, Medium { eps, mu })?;
+            incident.get_or_insert(wave);
+            drives.extend(pair);
+            continue;
+        }
         let c = component_of(
             &s.component,
             scene.domain.polarization,
@@ -101,10 +110,11 @@ pub fn build_drives(
                     max_steps: Some(s.steps),
                 }
             }
+            SourceKind::PlaneWave => unreachable!("handled above"),
         };
         drives.push(drive);
     }
-    Ok(drives)
+    Ok((drives, incident))
 }
 
 /// Time after which no drive acts any more (for the energy-drift window).

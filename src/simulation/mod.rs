@@ -1,6 +1,7 @@
 //! From a scene to a finished run: the model (particles and assembled operators), the
 //! drives, the observers and the run loop.
 
+mod dft;
 mod drives;
 mod exact;
 mod fit;
@@ -8,16 +9,19 @@ mod interrupt;
 mod model;
 mod observers;
 mod petsc_export;
+mod plane_wave;
 mod probe_stream;
 mod run;
 mod run_folder;
 
+pub use dft::{DftAccumulator, DftFile};
 pub use exact::ExactSolution;
 pub use fit::check_scene_fits;
 pub use interrupt::{install_interrupt_handler, interrupted};
 pub use model::{weights, Model, OperatorOptions};
 pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
+pub use plane_wave::{plane_wave_drives, IncidentWave};
 pub use probe_stream::ProbeStream;
 pub use run::{ProbePhase, RunOptions, RunSummary, Simulation};
 pub use run_folder::{RunFolder, LOCK_FILE};

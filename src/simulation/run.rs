@@ -4,6 +4,8 @@ use super::drives::{build_drives, drives_end};
 use super::exact::ExactSolution;
 use super::model::Model;
 use super::observers::{Probe, ProbeRecord};
+use super::dft::DftAccumulator;
+use super::plane_wave::IncidentWave;
 use super::probe_stream::ProbeStream;
 use super::run_folder::RunFolder;
 use crate::boundary::{build_cpml, CpmlReport, PmlStage};
@@ -171,6 +173,10 @@ pub struct Simulation {
     pub probes: Vec<Probe>,
     /// The PML, if any face has one.
     pub pml: Option<CpmlReport>,
+    /// The incident wave of the first plane-wave source, if any.
+    pub incident: Option<IncidentWave>,
+    /// Running DFTs of the `[[dft]]` tables.
+    pub dft: DftAccumulator,
     exact: Option<(ExactSolution, Component)>,
     drives_end: f64,
     build_seconds: f64,
@@ -255,7 +261,8 @@ impl Simulation {
         } else {
             (PmlStage::default(), PmlStage::default(), None)
         };
-        let drives = build_drives(&scene, &arrangement, &operators, medium.eps, medium.mu)?;
+        let (drives, incident) =
+            build_drives(&scene, &arrangement, &operators, medium.eps, medium.mu)?;
         let drives_end = drives_end(&drives, dt);
         let k = kernel.kernel();
         let b = b_over_dx * arrangement.dx;
@@ -285,6 +292,7 @@ impl Simulation {
         if let Some((ex, c)) = &exact {
             check_reference_window(&scene, &arrangement, &operators, ex, *c)?;
         }
+        let dft = DftAccumulator::new(&scene, &operators, incident.clone())?;
         let mut stepper = Stepper::new(operators, ew, hw);
         stepper.set_dt_max(dt_max);
         stepper.set_pml(pml_e, pml_h);
@@ -337,6 +345,8 @@ impl Simulation {
             steps,
             probes,
             pml,
+            incident,
+            dft,
             exact,
             drives_end,
             build_seconds,
@@ -523,6 +533,11 @@ impl Simulation {
                 Ok(None) => {}
             }
             let done = self.stepper.steps();
+            if !self.dft.is_empty() {
+                let st = &self.stepper;
+                self.dft
+                    .accumulate(st.e(), st.h(), st.time_e(), st.time_h(), dt);
+            }
             if done % probe_every == 0 && !self.probes.is_empty() {
                 let (e, h) = (self.stepper.e(), self.stepper.h());
                 let (te, th) = (self.stepper.time_e(), self.stepper.time_h());
@@ -574,6 +589,7 @@ impl Simulation {
                 if let Some(w) = stream.as_mut() {
                     w.flush()?;
                 }
+                files.extend(self.dft.write(dir)?);
                 if !energy.is_empty() {
                     let mut text = String::from("step,t,energy\n");
                     for (n, t, u) in &energy {
