@@ -7,7 +7,11 @@ use crate::error::{show_number, Error, Result};
 pub fn check_boundary(scene: &Scene) -> Result<()> {
     let dim = scene.dim();
     let b = &scene.boundary;
-    let present = [("x", b.x.is_some()), ("y", b.y.is_some()), ("z", b.z.is_some())];
+    let present = [
+        ("x", b.x.is_some()),
+        ("y", b.y.is_some()),
+        ("z", b.z.is_some()),
+    ];
     for (name, set) in present {
         let ok = if dim == 1 { name == "z" } else { name != "z" };
         if set && !ok {
@@ -122,7 +126,11 @@ pub fn check_plane_waves(scene: &Scene) -> Result<()> {
                 "a plane wave needs the total-field box [[min...], [max...]]",
             ));
         };
-        if bx.len() != 2 || bx.iter().any(|c| c.len() != dim || c.iter().any(|v| !v.is_finite())) {
+        if bx.len() != 2
+            || bx
+                .iter()
+                .any(|c| c.len() != dim || c.iter().any(|v| !v.is_finite()))
+        {
             return Err(Error::scene(
                 key("total_field_box"),
                 format!("expected two corners of {dim} finite coordinates"),

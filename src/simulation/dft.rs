@@ -143,9 +143,7 @@ impl DftAccumulator {
 
     fn normalised(&self, ch: &DftChannel) -> Vec<Complex64> {
         match &self.incident {
-            Some(_) if ch.incident.norm() > 0.0 => {
-                ch.sum.iter().map(|v| v / ch.incident).collect()
-            }
+            Some(_) if ch.incident.norm() > 0.0 => ch.sum.iter().map(|v| v / ch.incident).collect(),
             _ => ch.sum.clone(),
         }
     }

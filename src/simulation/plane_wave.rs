@@ -150,7 +150,10 @@ pub fn plane_wave_drives(
         } else {
             return Err(Error::scene(
                 key("angle"),
-                format!("a 1-D plane wave travels at 0 (+z) or 180 (−z) degrees, got {}", s.angle),
+                format!(
+                    "a 1-D plane wave travels at 0 (+z) or 180 (−z) degrees, got {}",
+                    s.angle
+                ),
             ));
         }
     } else {
@@ -233,5 +236,8 @@ pub fn plane_wave_drives(
         until,
         max_steps: None,
     };
-    Ok((wave.clone(), vec![drive(true, e_entries), drive(false, h_entries)]))
+    Ok((
+        wave.clone(),
+        vec![drive(true, e_entries), drive(false, h_entries)],
+    ))
 }

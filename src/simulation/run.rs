@@ -1,10 +1,10 @@
 //! The run loop: steps, observers at their cadences, outputs and the summary.
 
+use super::dft::DftAccumulator;
 use super::drives::{build_drives, drives_end};
 use super::exact::ExactSolution;
 use super::model::Model;
 use super::observers::{Probe, ProbeRecord};
-use super::dft::DftAccumulator;
 use super::plane_wave::IncidentWave;
 use super::probe_stream::ProbeStream;
 use super::run_folder::RunFolder;
