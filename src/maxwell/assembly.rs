@@ -1,6 +1,8 @@
 //! Assembly of the curl operators C_EH and C_HE from an arrangement and a kernel.
 
-use super::{e_terms, h_terms, term_residual_stats, ComponentBlock, CurlOperators, CurlTerm};
+use super::{
+    e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
+};
 use crate::kernel::SmoothingKernel;
 use crate::neighbours::CellList;
 use crate::operator::{AssemblyStats, ResidualStats, SparseMatrix};
@@ -74,6 +76,12 @@ impl AssemblyReport {
 /// the peak memory of the assembly is the operators themselves plus per-thread row
 /// buffers. In each row and term, entries with `|v| ≤ drop_tolerance · max|v|` are
 /// dropped (exact zeros always: the self pair and offsets orthogonal to the axis).
+///
+/// Along the periodic axes of the arrangement ([`Arrangement::periodicity`]) the
+/// neighbours are found across the faces and `x_i − x_j` is the minimum-image
+/// displacement, so those axes have no boundary rows; the caller must have checked
+/// that every period is at least twice the support radius
+/// ([`crate::particles::Periodicity::check_support`]).
 pub fn assemble_curl(
     arr: &Arrangement,
     kernel: &dyn SmoothingKernel,
@@ -103,7 +111,11 @@ pub fn assemble_curl(
     let e_blocks = blocks(pol.e_components());
     let h_blocks = blocks(pol.h_components());
     let radius = kernel.support() * b;
-    let cells: Vec<CellList> = arr.sets.iter().map(|s| CellList::new(s, radius)).collect();
+    let cells: Vec<CellList> = arr
+        .sets
+        .iter()
+        .map(|s| CellList::periodic(s, radius, arr.periodicity))
+        .collect();
     let ctx = Context {
         arr,
         kernel,
@@ -139,7 +151,7 @@ pub fn assemble_curl(
         .iter()
         .chain(h_terms(pol))
         .map(|t| {
-            let (grad0, grad1) = term_residual_stats(
+            let (grad0, grad1) = term_residual_stats_periodic(
                 &ops,
                 t,
                 medium.eps,
@@ -147,6 +159,7 @@ pub fn assemble_curl(
                 arr.set(t.target),
                 arr.set(t.source),
                 radius,
+                arr.periodicity,
             );
             TermConsistency {
                 term: format!(
@@ -298,14 +311,14 @@ impl Context<'_> {
         let dim = target.dim();
         let p = target.position(i - rb.offset);
         let r2max = self.radius * self.radius;
+        let periodic = self.arr.periodicity;
         let mut pairs = 0;
         for rt in rts {
             let source = &self.arr.sets[rt.set];
             let vol = source.volumes();
             let start = out.len();
             self.cells[rt.set].for_each_candidate(p, |j| {
-                let q = source.position(j as usize);
-                let dx = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                let dx = periodic.displacement(p, source.position(j as usize), dim);
                 let r2: f64 = dx[..dim].iter().map(|d| d * d).sum();
                 if r2 < r2max {
                     pairs += 1;

@@ -64,7 +64,8 @@ pub struct CorrectionStats {
 /// see [`super::pair_operators`] for the remedy.
 ///
 /// `eps`, `mu` are the materials folded into the rows. Rows where `D = S0 S2 − S1²` is
-/// below `1e-8 S1²` in magnitude fall back to `α = 1/S1, β = 0`.
+/// below `1e-8 S1²` in magnitude fall back to `α = 1/S1, β = 0`. Along a periodic axis
+/// `d_j` is the minimum-image offset.
 pub fn correct_curl(
     ops: &mut CurlOperators,
     arr: &Arrangement,
@@ -91,6 +92,7 @@ pub fn correct_curl(
         for i in 0..rb.len {
             let row = rb.offset + i;
             let xi = target.position(i)[t.axis];
+            let periodic = arr.periodicity;
             let span = indptr[row]..indptr[row + 1];
             let first = span.start + indices[span.clone()].partition_point(|&j| j < lo);
             let last = span.start + indices[span].partition_point(|&j| j < hi);
@@ -100,7 +102,9 @@ pub fn correct_curl(
             }
             let offsets: Vec<f64> = indices[first..last]
                 .iter()
-                .map(|&j| source.position(j as usize - cb.offset)[t.axis] - xi)
+                .map(|&j| {
+                    periodic.reduce(t.axis, source.position(j as usize - cb.offset)[t.axis] - xi)
+                })
                 .collect();
             let (mut s0, mut s1, mut s2) = (0.0, 0.0, 0.0);
             for (&v, &d) in data[first..last].iter().zip(&offsets) {

@@ -30,7 +30,10 @@
 //! q = dim(monomials) entries per constrained E row and per constrained H row; it is
 //! factored with faer's sparse Cholesky (supernodal, AMD ordering).
 //!
-//! Rows whose support reaches outside the particles' bounding box are left free: a
+//! Offsets are minimum-image displacements along the periodic axes of the arrangement,
+//! along which no row is free (the argument below needs a global linear function,
+//! which a periodic axis does not have). Rows whose support reaches outside the
+//! particles' bounding box along a non-periodic axis are left free: a
 //! skew-adjoint pair with no boundary term cannot be exact for constants and linear
 //! functions on every row (take u = 1, v = x_a in `uᵀ M_E C_EH v = −vᵀ M_H C_HE u`), and the
 //! boundary rows absorb that mismatch, as the boundary closure of a
@@ -46,7 +49,7 @@
 use super::{e_terms, negative_adjoint, CurlOperators};
 use crate::error::{Error, Result};
 use crate::kernel::SmoothingKernel;
-use crate::particles::{Arrangement, ParticleSet};
+use crate::particles::{Arrangement, ParticleSet, Periodicity};
 use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use rayon::prelude::*;
@@ -117,9 +120,17 @@ fn monomial_values(exps: &[[u8; 3]], d: [f64; 3], out: &mut [f64]) {
     }
 }
 
-/// Whether a particle at `p` has its whole support (radius `r`) inside the box.
-fn interior(p: [f64; 3], dim: usize, lo: [f64; 3], hi: [f64; 3], r: f64) -> bool {
-    (0..dim).all(|a| p[a] - lo[a] >= r && hi[a] - p[a] >= r)
+/// Whether a particle at `p` has its whole support (radius `r`) inside the box along
+/// every non-periodic axis (a periodic axis has no edge).
+fn interior(
+    p: [f64; 3],
+    dim: usize,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    r: f64,
+    periodicity: &Periodicity,
+) -> bool {
+    (0..dim).all(|a| periodicity.is_periodic(a) || (p[a] - lo[a] >= r && hi[a] - p[a] >= r))
 }
 
 /// The bounding box of every set of the arrangement.
@@ -178,6 +189,7 @@ pub fn correct_curl_global(
     let q = exps.len();
     let radius = kernel.support() * b;
     let (lo, hi) = bounding_box(arr);
+    let periodic = arr.periodicity;
     let h = arr.dx;
     let w0 = kernel.value(0.0, b, dim);
     let mut report = GlobalCorrectionReport {
@@ -193,10 +205,10 @@ pub fn correct_curl_global(
         let block = extract_block(ops, rb.offset, rb.len, cb.offset, cb.len);
         let target_index = 1 + t.axis;
         let e_free: Vec<bool> = (0..rb.len)
-            .map(|i| !interior(xs.position(i), dim, lo, hi, radius))
+            .map(|i| !interior(xs.position(i), dim, lo, hi, radius, &periodic))
             .collect();
         let h_free: Vec<bool> = (0..cb.len)
-            .map(|k| !interior(ys.position(k), dim, lo, hi, radius))
+            .map(|k| !interior(ys.position(k), dim, lo, hi, radius, &periodic))
             .collect();
         let e_id = numbering(&e_free);
         let h_id = numbering(&h_free);
@@ -223,10 +235,9 @@ pub fn correct_curl_global(
             let p = xs.position(i);
             for n in block.row_ptr[i]..block.row_ptr[i + 1] {
                 let k = block.cols[n];
-                let y = ys.position(k);
-                let d = [(y[0] - p[0]) / h, (y[1] - p[1]) / h, (y[2] - p[2]) / h];
-                let r =
-                    ((y[0] - p[0]).powi(2) + (y[1] - p[1]).powi(2) + (y[2] - p[2]).powi(2)).sqrt();
+                let y = periodic.displacement(ys.position(k), p, dim);
+                let d = [y[0] / h, y[1] / h, y[2] / h];
+                let r = (y[0].powi(2) + y[1].powi(2) + y[2].powi(2)).sqrt();
                 omega[n] = kernel.value(r, b, dim) / w0;
                 rho[n] = v_i / vy[k];
                 g0[n] = data[block.pos[n]] / factor * h;

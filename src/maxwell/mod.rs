@@ -17,4 +17,6 @@ pub use global_correction::{
     correct_curl_global, monomials, GlobalCorrectionReport, MAX_DEGREE as MAX_CORRECTION_DEGREE,
 };
 pub use skew::{negative_adjoint, pair_operators, Pairing};
-pub use term_blocks::{all_terms, term_gradient, term_residual_stats};
+pub use term_blocks::{
+    all_terms, term_gradient, term_residual_stats, term_residual_stats_periodic,
+};

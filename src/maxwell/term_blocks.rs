@@ -56,7 +56,36 @@ pub fn term_residual_stats(
     crate::operator::ResidualStats,
     crate::operator::ResidualStats,
 ) {
-    use crate::operator::{ball_inside, ResidualAccumulator};
+    term_residual_stats_periodic(
+        ops,
+        term,
+        eps,
+        mu,
+        target,
+        source,
+        radius,
+        crate::particles::Periodicity::none(),
+    )
+}
+
+/// [`term_residual_stats`] with minimum-image offsets `(x_j − x_i)` along the periodic
+/// axes of `periodicity`, along which every row counts as interior
+/// ([`crate::particles::Periodicity::ball_inside`]).
+#[allow(clippy::too_many_arguments)]
+pub fn term_residual_stats_periodic(
+    ops: &CurlOperators,
+    term: &CurlTerm,
+    eps: f64,
+    mu: f64,
+    target: &crate::particles::ParticleSet,
+    source: &crate::particles::ParticleSet,
+    radius: f64,
+    periodicity: crate::particles::Periodicity,
+) -> (
+    crate::operator::ResidualStats,
+    crate::operator::ResidualStats,
+) {
+    use crate::operator::ResidualAccumulator;
     let electric = term.target.is_electric();
     let (m, material) = if electric {
         (&ops.c_eh, eps)
@@ -80,14 +109,14 @@ pub fn term_residual_stats(
                 continue;
             }
             let g = v * scale;
-            let q = source.position(j - cb.offset);
+            let d = periodicity.displacement(source.position(j - cb.offset), p, dim);
             s0 += g;
             for r in 0..dim {
-                s1[r] += (q[r] - p[r]) * g;
+                s1[r] += d[r] * g;
             }
         }
         s1[term.axis] -= 1.0;
-        let inside = ball_inside(p, radius, lo, hi, dim);
+        let inside = periodicity.ball_inside(p, radius, lo, hi, dim);
         g0.push_row(&[s0], inside);
         g1.push_row(&s1[..dim], inside);
     }

@@ -4,6 +4,6 @@ mod brute_force;
 mod cell_list;
 mod pairs;
 
-pub use brute_force::brute_force_pairs;
+pub use brute_force::{brute_force_pairs, brute_force_pairs_periodic};
 pub use cell_list::CellList;
-pub use pairs::{neighbour_pairs, NeighbourPairs};
+pub use pairs::{neighbour_pairs, neighbour_pairs_periodic, NeighbourPairs};

@@ -1,7 +1,7 @@
 //! Target–source neighbour pairs in compressed-row form.
 
 use super::CellList;
-use crate::particles::ParticleSet;
+use crate::particles::{ParticleSet, Periodicity};
 use rayon::prelude::*;
 
 /// For each target particle `i`, the source particles `j` with `|x_i − x_j| < radius`,
@@ -46,13 +46,24 @@ const CHUNK_ROWS: usize = 2048;
 /// All pairs with `|x_i − x_j| < radius` (strict), found with a [`CellList`] and run in
 /// parallel over chunks of target rows.
 pub fn neighbour_pairs(target: &ParticleSet, source: &ParticleSet, radius: f64) -> NeighbourPairs {
+    neighbour_pairs_periodic(target, source, radius, Periodicity::none())
+}
+
+/// [`neighbour_pairs`] with minimum-image distances along the periodic axes of
+/// `periodicity` ([`Periodicity::displacement`]).
+pub fn neighbour_pairs_periodic(
+    target: &ParticleSet,
+    source: &ParticleSet,
+    radius: f64,
+    periodicity: Periodicity,
+) -> NeighbourPairs {
     assert_eq!(
         target.dim(),
         source.dim(),
         "neighbour search: dimensions differ"
     );
     let dim = target.dim();
-    let cells = CellList::new(source, radius);
+    let cells = CellList::periodic(source, radius, periodicity);
     let r2max = radius * radius;
     let chunks: Vec<(Vec<usize>, Vec<u32>)> = (0..target.len().div_ceil(CHUNK_ROWS))
         .into_par_iter()
@@ -67,7 +78,7 @@ pub fn neighbour_pairs(target: &ParticleSet, source: &ParticleSet, radius: f64) 
                     let q = source.position(j as usize);
                     let mut r2 = 0.0;
                     for a in 0..dim {
-                        let d = p[a] - q[a];
+                        let d = periodicity.reduce(a, p[a] - q[a]);
                         r2 += d * d;
                     }
                     if r2 < r2max {

@@ -1,6 +1,6 @@
 //! The particle sets of a scene and which field component lives on which set.
 
-use super::{Component, Layout, ParticleSet, Polarization};
+use super::{Component, Layout, ParticleSet, Periodicity, Polarization};
 use crate::error::{Error, Result};
 
 /// Offset of a lattice site in units of Δx (TMz naming; see [`Layout`]).
@@ -33,6 +33,8 @@ pub struct Arrangement {
     pub sets: Vec<ParticleSet>,
     /// Component → index into `sets`.
     pub component_set: Vec<(Component, usize)>,
+    /// Periodic axes; every gradient sum uses minimum-image displacements along them.
+    pub periodicity: Periodicity,
 }
 
 impl Arrangement {
@@ -46,7 +48,34 @@ impl Arrangement {
         dx: f64,
         origin: &[f64],
     ) -> Result<Self> {
+        let none = vec![false; cells.len()];
+        Self::periodic_lattice(layout, polarization, cells, dx, origin, &none)
+    }
+
+    /// [`Self::lattice`] with the axes `a` where `periodic[a]` is true periodic of
+    /// period `L = cells[a]·dx`: along them the end node `origin + L` is the image of
+    /// the node at `origin` and is not repeated, so node sites are
+    /// `origin + i·dx, i = 0..cells−1` and half-offset sites `origin + (i + ½)·dx`, all
+    /// in `[origin, origin + L)`, and every site has the same neighbourhood.
+    pub fn periodic_lattice(
+        layout: Layout,
+        polarization: Polarization,
+        cells: &[usize],
+        dx: f64,
+        origin: &[f64],
+        periodic: &[bool],
+    ) -> Result<Self> {
         let dim = polarization.dim();
+        if periodic.len() != cells.len() {
+            return Err(Error::arg(
+                "periodic",
+                format!(
+                    "expected {} periodic flags, got {}",
+                    cells.len(),
+                    periodic.len()
+                ),
+            ));
+        }
         layout.check_dim(dim, "layout")?;
         if cells.len() != dim || origin.len() != dim {
             return Err(Error::arg(
@@ -112,7 +141,10 @@ impl Arrangement {
         }
         let sets = sites
             .iter()
-            .map(|&s| lattice_set(s, cells, dx, origin))
+            .map(|&s| lattice_set(s, cells, dx, origin, periodic))
+            .collect();
+        let periods: Vec<Option<f64>> = (0..dim)
+            .map(|a| periodic[a].then(|| cells[a] as f64 * dx))
             .collect();
         Ok(Arrangement {
             polarization,
@@ -120,6 +152,7 @@ impl Arrangement {
             dx,
             sets,
             component_set,
+            periodicity: Periodicity::new(origin, &periods),
         })
     }
 
@@ -138,7 +171,15 @@ impl Arrangement {
             dx,
             sets: vec![set],
             component_set,
+            periodicity: Periodicity::none(),
         }
+    }
+
+    /// The arrangement with periodic axes `periodicity` (e.g. for particles read from
+    /// a file, which must lie in the period cells).
+    pub fn with_periodicity(mut self, periodicity: Periodicity) -> Self {
+        self.periodicity = periodicity;
+        self
     }
 
     /// The set index of component `c`.
@@ -172,8 +213,15 @@ impl Arrangement {
     }
 }
 
-/// Generates the lattice sites of one kind, row-major (x fastest), which is cell order.
-fn lattice_set(site: Site, cells: &[usize], dx: f64, origin: &[f64]) -> ParticleSet {
+/// Generates the lattice sites of one kind, row-major (x fastest), which is cell order;
+/// node sites along a `periodic` axis stop one short of the end (its image is the first).
+fn lattice_set(
+    site: Site,
+    cells: &[usize],
+    dx: f64,
+    origin: &[f64],
+    periodic: &[bool],
+) -> ParticleSet {
     let dim = cells.len();
     // Per-axis: (number of points, offset in units of dx).
     let axis_spec = |a: usize| -> (usize, f64) {
@@ -187,6 +235,8 @@ fn lattice_set(site: Site, cells: &[usize], dx: f64, origin: &[f64]) -> Particle
         };
         if half {
             (cells[a], 0.5)
+        } else if periodic[a] {
+            (cells[a], 0.0)
         } else {
             (cells[a] + 1, 0.0)
         }

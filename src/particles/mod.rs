@@ -6,6 +6,7 @@ mod jitter;
 mod layout;
 mod morton;
 mod particle_set;
+mod periodicity;
 mod volumes;
 
 pub use arrangement::Arrangement;
@@ -14,4 +15,5 @@ pub use jitter::jitter;
 pub use layout::Layout;
 pub use morton::{inverse_permutation, morton_order};
 pub use particle_set::ParticleSet;
-pub use volumes::{sph_volumes, voronoi_volumes, VolumeRule};
+pub use periodicity::Periodicity;
+pub use volumes::{sph_volumes, sph_volumes_periodic, voronoi_volumes, VolumeRule};

@@ -1,8 +1,8 @@
 //! Particle volumes: nominal lattice volumes or the SPH density estimate.
 
-use super::ParticleSet;
+use super::{ParticleSet, Periodicity};
 use crate::kernel::SmoothingKernel;
-use crate::neighbours::neighbour_pairs;
+use crate::neighbours::neighbour_pairs_periodic;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -51,9 +51,32 @@ impl VolumeRule {
 /// # Panics
 /// If `b_v` is not positive and finite.
 pub fn sph_volumes(set: &ParticleSet, kernel: &dyn SmoothingKernel, b_v: f64) -> ParticleSet {
+    sph_volumes_periodic(set, kernel, b_v, Periodicity::none())
+}
+
+/// [`sph_volumes`] with minimum-image distances `x_i − x_j` along the periodic axes of
+/// `periodicity`, so that a periodic set has no edge (every particle of a periodic
+/// lattice gets the interior value).
+///
+/// # Panics
+/// If `b_v` is not positive and finite, or a period is shorter than twice the support
+/// radius of `b_v` (the minimum image would be ambiguous).
+pub fn sph_volumes_periodic(
+    set: &ParticleSet,
+    kernel: &dyn SmoothingKernel,
+    b_v: f64,
+    periodicity: Periodicity,
+) -> ParticleSet {
     assert!(b_v.is_finite() && b_v > 0.0, "sph volumes: b_V = {b_v}");
+    let radius = kernel.support() * b_v;
+    if let Some((a, l)) = periodicity.shortest() {
+        assert!(
+            l >= 2.0 * radius,
+            "sph volumes: period {l} of axis {a} below twice the support radius {radius}"
+        );
+    }
     let dim = set.dim();
-    let pairs = neighbour_pairs(set, set, kernel.support() * b_v);
+    let pairs = neighbour_pairs_periodic(set, set, radius, periodicity);
     let volumes: Vec<f64> = (0..set.len())
         .into_par_iter()
         .map(|i| {
@@ -62,8 +85,8 @@ pub fn sph_volumes(set: &ParticleSet, kernel: &dyn SmoothingKernel, b_v: f64) ->
                 .row(i)
                 .iter()
                 .map(|&j| {
-                    let q = set.position(j as usize);
-                    let r2: f64 = (0..dim).map(|a| (p[a] - q[a]) * (p[a] - q[a])).sum();
+                    let d = periodicity.displacement(p, set.position(j as usize), dim);
+                    let r2: f64 = d[..dim].iter().map(|v| v * v).sum();
                     kernel.value(r2.sqrt(), b_v, dim)
                 })
                 .sum();

@@ -1,6 +1,7 @@
 //! Scenes: the TOML description of a run (SI units), its validation and the embedded
 //! default.
 
+mod boundary_checks;
 mod boundary_spec;
 mod budget;
 mod default_scene;
@@ -11,6 +12,7 @@ mod smoothing_de;
 mod spec;
 mod validate;
 
+pub use boundary_checks::check_periodic_particles;
 pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;

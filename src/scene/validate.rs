@@ -164,6 +164,7 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     let dim = scene.dim();
     let pol = scene.domain.polarization;
     check_name(&scene.name)?;
+    super::boundary_checks::check_boundary(scene)?;
     let d = &scene.domain;
     positive("domain.dx", d.dx)?;
     limits::check_dx(d.dx)?;
@@ -231,6 +232,7 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
             .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
         let (lo, hi) = scene.bounds();
         super::particle_checks::check_file_particles(&set, &lo, &hi, scene.domain.dx, &path)?;
+        super::boundary_checks::check_periodic_particles(scene, &set, &path)?;
         drop(set);
         scene.domain.particles = Some(path);
     }

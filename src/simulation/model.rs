@@ -6,7 +6,7 @@ use crate::maxwell::{
     assemble_curl, correct_curl, correct_curl_global, pair_operators, AssemblyReport,
     ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
-use crate::particles::{jitter, sph_volumes, voronoi_volumes, Arrangement, VolumeRule};
+use crate::particles::{jitter, sph_volumes_periodic, voronoi_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
 use crate::scene::{Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
@@ -91,17 +91,20 @@ impl Model {
                 let set =
                     crate::io::read_particles(path, dim, Some(scene.domain.dx.powi(dim as i32)))
                         .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
+                crate::scene::check_periodic_particles(scene, &set, path)?;
                 crate::scene::estimate(scene, kernel, b_over_dx, Some(set.len())).check(true)?;
                 Arrangement::single_set(scene.domain.polarization, set, scene.domain.dx)
+                    .with_periodicity(scene.periodicity())
             }
             None => {
                 crate::scene::estimate(scene, kernel, b_over_dx, None).check(false)?;
-                Arrangement::lattice(
+                Arrangement::periodic_lattice(
                     layout,
                     scene.domain.polarization,
                     &scene.cells(),
                     scene.domain.dx,
                     &scene.origin(),
+                    &scene.periodic_axes(),
                 )
                 .map_err(|e| Error::scene("domain", e.to_string()))?
             }
@@ -114,9 +117,16 @@ impl Model {
                     scene.domain.dx,
                     scene.domain.seed.wrapping_add(k as u64),
                 );
+                arrangement.periodicity.wrap_set(set);
             }
         }
         if scene.domain.volumes == VolumeRule::Voronoi {
+            if arrangement.periodicity.any() {
+                return Err(Error::scene(
+                    "domain.volumes",
+                    "\"voronoi\" volumes are not implemented on a periodic axis; use \"nominal\" or \"sph\"",
+                ));
+            }
             if dim != 1 {
                 return Err(Error::scene(
                     "domain.volumes",
@@ -136,8 +146,20 @@ impl Model {
         if scene.domain.volumes == VolumeRule::Sph {
             let k = kernel.kernel();
             let b_v = scene.domain.volume_b * scene.domain.dx;
+            let periodicity = arrangement.periodicity;
+            let radius = k.support() * b_v;
+            if let Some((a, l)) = periodicity.shortest().filter(|&(_, l)| l < 2.0 * radius) {
+                return Err(Error::scene(
+                    "domain.volume_b",
+                    format!(
+                        "the volume kernel's support radius {radius} m is more than half \
+                         the period {l} m of periodic axis {a} (domain.size[{a}]): the \
+                         minimum image is ambiguous; reduce domain.volume_b"
+                    ),
+                ));
+            }
             for set in arrangement.sets.iter_mut() {
-                *set = sph_volumes(set, k.as_ref(), b_v);
+                *set = sph_volumes_periodic(set, k.as_ref(), b_v, periodicity);
             }
         }
         let medium = Medium {
@@ -179,7 +201,7 @@ impl Model {
             },
             t0,
         )
-        .expect("plain SPH assembly cannot fail")
+        .expect("plain SPH assembly fails only on a period below twice the support")
     }
 
     /// [`Model::assemble`] followed by the `correction` of the derivatives (row-wise,
@@ -188,8 +210,9 @@ impl Model {
     /// describes the plain SPH sums; the global correction reports its own residuals.
     ///
     /// # Errors
-    /// The global correction refuses particle sets on which its constraints cannot be
-    /// met (a row with too few neighbours), naming the row.
+    /// A period shorter than twice the support radius is refused (naming
+    /// `domain.size[a]`). The global correction refuses particle sets on which its
+    /// constraints cannot be met (a row with too few neighbours), naming the row.
     pub fn assemble_with(
         arrangement: Arrangement,
         kernel: KernelKind,
@@ -200,6 +223,7 @@ impl Model {
     ) -> Result<Model> {
         let k = kernel.kernel();
         let b = b_over_dx * arrangement.dx;
+        arrangement.periodicity.check_support(k.support() * b)?;
         let (mut operators, report) =
             assemble_curl(&arrangement, k.as_ref(), b, medium, options.drop_tolerance);
         let ew = weights(&arrangement, &operators.e_blocks, medium.eps);

@@ -48,7 +48,8 @@ impl Probe {
         }
     }
 
-    /// SPH-interpolated probe `Σ_j f_j W(x − x_j, b) V_j` over the component's set.
+    /// SPH-interpolated probe `Σ_j f_j W(x − x_j, b) V_j` over the component's set,
+    /// with the minimum-image `x − x_j` along periodic axes.
     pub fn interpolated(
         name: String,
         arr: &Arrangement,
@@ -64,7 +65,11 @@ impl Probe {
         let mut weights = Vec::new();
         for j in 0..set.len() {
             let q = set.position(j);
-            let r = (0..dim).map(|a| (q[a] - p[a]).powi(2)).sum::<f64>().sqrt();
+            // Minimum image along the periodic axes.
+            let r = (0..dim)
+                .map(|a| arr.periodicity.reduce(a, q[a] - p[a]).powi(2))
+                .sum::<f64>()
+                .sqrt();
             let w = kernel.value(r, b, dim) * set.volumes()[j];
             if w != 0.0 {
                 weights.push((block.offset + j, w));

@@ -166,6 +166,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             .iter()
             .map(|&(c, s)| (c, s as usize))
             .collect(),
+        periodicity: Default::default(),
     };
     let operators = CurlOperators {
         polarization: header.polarization,
