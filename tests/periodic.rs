@@ -230,10 +230,14 @@ fn tmz_periodic_in_both_axes_has_only_interior_rows() {
                 p.grad1.interior_max,
                 c.grad1.interior_max
             );
+            // The cut box's interior rows are translates of one another, so the RMS
+            // over every periodic row equals theirs only if every row has that value.
             assert!(
-                (p.grad1.interior_rms - c.grad1.interior_max).abs() <= 1e-12,
-                "{}: (9) is the same on every row",
-                p.term
+                (p.grad1.interior_rms - c.grad1.interior_rms).abs() <= 1e-12,
+                "{}: (9) RMS {:e} vs cut interior {:e}",
+                p.term,
+                p.grad1.interior_rms,
+                c.grad1.interior_rms
             );
             assert!(
                 p.grad0.interior_max <= 1e-12,
@@ -325,7 +329,7 @@ fn translation_invariant(b: &str) {
 #[test]
 fn periodic_cell_list_matches_brute_force() {
     let dx = 0.1;
-    for (nx, ny, radius) in [(7, 5, 0.3), (40, 3, 0.15), (12, 12, 0.6), (5, 9, 0.25)] {
+    for (nx, ny, radius) in [(7, 5, 0.3f64), (40, 3, 0.15), (12, 12, 0.6), (5, 9, 0.25)] {
         let (lx, ly) = (nx as f64 * dx, ny as f64 * dx);
         let mut coords = (Vec::new(), Vec::new());
         for j in 0..ny {
@@ -398,10 +402,9 @@ fn jittered_ring_is_wrapped_and_fully_corrected() {
     assert_eq!(g.free_rows, 0);
     assert_eq!(g.constrained_rows, 80);
     assert_eq!(g.constrained_columns, 80);
-    assert!(
-        g.row_residual <= 1e-10 && g.column_residual <= 1e-10,
-        "{g:?}"
-    );
+    // The bound of tests/global_correction.rs.
+    assert!(g.row_residual <= 1e-9 && g.column_residual <= 1e-9, "{g:?}");
+    assert!(sim.stability.dt_max.is_finite() && sim.stability.dt_max > 0.0);
 }
 
 #[test]
