@@ -295,7 +295,7 @@ fn translation_invariant(b: &str) {
                         )
                     })
                     .collect();
-                v.sort_by(|a, b| (a.0, a.1, a.2).cmp(&(b.0, b.1, b.2)));
+                v.sort_by_key(|a| (a.0, a.1, a.2));
                 v
             };
             let first = pattern(0);
