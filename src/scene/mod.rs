@@ -9,11 +9,13 @@ mod dft_spec;
 mod limits;
 mod load;
 mod particle_checks;
+mod periodic_checks;
 mod smoothing_de;
 mod spec;
 mod validate;
 
 pub use boundary_checks::pml_free_box;
+pub use periodic_checks::check_periodic_particles;
 pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;

@@ -164,6 +164,8 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     let dim = scene.dim();
     let pol = scene.domain.polarization;
     check_name(&scene.name)?;
+    super::boundary_checks::check_boundary(scene)?;
+    super::periodic_checks::check_periodic_faces(scene)?;
     let d = &scene.domain;
     positive("domain.dx", d.dx)?;
     limits::check_dx(d.dx)?;
@@ -231,6 +233,7 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
             .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
         let (lo, hi) = scene.bounds();
         super::particle_checks::check_file_particles(&set, &lo, &hi, scene.domain.dx, &path)?;
+        super::periodic_checks::check_periodic_particles(scene, &set, &path)?;
         drop(set);
         scene.domain.particles = Some(path);
     }
@@ -328,7 +331,6 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     if scene.output.probe_every == Some(0) {
         return Err(Error::scene("output.probe_every", "must be at least 1"));
     }
-    super::boundary_checks::check_boundary(scene)?;
     super::boundary_checks::check_plane_waves(scene)?;
     super::boundary_checks::check_dfts(scene)?;
     if let Some(init) = &scene.initial {
