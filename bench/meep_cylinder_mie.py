@@ -11,12 +11,15 @@ x and y, plus the wall time of each MEEP run (init and stepping separately).
 How to run (MEEP 1.25 with MPI from Debian 12, system interpreter /usr/bin/python3):
 
     apt-get install -y python3-meep-mpi-default openmpi-bin python3-mpi4py python3-scipy
-    mpirun --allow-run-as-root -np 2 /usr/bin/python3 bench/meep_cylinder_mie.py --res 20 40
-    mpirun --allow-run-as-root -np 2 /usr/bin/python3 bench/meep_cylinder_mie.py --res 80 --merge
+    /usr/bin/python3 bench/meep_cylinder_mie.py --res 20 40            # 1 process
+    /usr/bin/python3 bench/meep_cylinder_mie.py --res 80 --merge       # adds res 80
+    mpirun --allow-run-as-root -np 2 /usr/bin/python3 bench/meep_cylinder_mie.py ...
+    /usr/bin/python3 bench/meep_cylinder_mie.py --summary-only         # table from the JSON
 
-(the serial python3-meep works too, without mpirun). Results go to
-results/meep_cylinder_mie.json next to this script (--merge keeps entries of other
-resolutions / cases already in that file and recomputes the summary); a table is printed.
+(the serial python3-meep works too). Results go to results/meep_cylinder_mie.json next
+to this script (--merge keeps the entries of other resolutions / cases / shifts already
+in that file and recomputes the summary); a table is printed. The errors do not depend
+on the number of MPI processes; the wall times do.
 
 Set-up (MEEP units: λ0 = 1, c = 1): a 2-D cell of interior [−L, L]² (L = 2.5) with PML
 of thickness --dpml (default 1) on all four sides. The plane wave comes from a line
@@ -170,7 +173,11 @@ def errors(u, coord, centre, mie, pec):
 
 
 def summarise(entries):
-    """Orders between consecutive resolutions and spreads over shifts."""
+    """Orders between consecutive resolutions and spreads over shifts.
+
+    The order uses, per shift, the two runs with that shift, and for "mean" the errors
+    averaged over the shifts present at both resolutions. The spread needs ≥ 2 shifts.
+    """
     summary = {}
     for case in CASES:
         rows = [e for e in entries if e["case"] == case]
@@ -178,37 +185,64 @@ def summarise(entries):
             continue
         ress = sorted({e["res"] for e in rows})
         shifts = sorted({e["shift"] for e in rows})
-        s = {"spread_combined": {}, "spread_annulus": {}, "mean_over_shifts": {}, "order": {}}
+        s = {"shifts_per_res": {}, "spread_combined": {}, "spread_annulus": {}, "mean_over_shifts": {}, "order": {}}
+
+        def pick(r, sh):
+            a = [e for e in rows if e["res"] == r and e["shift"] == sh]
+            return a[0]["err"] if a else None
+
+        def mean_err(r, shs):
+            sub = [pick(r, sh) for sh in shs]
+            m = {k: float(np.mean([e[k] for e in sub])) for k in ("combined", "annulus")}
+            if sub[0]["inside"] is not None:
+                m["inside"] = float(np.mean([e["inside"] for e in sub]))
+            return m
+
         for r in ress:
-            sub = [e for e in rows if e["res"] == r]
-            comb = [e["err"]["combined"] for e in sub]
-            ann = [e["err"]["annulus"] for e in sub]
-            s["spread_combined"][str(r)] = max(comb) / min(comb) - 1
-            s["spread_annulus"][str(r)] = max(ann) / min(ann) - 1
-            m = {"combined": float(np.mean(comb)), "annulus": float(np.mean(ann))}
-            if sub[0]["err"]["inside"] is not None:
-                m["inside"] = float(np.mean([e["err"]["inside"] for e in sub]))
-            s["mean_over_shifts"][str(r)] = m
+            shs = [sh for sh in shifts if pick(r, sh) is not None]
+            s["shifts_per_res"][str(r)] = shs
+            comb = [pick(r, sh)["combined"] for sh in shs]
+            ann = [pick(r, sh)["annulus"] for sh in shs]
+            s["spread_combined"][str(r)] = max(comb) / min(comb) - 1 if len(shs) > 1 else None
+            s["spread_annulus"][str(r)] = max(ann) / min(ann) - 1 if len(shs) > 1 else None
+            s["mean_over_shifts"][str(r)] = mean_err(r, shs)
         for r1, r2 in zip(ress[:-1], ress[1:]):
-            key = f"{r1}->{r2}"
+            common = [sh for sh in shifts if pick(r1, sh) is not None and pick(r2, sh) is not None]
             od = {}
-            for sh in shifts + ["mean"]:
+            for sh in common + ["mean"]:
                 if sh == "mean":
-                    e1, e2 = s["mean_over_shifts"][str(r1)], s["mean_over_shifts"][str(r2)]
-                else:
-                    a1 = [e for e in rows if e["res"] == r1 and e["shift"] == sh]
-                    a2 = [e for e in rows if e["res"] == r2 and e["shift"] == sh]
-                    if not (a1 and a2):
+                    if not common:
                         continue
-                    e1, e2 = a1[0]["err"], a2[0]["err"]
+                    e1, e2 = mean_err(r1, common), mean_err(r2, common)
+                else:
+                    e1, e2 = pick(r1, sh), pick(r2, sh)
                 od[str(sh)] = {
                     k: math.log(e1[k] / e2[k]) / math.log(r2 / r1)
                     for k in ("combined", "annulus", "inside")
                     if e1.get(k) is not None and e2.get(k) is not None
                 }
-            s["order"][key] = od
+            s["order"][f"{r1}->{r2}"] = {"shifts": common, **od}
         summary[case] = s
     return summary
+
+
+def print_table(meta, entries, summary):
+    print(f"MEEP {meta['meep_version']}, {meta['mpi_processes']} MPI process(es)")
+    print(f"{'case':14s} {'res':>4s} {'shift':>5s} {'annulus':>10s} {'inside':>10s} {'combined':>10s}"
+          f" {'init s':>7s} {'step s':>7s}")
+    for e in entries:
+        ins = e["err"]["inside"]
+        ins_s = f"{ins:10.4e}" if ins is not None else f"{'rms ' + format(e['err']['inside_rms'], '.1e'):>10s}"
+        print(f"{e['case']:14s} {e['res']:4d} {e['shift']:5.2f} {e['err']['annulus']:10.4e} {ins_s}"
+              f" {e['err']['combined']:10.4e} {e['init_s']:7.2f} {e['step_s']:7.1f}")
+    print()
+    for case, s in summary.items():
+        for key, od in s["order"].items():
+            m = od.get("mean", {})
+            print(f"{case:14s} order {key:8s} (mean over shifts {od['shifts']}) "
+                  + "  ".join(f"{k} {v:.2f}" for k, v in m.items()))
+        print(f"{case:14s} spread over shifts (combined): "
+              + "  ".join(f"res {r}: {v:.3f}" for r, v in s["spread_combined"].items() if v is not None))
 
 
 def main():
@@ -222,7 +256,17 @@ def main():
                     help="run time after the source has switched off (default 40 periods)")
     ap.add_argument("--out", default=os.path.join(HERE, "results", "meep_cylinder_mie.json"))
     ap.add_argument("--merge", action="store_true", help="keep other entries already in --out")
+    ap.add_argument("--summary-only", action="store_true",
+                    help="no MEEP runs: recompute the summary of --out and print the table")
     args = ap.parse_args()
+    if args.summary_only:
+        with open(args.out) as fh:
+            old = json.load(fh)
+        old["summary"] = summarise(old["runs"])
+        with open(args.out, "w") as fh:
+            json.dump(old, fh, indent=1)
+        print_table(old["meta"], old["runs"], old["summary"])
+        return
 
     import meep as mp
 
@@ -295,22 +339,7 @@ def main():
         json.dump(out, fh, indent=1)
 
     print()
-    print(f"MEEP {mp.__version__}, {mp.count_processors()} MPI process(es)")
-    print(f"{'case':14s} {'res':>4s} {'shift':>5s} {'annulus':>10s} {'inside':>10s} {'combined':>10s}"
-          f" {'init s':>7s} {'step s':>7s}")
-    for e in entries:
-        ins = e["err"]["inside"]
-        ins_s = f"{ins:10.4e}" if ins is not None else f"{'rms ' + format(e['err']['inside_rms'], '.1e'):>10s}"
-        print(f"{e['case']:14s} {e['res']:4d} {e['shift']:5.2f} {e['err']['annulus']:10.4e} {ins_s}"
-              f" {e['err']['combined']:10.4e} {e['init_s']:7.2f} {e['step_s']:7.1f}")
-    print()
-    for case, s in summary.items():
-        for key, od in s["order"].items():
-            m = od.get("mean", {})
-            print(f"{case:14s} order {key:8s} (mean over shifts) "
-                  + "  ".join(f"{k} {v:.2f}" for k, v in m.items()))
-        print(f"{case:14s} spread over shifts (combined): "
-              + "  ".join(f"res {r}: {v:.3f}" for r, v in s["spread_combined"].items()))
+    print_table(meta, entries, summary)
     print(f"wrote {os.path.relpath(args.out, HERE)} (relative to bench/)")
 
 
