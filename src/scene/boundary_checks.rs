@@ -52,7 +52,7 @@ pub fn check_boundary(scene: &Scene) -> Result<()> {
         if periodic && faces.contains(&FaceKind::Pml) {
             return Err(Error::scene(
                 format!("boundary.{name}"),
-                "a periodic axis cannot also carry a PML",
+                "a periodic axis cannot also carry a pml face",
             ));
         }
         let pml_faces = faces.iter().filter(|k| **k == FaceKind::Pml).count() as f64;
