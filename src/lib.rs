@@ -24,8 +24,10 @@
 
 pub mod analysis;
 pub mod error;
+pub mod geometry;
 pub mod io;
 pub mod kernel;
+pub mod materials;
 pub mod maxwell;
 pub mod memory;
 pub mod metrics;

@@ -458,6 +458,7 @@ fn io_model(bytes: u64) -> Result<sph_op::simulation::Model> {
         },
         global_correction: None,
         build_seconds: t0.elapsed().as_secs_f64(),
+        materials: None,
     })
 }
 

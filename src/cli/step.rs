@@ -102,6 +102,9 @@ pub fn run(a: StepArgs) -> Result<()> {
             adjust,
         )?,
     };
+    for w in sph_op::scene::scene_warnings(&scene) {
+        eprintln!("warning: {w}");
+    }
     let out = a
         .out
         .clone()

@@ -6,6 +6,7 @@ mod budget;
 mod default_scene;
 mod limits;
 mod load;
+mod object_spec;
 mod particle_checks;
 mod smoothing_de;
 mod spec;
@@ -16,6 +17,7 @@ pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;
 pub use limits::{check_dx, MAX_DX, MAX_MATERIAL, MIN_DX, MIN_MATERIAL};
 pub use load::{load_scene, load_scene_with, parse_scene, parse_scene_with};
+pub use object_spec::{object_shapes, owner_of, scene_warnings, ObjectSpec};
 pub use particle_checks::COINCIDENT_FRACTION;
 pub use spec::{
     AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,

@@ -45,6 +45,10 @@ pub struct Scene {
     /// Conditions on the faces of the domain box (`[boundary]`; default: cut box).
     #[serde(default)]
     pub boundary: super::BoundarySpec,
+    /// Objects of other material (`[[object]]` tables; later ones override earlier
+    /// ones), see [`super::ObjectSpec`].
+    #[serde(default, rename = "object")]
+    pub objects: Vec<super::ObjectSpec>,
 }
 
 fn default_name() -> String {
@@ -87,6 +91,11 @@ pub struct DomainSpec {
     /// give the domain box and the nominal spacing.
     #[serde(default)]
     pub particles: Option<std::path::PathBuf>,
+    /// Subpixel averaging of the `[[object]]` materials over each particle's cell
+    /// (default true; false: the material at the particle position), see
+    /// [`crate::materials::MaterialMap::sample`].
+    #[serde(default = "yes")]
+    pub subpixel: bool,
 }
 
 fn default_seed() -> u64 {

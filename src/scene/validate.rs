@@ -401,5 +401,6 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
             )?,
         }
     }
+    super::object_spec::validate_objects(scene)?;
     Ok(())
 }

@@ -15,7 +15,7 @@ mod run_folder;
 pub use exact::ExactSolution;
 pub use fit::check_scene_fits;
 pub use interrupt::{install_interrupt_handler, interrupted};
-pub use model::{weights, Model, OperatorOptions};
+pub use model::{weights, Model, ObjectOptions, OperatorOptions};
 pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use probe_stream::ProbeStream;

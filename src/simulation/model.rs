@@ -2,13 +2,14 @@
 
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
+use crate::materials::MaterialMap;
 use crate::maxwell::{
     assemble_curl, correct_curl, correct_curl_global, pair_operators, AssemblyReport,
     ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
 use crate::particles::{jitter, sph_volumes, voronoi_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
-use crate::scene::{Scene, SmoothingSpec};
+use crate::scene::{ObjectSpec, Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
 use std::time::Instant;
 
@@ -35,6 +36,19 @@ pub struct Model {
     pub global_correction: Option<GlobalCorrectionReport>,
     /// Wall time of assembly and stability analysis (s).
     pub build_seconds: f64,
+    /// The sampled `[[object]]` materials, already folded into `operators` (absent for
+    /// a scene without objects).
+    pub materials: Option<MaterialMap>,
+}
+
+/// The `[[object]]` regions an assembly folds into its operators (see
+/// [`Model::assemble_with_objects`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ObjectOptions<'a> {
+    /// The objects, in override order.
+    pub objects: &'a [ObjectSpec],
+    /// Subpixel averaging (`domain.subpixel`).
+    pub subpixel: bool,
 }
 
 /// How the operator pair is built from the SPH sums.
@@ -144,7 +158,7 @@ impl Model {
             eps: crate::units::EPS0 * scene.medium.eps_r,
             mu: crate::units::MU0 * scene.medium.mu_r,
         };
-        Self::assemble_with(
+        Self::assemble_with_objects(
             arrangement,
             kernel,
             b_over_dx,
@@ -154,6 +168,10 @@ impl Model {
                 correction: scene.kernel.correction,
                 correction_degree: scene.kernel.correction_degree,
                 pairing: scene.kernel.pairing,
+            },
+            ObjectOptions {
+                objects: &scene.objects,
+                subpixel: scene.domain.subpixel,
             },
             t0,
         )
@@ -198,6 +216,30 @@ impl Model {
         options: OperatorOptions,
         t0: Instant,
     ) -> Result<Model> {
+        let none = ObjectOptions {
+            objects: &[],
+            subpixel: false,
+        };
+        Self::assemble_with_objects(arrangement, kernel, b_over_dx, medium, options, none, t0)
+    }
+
+    /// [`Model::assemble_with`] in a scene with `[[object]]` regions: after the
+    /// correction and pairing, the objects are sampled on the particles
+    /// ([`MaterialMap::sample`], with `medium` as the background) and folded into the
+    /// operators and energy weights ([`MaterialMap::apply`]) before dt_max is found.
+    /// Without objects this is [`Model::assemble_with`].
+    ///
+    /// # Errors
+    /// As [`Model::assemble_with`].
+    pub fn assemble_with_objects(
+        arrangement: Arrangement,
+        kernel: KernelKind,
+        b_over_dx: f64,
+        medium: Medium,
+        options: OperatorOptions,
+        objects: ObjectOptions<'_>,
+        t0: Instant,
+    ) -> Result<Model> {
         let k = kernel.kernel();
         let b = b_over_dx * arrangement.dx;
         let (mut operators, report) =
@@ -224,6 +266,30 @@ impl Model {
                 )?);
             }
         }
+        let materials = if objects.objects.is_empty() {
+            None
+        } else {
+            let (eps_bg, mu_bg) = (
+                medium.eps / crate::units::EPS0,
+                medium.mu / crate::units::MU0,
+            );
+            let map = MaterialMap::sample(
+                objects.objects,
+                eps_bg,
+                mu_bg,
+                &arrangement,
+                &operators.e_blocks,
+                &operators.h_blocks,
+                objects.subpixel,
+            );
+            let (mut ew, mut hw) = (ew.clone(), hw.clone());
+            map.apply(&mut operators, &mut ew, &mut hw, eps_bg, mu_bg);
+            Some(map)
+        };
+        let (ew, hw) = match &materials {
+            None => (ew, hw),
+            Some(map) => material_weights(&arrangement, &operators, map),
+        };
         let stability = stable_dt(&operators, &ew, &hw);
         Ok(Model {
             arrangement,
@@ -235,15 +301,20 @@ impl Model {
             stability,
             global_correction,
             build_seconds: t0.elapsed().as_secs_f64(),
+            materials,
         })
     }
 
-    /// Energy weights of E and H.
+    /// Energy weights of E and H: `ε V`, `μ V` of the medium, or `ε0 ε_r,i V_i`,
+    /// `μ0 μ_r,j V_j` of the sampled materials when the scene has objects.
     pub fn energy_weights(&self) -> (Vec<f64>, Vec<f64>) {
-        (
-            weights(&self.arrangement, &self.operators.e_blocks, self.medium.eps),
-            weights(&self.arrangement, &self.operators.h_blocks, self.medium.mu),
-        )
+        match &self.materials {
+            Some(map) => material_weights(&self.arrangement, &self.operators, map),
+            None => (
+                weights(&self.arrangement, &self.operators.e_blocks, self.medium.eps),
+                weights(&self.arrangement, &self.operators.h_blocks, self.medium.mu),
+            ),
+        }
     }
 
     /// The largest stable time step (s).
@@ -255,4 +326,18 @@ impl Model {
     pub fn b(&self) -> f64 {
         self.b_over_dx * self.arrangement.dx
     }
+}
+
+/// `ε0 ε_r,i V_i` and `μ0 μ_r,j V_j` per entry (the weights [`MaterialMap::apply`]
+/// produces, computed without the background's rounding).
+fn material_weights(
+    arr: &Arrangement,
+    ops: &CurlOperators,
+    map: &MaterialMap,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut ew = weights(arr, &ops.e_blocks, crate::units::EPS0);
+    let mut hw = weights(arr, &ops.h_blocks, crate::units::MU0);
+    ew.iter_mut().zip(&map.eps_r).for_each(|(w, e)| *w *= e);
+    hw.iter_mut().zip(&map.mu_r).for_each(|(w, m)| *w *= m);
+    (ew, hw)
 }

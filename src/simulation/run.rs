@@ -235,6 +235,7 @@ impl Simulation {
             stability,
             global_correction,
             build_seconds,
+            materials: _,
         } = model;
         operators.set_dt(dt);
         let drives = build_drives(&scene, &arrangement, &operators, medium.eps, medium.mu)?;

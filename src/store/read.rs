@@ -194,6 +194,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
         },
         global_correction: None,
         build_seconds: t0.elapsed().as_secs_f64(),
+        materials: None,
     };
     Ok(LoadedOperators {
         header,

@@ -1,0 +1,11 @@
+//! Per-particle materials: the `[[object]]` regions of a scene sampled on the particles
+//! (with subpixel averaging) and folded into the assembled curl operators.
+
+mod cell_average;
+mod material_map;
+mod region;
+mod sampling;
+
+pub use cell_average::{CellAverage, SUBPIXEL_SAMPLES};
+pub use material_map::MaterialMap;
+pub use region::{Material, Region};

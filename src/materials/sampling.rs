@@ -1,0 +1,124 @@
+//! Sampling the scene's objects on the particles of every field component.
+
+use super::cell_average::CellAverage;
+use super::material_map::MaterialMap;
+use super::region::{Material, Region};
+use crate::maxwell::ComponentBlock;
+use crate::particles::{Arrangement, Component, Polarization};
+use crate::scene::ObjectSpec;
+
+/// The in-plane axis of a component, or `None` for a component parallel to every
+/// interface (Ez, Hz in 2-D; Ex, Hy in 1-D, transverse to the slab normal z).
+fn in_plane_axis(pol: Polarization, c: Component) -> Option<usize> {
+    if pol == Polarization::OneD {
+        return None;
+    }
+    match c {
+        Component::Ex | Component::Hx => Some(0),
+        Component::Ey | Component::Hy => Some(1),
+        Component::Ez | Component::Hz => None,
+    }
+}
+
+impl MaterialMap {
+    /// Samples `objects` (validated `[[object]]` tables; later ones override earlier
+    /// ones) on the particles of every E and H block of `arr`, with the background
+    /// `[medium]` (`background_eps_r`, `background_mu_r`, relative to ε0, μ0) where no
+    /// object is.
+    ///
+    /// - `subpixel = false`: the material of the last object containing the particle
+    ///   position.
+    /// - `subpixel = true`: the averages of [`CellAverage::over_cell`] over the
+    ///   particle's cell, a square of side Δx on lattices and `V^{1/d}` for particles
+    ///   read from a file, on a [`super::SUBPIXEL_SAMPLES`]-per-axis sub-grid: a
+    ///   component along in-plane axis a gets `1/ε_aa = n_a² ⟨1/ε⟩ + (1 − n_a²)/⟨ε⟩`
+    ///   (Farjadpour et al., Opt. Lett. 31 (2006) 2972); out-of-plane components (Ez,
+    ///   Hz) and the 1-D Ex, Hy are parallel to every interface and get `⟨ε⟩`, `⟨μ⟩`.
+    ///   σ and σ_m are arithmetic means.
+    /// - PEC (both modes, staircase): an E entry is PEC when the last object containing
+    ///   its particle position is a PEC object.
+    ///
+    /// # Panics
+    /// If an object is invalid (validated scenes have none).
+    pub fn sample(
+        objects: &[ObjectSpec],
+        background_eps_r: f64,
+        background_mu_r: f64,
+        arr: &Arrangement,
+        e_blocks: &[ComponentBlock],
+        h_blocks: &[ComponentBlock],
+        subpixel: bool,
+    ) -> MaterialMap {
+        let pol = arr.polarization;
+        let dim = pol.dim();
+        let regions: Vec<Region> = objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| Region::of(o, dim, i))
+            .collect();
+        let background = Material {
+            eps_r: background_eps_r,
+            mu_r: background_mu_r,
+            sigma: 0.0,
+            sigma_m: 0.0,
+            pec: false,
+        };
+        // Per set, per particle: (cell statistics, owner of the position).
+        let mut cache: Vec<Option<Vec<(CellAverage, Option<usize>)>>> = vec![None; arr.sets.len()];
+        let mut stats = |set: usize| -> Vec<(CellAverage, Option<usize>)> {
+            if let Some(v) = &cache[set] {
+                return v.clone();
+            }
+            let s = &arr.sets[set];
+            let v: Vec<(CellAverage, Option<usize>)> = (0..s.len())
+                .map(|i| {
+                    let x = s.position(i);
+                    let p = [x[0], if dim == 1 { 0.0 } else { x[1] }];
+                    let owner = regions.iter().rposition(|r| r.shape.contains(p));
+                    let cell = if subpixel {
+                        let h = if arr.layout.is_some() {
+                            arr.dx
+                        } else {
+                            s.volumes()[i].powf(1.0 / dim as f64)
+                        };
+                        CellAverage::over_cell(&regions, background, p, h, dim)
+                    } else {
+                        let m = owner.map_or(background, |k| regions[k].material);
+                        let m = if m.pec { background } else { m };
+                        CellAverage::uniform(m, owner.is_some())
+                    };
+                    let touched = cell.touched || owner.is_some();
+                    (CellAverage { touched, ..cell }, owner)
+                })
+                .collect();
+            cache[set] = Some(v.clone());
+            v
+        };
+        let mut map = MaterialMap {
+            eps_r: Vec::new(),
+            mu_r: Vec::new(),
+            sigma: Vec::new(),
+            sigma_m: Vec::new(),
+            pec: Vec::new(),
+            touched: 0,
+        };
+        for b in e_blocks {
+            let axis = in_plane_axis(pol, b.component);
+            for (cell, owner) in stats(b.set).iter().take(b.len) {
+                map.eps_r.push(cell.effective(true, axis));
+                map.sigma.push(cell.sigma);
+                map.pec.push(owner.is_some_and(|k| regions[k].material.pec));
+                map.touched += usize::from(cell.touched);
+            }
+        }
+        for b in h_blocks {
+            let axis = in_plane_axis(pol, b.component);
+            for (cell, _) in stats(b.set).iter().take(b.len) {
+                map.mu_r.push(cell.effective(false, axis));
+                map.sigma_m.push(cell.sigma_m);
+                map.touched += usize::from(cell.touched);
+            }
+        }
+        map
+    }
+}
