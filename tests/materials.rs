@@ -112,7 +112,11 @@ fn bad_objects_are_refused_naming_the_key() {
         &["pec = true"],
     );
     assert_refused(&circle("size = [1.0, 1.0]"), "object[0].size", &["circle"]);
-    assert_refused(&circle("colour = \"red\""), "object[0].colour", &["unknown field"]);
+    assert_refused(
+        &circle("colour = \"red\""),
+        "object[0].colour",
+        &["unknown field"],
+    );
     let one = |body: &str| with_objects(&format!("[[object]]\n{body}"));
     assert_refused(
         &one("shape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.0"),

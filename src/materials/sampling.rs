@@ -20,6 +20,9 @@ fn in_plane_axis(pol: Polarization, c: Component) -> Option<usize> {
     }
 }
 
+/// Per particle of a set: the cell statistics and the owner of the position.
+type SetStats = Vec<(CellAverage, Option<usize>)>;
+
 impl MaterialMap {
     /// Samples `objects` (validated `[[object]]` tables; later ones override earlier
     /// ones) on the particles of every E and H block of `arr`, with the background
@@ -64,13 +67,13 @@ impl MaterialMap {
             pec: false,
         };
         // Per set, per particle: (cell statistics, owner of the position).
-        let mut cache: Vec<Option<Vec<(CellAverage, Option<usize>)>>> = vec![None; arr.sets.len()];
-        let mut stats = |set: usize| -> Vec<(CellAverage, Option<usize>)> {
+        let mut cache: Vec<Option<SetStats>> = vec![None; arr.sets.len()];
+        let mut stats = |set: usize| -> SetStats {
             if let Some(v) = &cache[set] {
                 return v.clone();
             }
             let s = &arr.sets[set];
-            let v: Vec<(CellAverage, Option<usize>)> = (0..s.len())
+            let v: SetStats = (0..s.len())
                 .map(|i| {
                     let x = s.position(i);
                     let p = [x[0], if dim == 1 { 0.0 } else { x[1] }];

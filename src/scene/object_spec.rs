@@ -211,8 +211,8 @@ impl ObjectSpec {
             "rectangle" => {
                 let center = coords("center", &self.center)?;
                 let size = coords("size", &self.size)?;
-                for a in 0..dim {
-                    positive(&format!("size[{a}]"), size[a])?;
+                for (a, v) in size.iter().enumerate().take(dim) {
+                    positive(&format!("size[{a}]"), *v)?;
                 }
                 if dim == 1 {
                     Shape::Rectangle {
