@@ -459,6 +459,7 @@ fn io_model(bytes: u64) -> Result<sph_op::simulation::Model> {
         global_correction: None,
         walls: None,
         build_seconds: t0.elapsed().as_secs_f64(),
+        materials: None,
     })
 }
 

@@ -8,6 +8,7 @@ mod default_scene;
 mod dft_spec;
 mod limits;
 mod load;
+mod object_spec;
 mod particle_checks;
 mod periodic_checks;
 mod smoothing_de;
@@ -22,6 +23,7 @@ pub use default_scene::DEFAULT_SCENE;
 pub use dft_spec::DftSpec;
 pub use limits::{check_dx, MAX_DX, MAX_MATERIAL, MIN_DX, MIN_MATERIAL};
 pub use load::{load_scene, load_scene_with, parse_scene, parse_scene_with};
+pub use object_spec::{object_shapes, owner_of, scene_warnings, ObjectSpec};
 pub use particle_checks::COINCIDENT_FRACTION;
 pub use spec::{
     AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,

@@ -18,7 +18,7 @@ pub use dft::{DftAccumulator, DftFile};
 pub use exact::ExactSolution;
 pub use fit::check_scene_fits;
 pub use interrupt::{install_interrupt_handler, interrupted};
-pub use model::{weights, Model, OperatorOptions};
+pub use model::{weights, Model, ObjectOptions, OperatorOptions};
 pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use plane_wave::{plane_wave_drives, IncidentWave};

@@ -245,6 +245,7 @@ impl Simulation {
             global_correction,
             walls: _,
             build_seconds,
+            materials: _,
         } = model;
         operators.set_dt(dt);
         let (pml_e, pml_h, pml) = if scene.boundary.has_pml(scene.dim()) {

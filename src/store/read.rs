@@ -196,6 +196,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
         global_correction: None,
         walls: None,
         build_seconds: t0.elapsed().as_secs_f64(),
+        materials: None,
     };
     Ok(LoadedOperators {
         header,
