@@ -182,7 +182,10 @@ fn bessel_matches_scipy_to_1e12_relative_or_1e14_absolute() {
             }
         }
     }
-    println!("worst relative error (J, Y, J', Y') away from zeros: {worst_rel:.2e?}");
+    let [j, y, jp, yp] = worst_rel;
+    println!(
+        "worst relative error away from zeros: J {j:.2e}, Y {y:.2e}, J' {jp:.2e}, Y' {yp:.2e}"
+    );
 }
 
 // ---------------------------------------------------------------- Mie cylinder
@@ -221,7 +224,7 @@ fn mie_boundary_conditions_hold_at_the_surface() {
 #[test]
 fn mie_radial_derivative_is_the_derivative_of_the_field() {
     // The boundary test above relies on the analytic ∂/∂r; check it against central
-    // differences of `field` on both sides (h = 1e-4 a: error ~ (k h)² ~ 1e-8).
+    // differences of `field` on both sides (h = 1e-5 a: error ~ (k h)²/6 < 2e-8).
     for (name, c) in all_cylinders() {
         let a = c.radius();
         let [xc, yc] = c.center();
@@ -233,11 +236,11 @@ fn mie_radial_derivative_is_the_derivative_of_the_field() {
                 let (u, du) = c.series_polar(region, r, theta);
                 let at = |rr: f64| c.field(xc + rr * theta.cos(), yc + rr * theta.sin());
                 assert!((at(r) - u).norm() < 1e-13, "{name} field vs series");
-                let h = 1e-4 * a;
+                let h = 1e-5 * a;
                 let fd = (at(r + h) - at(r - h)) / (2.0 * h);
                 let scale = c.k0().max(c.k1()) * u.norm().max(1.0);
                 assert!(
-                    (fd - du).norm() < 1e-6 * scale,
+                    (fd - du).norm() < 1e-7 * scale,
                     "{name} {region:?} r={r} θ={theta}: {fd} vs {du}"
                 );
             }

@@ -2,7 +2,8 @@
 //! function H_n^(1) = J_n + i Y_n, for real x > 0.
 //!
 //! # Method
-//! The values come from the [`puruspe`] crate (pure Rust): J_0, J_1, Y_0, Y_1 by the
+//! The values come from the [`puruspe`] crate (pure Rust), except J_n for n ≥ 2 and
+//! x² < n + 1 (see below): J_0, J_1, Y_0, Y_1 by the
 //! rational and asymptotic approximations of Numerical Recipes (3rd ed., §6.5), J_n for
 //! n ≥ 2 by forward recurrence from J_0, J_1 when x > n and by Miller's backward
 //! recurrence normalised with J_0 + 2 ΣJ_2k = 1 when x ≤ n, and Y_n by forward
@@ -20,22 +21,48 @@
 //! `J_n Y_n' − J_n' Y_n = 2/(πx)` without it.
 //!
 //! # Range
-//! Where J_n(x) underflows (x ≪ n, J_n < ~1e-308), puruspe's backward recurrence
-//! returns infinity or NaN; [`jn`] returns 0 there, its correctly rounded value to
-//! within the smallest normal number. Where Y_n(x) overflows it is −∞ (its true value
-//! is below −f64::MAX).
+//! Where J_n(x) is tiny (x ≪ n) puruspe's backward recurrence fails: it returns
+//! infinity, NaN or wrong finite values (e.g. 6e136 for J_100(1e-4)). [`jn`] therefore
+//! sums the ascending series itself for n ≥ 2 and x² < n + 1, which also covers
+//! underflow (0 where J_n < ~1e-308). Where Y_n(x) overflows it is −∞ (its true
+//! value is below −f64::MAX).
 
 use num_complex::Complex64;
 
 /// J_n(x), the Bessel function of the first kind, for x > 0.
 pub fn jn(n: u32, x: f64) -> f64 {
+    if n >= 2 && x * x < f64::from(n + 1) {
+        return jn_ascending(n, x);
+    }
     let j = puruspe::Jn(n, x);
     if j.is_finite() {
         j
     } else {
-        // puruspe's Miller recurrence breaks down only where J_n underflows.
         0.0
     }
+}
+
+/// The ascending series `J_n(x) = (x/2)^n/n! · Σ_k (−x²/4)^k / (k! (n+1)…(n+k))`,
+/// used for x² < n + 1, where puruspe's backward recurrence is unreliable once J_n
+/// nears underflow (it returns infinity, NaN or wrong finite values there). In that
+/// range the terms fall by a factor ≤ 1/4 each, so the sum loses no accuracy; the
+/// prefactor is a product of n factors x/(2k) (relative error ≤ n ε), which underflows
+/// gradually to 0 only where J_n itself does.
+fn jn_ascending(n: u32, x: f64) -> f64 {
+    let mut prefactor = 1.0;
+    for k in 1..=n {
+        prefactor *= x / (2.0 * f64::from(k));
+    }
+    let q = -x * x / 4.0;
+    let mut term = 1.0f64;
+    let mut sum = 1.0f64;
+    let mut k = 1.0;
+    while term.abs() > f64::EPSILON * sum.abs() * 0.1 {
+        term *= q / (k * (f64::from(n) + k));
+        sum += term;
+        k += 1.0;
+    }
+    prefactor * sum
 }
 
 /// Y_n(x), the Bessel function of the second kind (Neumann function), for x > 0.
