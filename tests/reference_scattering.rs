@@ -332,7 +332,7 @@ for line in lines[1:]:
             u += e * (sp.jv(n, k0 * r) + coef[n][0] * sp.hankel1(n, k0 * r))
         elif not pec:
             u += e * coef[n][1] * sp.jv(n, k1 * r)
-    print(repr(u.real), repr(u.imag))
+    print(repr(float(u.real)), repr(float(u.imag)))
 "#;
 
 #[test]
