@@ -168,17 +168,15 @@ fn bessel_matches_scipy_to_1e12_relative_or_1e14_absolute() {
     let mut worst_rel = [0.0f64; 4];
     for (&(n, x), r) in pts.iter().zip(&refs) {
         let ours = [jn(n, x), yn(n, x), jn_prime(n, x), yn_prime(n, x)];
-        for k in 0..4 {
-            let err = (ours[k] - r[k]).abs();
+        for (k, (&o, &rk)) in ours.iter().zip(r.iter()).enumerate() {
+            let err = (o - rk).abs();
             assert!(
-                err <= 1e-12 * r[k].abs() || err <= 1e-14,
-                "{} at n={n} x={x}: ours {} scipy {}",
-                ["J", "Y", "J'", "Y'"][k],
-                ours[k],
-                r[k]
+                err <= 1e-12 * rk.abs() || err <= 1e-14,
+                "{} at n={n} x={x}: ours {o} scipy {rk}",
+                ["J", "Y", "J'", "Y'"][k]
             );
             if err > 1e-14 {
-                worst_rel[k] = worst_rel[k].max(err / r[k].abs());
+                worst_rel[k] = worst_rel[k].max(err / rk.abs());
             }
         }
     }

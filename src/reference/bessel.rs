@@ -128,7 +128,6 @@ pub fn jy_upto(n_max: u32, x: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let jp = deriv(&j);
     let yp = deriv(&y);
     let mut j = j;
-    let mut y = y;
     j.truncate(n_max as usize + 1);
     y.truncate(n_max as usize + 1);
     (j, jp, y, yp)
