@@ -296,15 +296,16 @@ fn plane_wave_errors(dx: f64) -> (f64, f64) {
     let k = 2.0 * std::f64::consts::PI * F0 / C0;
     let (kx, ky) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
     let (mut num, mut den, mut leak) = (0.0, 0.0, 0.0f64);
-    for i in 0..set.len() {
+    assert_eq!(f.len(), set.len());
+    for (i, fi) in f.iter().enumerate() {
         let p = set.position(i);
         let inside = (3.0..=9.0).contains(&p[0]) && (3.0..=9.0).contains(&p[1]);
         if inside {
             let exact = Complex64::from_polar(1.0, k * ((p[0] - 6.0) * kx + (p[1] - 6.0) * ky));
-            num += (f[i] - exact).norm_sqr();
+            num += (fi - exact).norm_sqr();
             den += exact.norm_sqr();
         } else if (1.2..=10.8).contains(&p[0]) && (1.2..=10.8).contains(&p[1]) {
-            leak = leak.max(f[i].norm());
+            leak = leak.max(fi.norm());
         }
     }
     ((num / den).sqrt(), leak)

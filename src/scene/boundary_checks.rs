@@ -137,7 +137,7 @@ pub fn check_plane_waves(scene: &Scene) -> Result<()> {
             ));
         }
         for a in 0..dim {
-            if !(bx[0][a] < bx[1][a]) {
+            if bx[0][a] >= bx[1][a] {
                 return Err(Error::scene(
                     key("total_field_box"),
                     "the first corner must be below the second on every axis",

@@ -16,7 +16,6 @@ mod spec;
 mod validate;
 
 pub use boundary_checks::pml_free_box;
-pub use periodic_checks::check_periodic_particles;
 pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, SceneEstimate};
 pub use default_scene::DEFAULT_SCENE;
@@ -25,6 +24,7 @@ pub use limits::{check_dx, MAX_DX, MAX_MATERIAL, MIN_DX, MIN_MATERIAL};
 pub use load::{load_scene, load_scene_with, parse_scene, parse_scene_with};
 pub use object_spec::{object_shapes, owner_of, scene_warnings, ObjectSpec};
 pub use particle_checks::COINCIDENT_FRACTION;
+pub use periodic_checks::check_periodic_particles;
 pub use spec::{
     AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
     ReferenceSpec, Scene, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,

@@ -420,6 +420,11 @@ pub enum ReferenceKind {
     /// final time (what the paper calls the "theoretical" field; not an exact solution
     /// of Maxwell's equations).
     RegionFormula,
+    /// The Mie series of the first `[[object]]` (a circle, dielectric or PEC) lit by
+    /// the first (plane-wave) source, against the DFT at the first `[[dft]]`
+    /// frequency, over the annulus r ∈ [a, a + λ0] and the inside r < a
+    /// ([`crate::reference::MieCylinder`]).
+    MieCylinder,
 }
 
 /// `[reference]`.

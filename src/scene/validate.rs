@@ -404,6 +404,14 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
                 first.is_some_and(|s| s.kind == SourceKind::Region),
                 "region_formula needs a first source of type \"region\"",
             )?,
+            ReferenceKind::MieCylinder => need(
+                dim == 2
+                    && first.is_some_and(|s| s.kind == SourceKind::PlaneWave)
+                    && scene.objects.first().is_some_and(|o| o.shape == "circle")
+                    && !scene.dfts.is_empty(),
+                "mie_cylinder needs a 2-D scene with a first source of type \"plane_wave\", a \
+                 first [[object]] of shape \"circle\" and a [[dft]] table",
+            )?,
         }
     }
     super::object_spec::validate_objects(scene)?;

@@ -2,6 +2,7 @@
 
 use super::plane_wave::{plane_wave_drives, IncidentWave};
 use crate::error::Result;
+use crate::materials::MaterialMap;
 use crate::maxwell::{CurlOperators, Medium};
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene, SourceKind, SpatialLaw};
@@ -25,7 +26,8 @@ pub fn nearest_entry(
     (k, block.offset + k)
 }
 
-/// Builds the drives of every `[[source]]`, and the incident wave of the first plane
+/// Builds the drives of every `[[source]]` (currents scaled by the local ε or μ of
+/// `materials`), and the incident wave of the first plane
 /// wave source, if any (the reference of the DFT normalisation).
 pub fn build_drives(
     scene: &Scene,
@@ -33,6 +35,7 @@ pub fn build_drives(
     ops: &CurlOperators,
     eps: f64,
     mu: f64,
+    materials: Option<&MaterialMap>,
 ) -> Result<(Vec<Drive>, Option<IncidentWave>)> {
     let dt = ops.dt;
     let c_light = 1.0 / (eps * mu).sqrt();
@@ -70,7 +73,13 @@ pub fn build_drives(
             }
             SourceKind::Current => {
                 let (k, idx) = nearest_entry(arr, ops, c, &s.position);
-                let material = if on_e { eps } else { mu };
+                // The local ε or μ of the particle when it lies in an object.
+                let material = match (materials, on_e) {
+                    (Some(m), true) => crate::units::EPS0 * m.eps_r[idx],
+                    (Some(m), false) => crate::units::MU0 * m.mu_r[idx],
+                    (None, true) => eps,
+                    (None, false) => mu,
+                };
                 let a = -dt / (material * set.volumes()[k]);
                 Drive {
                     on_e,

@@ -80,6 +80,8 @@ impl ExactSolution {
             Ok(set.position(i)[..set.dim()].to_vec())
         };
         let exact = match r.kind {
+            // Compared in the frequency domain ([`super::scattering_error`]).
+            ReferenceKind::MieCylinder => return Ok(None),
             ReferenceKind::HardSource1d => {
                 let z0 = anchor(0)?[0];
                 ExactSolution::HardSource1d(HardSource1d::new(z0, scene.sources[0].profile.clone()))

@@ -13,6 +13,7 @@ mod plane_wave;
 mod probe_stream;
 mod run;
 mod run_folder;
+mod scattering_error;
 
 pub use dft::{DftAccumulator, DftFile};
 pub use exact::ExactSolution;
@@ -25,3 +26,4 @@ pub use plane_wave::{plane_wave_drives, IncidentWave};
 pub use probe_stream::ProbeStream;
 pub use run::{ProbePhase, RunOptions, RunSummary, Simulation};
 pub use run_folder::{RunFolder, LOCK_FILE};
+pub use scattering_error::{mie_error, ScatteringError};

@@ -135,7 +135,7 @@ pub fn plane_wave_drives(
         ));
     }
     let (lo, hi) = (&bx[0], &bx[1]);
-    if lo.iter().zip(hi).any(|(l, h)| !(l < h)) {
+    if lo.iter().zip(hi).any(|(l, h)| l >= h) {
         return Err(Error::scene(
             key("total_field_box"),
             "the first corner must be below the second on every axis",

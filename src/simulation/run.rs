@@ -8,6 +8,7 @@ use super::observers::{Probe, ProbeRecord};
 use super::plane_wave::IncidentWave;
 use super::probe_stream::ProbeStream;
 use super::run_folder::RunFolder;
+use super::scattering_error::{mie_error, ScatteringError};
 use crate::boundary::{build_cpml, CpmlReport, PmlStage};
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
@@ -15,7 +16,7 @@ use crate::maxwell::{AssemblyReport, GlobalCorrectionReport};
 use crate::metrics::ErrorReport;
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene};
-use crate::stepper::{StabilityEstimate, Stepper};
+use crate::stepper::{LossRows, StabilityEstimate, Stepper};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -90,6 +91,12 @@ pub struct RunSummary {
     pub output_dir: Option<String>,
     /// What the global correction did (`kernel.correction = "global"`), else null.
     pub global_correction: Option<GlobalCorrectionReport>,
+    /// The Mie comparison (`[reference] kind = "mie_cylinder"`), else null.
+    pub scattering_error: Option<ScatteringError>,
+    /// The PML (`[boundary]` faces of kind `pml`), else null.
+    pub pml: Option<CpmlReport>,
+    /// Lossy rows `[E, H]` (conductive materials).
+    pub lossy_rows: [usize; 2],
     /// Files written into the output folder, relative to it, besides the snapshots.
     pub files: Vec<String>,
     /// Snapshot steps written (`snapshots/<component>_<step>.npy`, one file per
@@ -245,7 +252,7 @@ impl Simulation {
             global_correction,
             walls: _,
             build_seconds,
-            materials: _,
+            materials,
         } = model;
         operators.set_dt(dt);
         let (pml_e, pml_h, pml) = if scene.boundary.has_pml(scene.dim()) {
@@ -262,8 +269,14 @@ impl Simulation {
         } else {
             (PmlStage::default(), PmlStage::default(), None)
         };
-        let (drives, incident) =
-            build_drives(&scene, &arrangement, &operators, medium.eps, medium.mu)?;
+        let (drives, incident) = build_drives(
+            &scene,
+            &arrangement,
+            &operators,
+            medium.eps,
+            medium.mu,
+            materials.as_ref(),
+        )?;
         let drives_end = drives_end(&drives, dt);
         let k = kernel.kernel();
         let b = b_over_dx * arrangement.dx;
@@ -294,7 +307,18 @@ impl Simulation {
             check_reference_window(&scene, &arrangement, &operators, ex, *c)?;
         }
         let dft = DftAccumulator::new(&scene, &operators, incident.clone())?;
+        let loss = materials.as_ref().map(|m| {
+            let eps: Vec<f64> = m.eps_r.iter().map(|r| crate::units::EPS0 * r).collect();
+            let mu: Vec<f64> = m.mu_r.iter().map(|r| crate::units::MU0 * r).collect();
+            (
+                LossRows::new(&m.sigma, &eps, dt),
+                LossRows::new(&m.sigma_m, &mu, dt),
+            )
+        });
         let mut stepper = Stepper::new(operators, ew, hw);
+        if let Some((le, lh)) = loss {
+            stepper.set_loss(le, lh);
+        }
         stepper.set_dt_max(dt_max);
         stepper.set_pml(pml_e, pml_h);
         for d in drives {
@@ -681,6 +705,15 @@ impl Simulation {
             probe_phase,
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
             global_correction: self.global_correction.clone(),
+            scattering_error: mie_error(
+                &self.scene,
+                &self.arrangement,
+                self.stepper.operators(),
+                &self.dft,
+                self.incident.as_ref(),
+            )?,
+            pml: self.pml.clone(),
+            lossy_rows: self.stepper.lossy_rows().into(),
             files,
             snapshots,
             last_snapshot: last_snapshot.as_deref().map(relative),

@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""sph-op on the dielectric cylinder (eps_r = 4, a = lambda0/2) against the Mie series.
+
+Runs `sph-op step --json` on data/scenes/cylinder_{tmz,tez}_dielectric.toml at 10, 20
+and 40 particles per wavelength in the dielectric (dx = 0.1, 0.05, 0.025 m; the PML
+stays 1 m thick) with the cylinder centre shifted by 0, 1/4 and 1/2 dx along x and y,
+and prints the rel L2 of the DFT field at f0 (annulus r in [a, a + lambda0] and inside)
+next to MEEP's from bench/results/meep_cylinder_mie.json (same cell sizes: MEEP
+resolution 20/40/80 per lambda0). Results: bench/results/sph_cylinder_mie.json.
+
+    cargo build --release && python3 bench/sph_cylinder_mie.py [--ppw 10 20 40]
+"""
+import argparse, json, os, re, subprocess, sys, tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+BIN = os.path.join(ROOT, "target", "release", "sph-op")
+
+
+def variant(text, dx, shift):
+    c = shift * dx
+    text = re.sub(r"^dx = .*$", f"dx = {dx}", text, flags=re.M)
+    text = re.sub(r"^layers = .*$", f"layers = {round(1.0 / dx)}", text, flags=re.M)
+    text = text.replace("center = [0.0, 0.0]", f"center = [{c}, {c}]")
+    text = text.replace("position = [0.0, 0.0]", f"position = [{c}, {c}]")
+    return text
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--ppw", type=int, nargs="+", default=[10, 20, 40])
+    ap.add_argument("--shifts", type=float, nargs="+", default=[0.0, 0.25, 0.5])
+    ap.add_argument("--cases", nargs="+", default=["tmz", "tez"])
+    args = ap.parse_args()
+    rows = []
+    for case in args.cases:
+        base = open(os.path.join(ROOT, "data", "scenes", f"cylinder_{case}_dielectric.toml")).read()
+        for ppw in args.ppw:
+            dx = 1.0 / ppw
+            for s in args.shifts:
+                with tempfile.TemporaryDirectory() as d:
+                    scene = os.path.join(d, "scene.toml")
+                    open(scene, "w").write(variant(base, dx, s))
+                    out = subprocess.run([BIN, "step", scene, "-o", os.path.join(d, "out"), "-q", "--json"],
+                                         check=True, capture_output=True, text=True).stdout
+                summary = json.loads(out)
+                e = summary["scattering_error"]
+                row = dict(case=case, ppw=ppw, dx=dx, shift=s, annulus=e["annulus_rel_l2"],
+                           inside=e["inside_rel_l2"], combined=e["combined_rel_l2"],
+                           steps=summary["steps"], build_s=summary["build_s"], step_s=summary["step_s"])
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
+    with open(os.path.join(HERE, "results", "sph_cylinder_mie.json"), "w") as f:
+        json.dump(rows, f, indent=1)
+    meep = {}
+    try:
+        for r in json.load(open(os.path.join(HERE, "results", "meep_cylinder_mie.json")))["runs"]:
+            meep.setdefault((r["case"], r["res"]), []).append(r)
+    except (OSError, KeyError, TypeError):
+        pass
+    print("\ncase  ppw(diel)  sph-op combined (min-max over shifts)   MEEP combined")
+    for case in args.cases:
+        for ppw in args.ppw:
+            c = [r["combined"] for r in rows if r["case"] == case and r["ppw"] == ppw]
+            m = meep.get(({"tmz": "tm_dielectric", "tez": "te_dielectric"}[case], 2 * ppw), [])
+            mc = [r["err"]["combined"] for r in m]
+            ms = f"{min(mc):.4f}-{max(mc):.4f}" if mc else "n/a"
+            print(f"{case}   {ppw:3d}        {min(c):.4f}-{max(c):.4f} (spread {max(c)/min(c)-1:.3f})      {ms}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
