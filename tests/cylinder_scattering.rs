@@ -1,0 +1,36 @@
+//! The committed dielectric-cylinder scene against the Mie series at 10 and 20
+//! particles per wavelength in the dielectric.
+
+use sph_op::scene::parse_scene;
+use sph_op::simulation::{RunOptions, Simulation};
+use std::path::Path;
+
+fn combined_error(dx: f64) -> f64 {
+    let text = std::fs::read_to_string("data/scenes/cylinder_tmz_dielectric.toml")
+        .expect("committed scene")
+        .replace("dx = 0.05", &format!("dx = {dx}"))
+        .replace("layers = 20", &format!("layers = {}", (1.0 / dx).round()));
+    let scene = parse_scene(&text, "<test>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("builds");
+    let s = sim.run(&RunOptions::default()).expect("runs");
+    let e = s.scattering_error.expect("mie_cylinder reference");
+    println!(
+        "dx {dx}: annulus {:.4e}, inside {:.4e}, combined {:.4e} ({} + {} particles)",
+        e.annulus_rel_l2,
+        e.inside_rel_l2.unwrap_or(f64::NAN),
+        e.combined_rel_l2,
+        e.annulus_particles,
+        e.inside_particles
+    );
+    e.combined_rel_l2
+}
+
+#[test]
+fn dielectric_cylinder_converges_to_the_mie_series_at_second_order() {
+    let coarse = combined_error(0.1);
+    let fine = combined_error(0.05);
+    let order = (coarse / fine).log2();
+    println!("order {order:.3}");
+    assert!(fine < 0.03, "20 ppw: {fine:e}");
+    assert!(order >= 1.8, "order {order:.3}");
+}
