@@ -440,10 +440,10 @@ fn bad_periodic_inputs_name_the_key() {
         assert_eq!(k, key, "{reason}");
         assert!(reason.contains(words), "`{words}` not in: {reason}");
     }
-    // Other face kinds still parse (acted on elsewhere).
+    // Other face kinds parse (a PML thin enough for the 1.6 m axis).
     for ok in [
-        "x = \"pec\"\ny = [\"pmc\", \"pml\"]",
-        "x = \"periodic\"\ny = \"pml\"",
+        "x = \"pec\"\ny = [\"pmc\", \"pml\"]\n[boundary.pml]\nlayers = 2",
+        "x = \"periodic\"\ny = \"pml\"\n[boundary.pml]\nlayers = 2",
     ] {
         parse_scene(&two_d(ok), "<test>", dir.path()).expect("parses");
     }

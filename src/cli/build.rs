@@ -32,6 +32,15 @@ pub fn run(a: BuildArgs) -> Result<()> {
     if let Some(p) = &scene.domain.particles {
         sph_op::io::check_not_input(&a.output, &[p], "--output")?;
     }
+    if !scene.objects.is_empty() {
+        // Refused before assembling: the file would keep the material-scaled operators
+        // but not the per-particle ε, μ, σ that the energy weights and losses need.
+        return Err(Error::scene(
+            "object",
+            "operator files do not store the material map yet; run scenes with objects \
+             with `sph-op step SCENE`",
+        ));
+    }
     let mut model = Model::build(&scene)?;
     let dt = match scene.time.dt {
         Some(dt) => {
