@@ -14,6 +14,8 @@ mod probe_stream;
 mod run;
 mod run_folder;
 mod scattering_error;
+mod setup;
+mod summary;
 
 pub use dft::{DftAccumulator, DftFile};
 pub use exact::ExactSolution;
@@ -24,6 +26,7 @@ pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use plane_wave::{plane_wave_drives, IncidentWave};
 pub use probe_stream::ProbeStream;
-pub use run::{ProbePhase, RunOptions, RunSummary, Simulation};
+pub use run::{RunOptions, Simulation};
 pub use run_folder::{RunFolder, LOCK_FILE};
 pub use scattering_error::{mie_error, ScatteringError};
+pub use summary::{FailedRun, ProbePhase, RunSummary};

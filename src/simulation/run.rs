@@ -1,24 +1,23 @@
-//! The run loop: steps, observers at their cadences, outputs and the summary.
+//! The run loop: steps, observers at their cadences, outputs and the summary
+//! ([`super::summary`]); the run is prepared in [`super::setup`].
 
 use super::dft::DftAccumulator;
-use super::drives::{build_drives, drives_end};
 use super::exact::ExactSolution;
-use super::model::Model;
 use super::observers::{Probe, ProbeRecord};
 use super::plane_wave::IncidentWave;
 use super::probe_stream::ProbeStream;
 use super::run_folder::RunFolder;
-use super::scattering_error::{mie_error, ScatteringError};
-use crate::boundary::{build_cpml, CpmlReport, PmlStage};
+use super::scattering_error::mie_error;
+use super::summary::{FailedRun, ProbePhase, RunSummary};
+use crate::boundary::CpmlReport;
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
 use crate::maxwell::{AssemblyReport, GlobalCorrectionReport};
 use crate::metrics::ErrorReport;
 use crate::particles::{Arrangement, Component};
-use crate::scene::{component_of, Scene};
-use crate::stepper::{LossRows, StabilityEstimate, Stepper};
+use crate::scene::Scene;
+use crate::stepper::{StabilityEstimate, Stepper};
 use rayon::prelude::*;
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -38,107 +37,6 @@ pub struct RunOptions {
 /// Samples kept in memory per probe for the phase error (64 MiB per probe); beyond
 /// them the probe is still written to `probes.csv` but gets no phase error.
 pub const MAX_PHASE_SAMPLES: usize = 1 << 22;
-
-/// What `sph-op step --json` prints, and `summary.json` of a completed run.
-#[derive(Debug, Clone, Serialize)]
-pub struct RunSummary {
-    /// `"completed"`.
-    pub status: String,
-    /// Scene name.
-    pub scene: String,
-    /// Steps taken.
-    pub steps: usize,
-    /// Time step (s).
-    pub dt: f64,
-    /// Largest stable time step (s).
-    pub dt_max: f64,
-    /// dt / dt_max.
-    pub courant: f64,
-    /// Particles over all distinct sets.
-    pub particles: usize,
-    /// Field unknowns.
-    pub unknowns: usize,
-    /// Nonzeros of C_EH + C_HE.
-    pub nnz: usize,
-    /// Kernel name.
-    pub kernel: String,
-    /// b/Δx used.
-    pub b_over_dx: f64,
-    /// Layout name.
-    pub layout: String,
-    /// Polarization.
-    pub polarization: String,
-    /// Worst interior residual of condition (9) over the assembled derivatives.
-    pub consistency_grad1: Option<f64>,
-    /// Wall time of the whole run including assembly (s).
-    pub wall_s: f64,
-    /// Assembly and dt_max (s).
-    pub build_s: f64,
-    /// Time stepping alone (s).
-    pub step_s: f64,
-    /// `(U_end − U_0)/U_0` of the discrete energy after the last drive stopped
-    /// (null if a drive acts until the end or the field is zero).
-    pub energy_drift: Option<f64>,
-    /// Error against the scene's reference at the final time (null without one).
-    pub error: Option<ErrorReport>,
-    /// Component the error is measured on.
-    pub error_component: Option<String>,
-    /// Phase error of each probe on the reference component against the exact
-    /// solution at the probe's position (cross-correlation shift, see
-    /// [`crate::metrics::phase_error`]), at the source's frequency.
-    pub probe_phase: Vec<ProbePhase>,
-    /// Output folder, if any.
-    pub output_dir: Option<String>,
-    /// What the global correction did (`kernel.correction = "global"`), else null.
-    pub global_correction: Option<GlobalCorrectionReport>,
-    /// The Mie comparison (`[reference] kind = "mie_cylinder"`), else null.
-    pub scattering_error: Option<ScatteringError>,
-    /// The PML (`[boundary]` faces of kind `pml`), else null.
-    pub pml: Option<CpmlReport>,
-    /// Lossy rows `[E, H]` (conductive materials).
-    pub lossy_rows: [usize; 2],
-    /// Files written into the output folder, relative to it, besides the snapshots.
-    pub files: Vec<String>,
-    /// Snapshot steps written (`snapshots/<component>_<step>.npy`, one file per
-    /// component and step).
-    pub snapshots: usize,
-    /// The last snapshot file, relative to the output folder.
-    pub last_snapshot: Option<String>,
-}
-
-/// `summary.json` of a run that stopped early.
-#[derive(Debug, Clone, Serialize)]
-pub struct FailedRun {
-    /// `"failed"`.
-    pub status: String,
-    /// Scene name.
-    pub scene: String,
-    /// Why the run stopped.
-    pub reason: String,
-    /// Steps asked for.
-    pub steps_requested: usize,
-    /// Last step whose fields were finite (the steps taken before the failure).
-    pub last_good_step: usize,
-    /// Snapshot steps written.
-    pub snapshots: usize,
-    /// The last snapshot written, relative to the output folder.
-    pub last_snapshot: Option<String>,
-    /// Rows in `probes.csv`.
-    pub probe_rows: usize,
-    /// Files in the output folder besides the snapshots, relative to it.
-    pub files: Vec<String>,
-}
-
-/// Phase error of one probe.
-#[derive(Debug, Clone, Serialize)]
-pub struct ProbePhase {
-    /// Probe name.
-    pub probe: String,
-    /// Time shift (s), positive when the computed signal is late.
-    pub shift_s: f64,
-    /// Shift as a fraction of the source period.
-    pub periods: f64,
-}
 
 /// A characteristic frequency of a profile (its carrier or peak frequency; for the
 /// Gaussian family 1/(π w), the e⁻¹ point of its spectrum).
@@ -184,200 +82,12 @@ pub struct Simulation {
     pub incident: Option<IncidentWave>,
     /// Running DFTs of the `[[dft]]` tables.
     pub dft: DftAccumulator,
-    exact: Option<(ExactSolution, Component)>,
-    drives_end: f64,
-    build_seconds: f64,
+    pub(super) exact: Option<(ExactSolution, Component)>,
+    pub(super) drives_end: f64,
+    pub(super) build_seconds: f64,
 }
 
 impl Simulation {
-    /// Builds the model of `scene` and prepares the run.
-    pub fn new(scene: Scene) -> Result<Simulation> {
-        let model = Model::build(&scene)?;
-        Simulation::from_model(scene, model)
-    }
-
-    /// Prepares a run of `scene` on an already built (or loaded) model.
-    pub fn from_model(scene: Scene, model: Model) -> Result<Simulation> {
-        let t = &scene.time;
-        let dt_max = model.dt_max();
-        let dt = match t.dt {
-            Some(dt) => {
-                if dt > dt_max && !t.allow_unstable {
-                    return Err(Error::Unstable(format!(
-                        "scene key `time.dt`: {dt:.6e} s is above dt_max = {dt_max:.6e} s of the \
-                         assembled operators (dt/dt_max = {:.4}); lower it or set \
-                         time.allow_unstable = true",
-                        dt / dt_max
-                    )));
-                }
-                dt
-            }
-            None => t.courant * dt_max,
-        };
-        if !(dt_max.is_finite() && dt_max > 0.0) {
-            return Err(Error::Unstable(degenerate_dt_max(&scene, &model, dt_max)));
-        }
-        if !(dt.is_normal() && dt > 0.0) {
-            return Err(Error::Unstable(format!(
-                "the time step {dt:e} s (from dt_max = {dt_max:e} s) is not a positive normal \
-                 number; the operators cannot be stepped"
-            )));
-        }
-        let steps = match (t.steps, t.duration) {
-            (Some(n), _) => n,
-            (None, Some(d)) => {
-                let n = (d / dt).round();
-                if n < 1.0 {
-                    return Err(Error::scene(
-                        "time.duration",
-                        format!(
-                            "{d:e} s is shorter than half a time step (dt = {dt:e} s): the \
-                             run would take 0 steps"
-                        ),
-                    ));
-                }
-                n.min(usize::MAX as f64) as usize
-            }
-            (None, None) => unreachable!("validated"),
-        };
-        let (ew, hw) = model.energy_weights();
-        let Model {
-            arrangement,
-            kernel,
-            b_over_dx,
-            medium,
-            mut operators,
-            report,
-            stability,
-            global_correction,
-            walls: _,
-            build_seconds,
-            materials,
-        } = model;
-        operators.set_dt(dt);
-        let (pml_e, pml_h, pml) = if scene.boundary.has_pml(scene.dim()) {
-            let (lo, hi) = scene.bounds();
-            let (e, h, r) = build_cpml(
-                &arrangement,
-                &mut operators,
-                &scene.boundary,
-                &lo,
-                &hi,
-                medium,
-            );
-            (e, h, Some(r))
-        } else {
-            (PmlStage::default(), PmlStage::default(), None)
-        };
-        let (drives, incident) = build_drives(
-            &scene,
-            &arrangement,
-            &operators,
-            medium.eps,
-            medium.mu,
-            materials.as_ref(),
-        )?;
-        let drives_end = drives_end(&drives, dt);
-        let k = kernel.kernel();
-        let b = b_over_dx * arrangement.dx;
-        let pol = scene.domain.polarization;
-        let mut probes = Vec::new();
-        for (n, p) in scene.probes.iter().enumerate() {
-            let c = component_of(&p.component, pol, &format!("probe[{n}].component"))?;
-            let name = p
-                .name
-                .clone()
-                .unwrap_or_else(|| format!("{}@{:?}", c.name(), p.position));
-            probes.push(if p.interpolate {
-                Probe::interpolated(
-                    name,
-                    &arrangement,
-                    &operators,
-                    c,
-                    &p.position,
-                    k.as_ref(),
-                    b,
-                )
-            } else {
-                Probe::nearest(name, &arrangement, &operators, c, &p.position)
-            });
-        }
-        let exact = ExactSolution::from_scene(&scene, &arrangement, &operators)?;
-        if let Some((ex, c)) = &exact {
-            check_reference_window(&scene, &arrangement, &operators, ex, *c)?;
-        }
-        let dft = DftAccumulator::new(&scene, &operators, incident.clone())?;
-        let loss = materials.as_ref().map(|m| {
-            let eps: Vec<f64> = m.eps_r.iter().map(|r| crate::units::EPS0 * r).collect();
-            let mu: Vec<f64> = m.mu_r.iter().map(|r| crate::units::MU0 * r).collect();
-            (
-                LossRows::new(&m.sigma, &eps, dt),
-                LossRows::new(&m.sigma_m, &mu, dt),
-            )
-        });
-        let mut stepper = Stepper::new(operators, ew, hw);
-        if let Some((le, lh)) = loss {
-            stepper.set_loss(le, lh);
-        }
-        stepper.set_dt_max(dt_max);
-        stepper.set_pml(pml_e, pml_h);
-        for d in drives {
-            stepper.add_drive(d);
-        }
-        if let Some(init) = &scene.initial {
-            let pulse = ExactSolution::Pulse1d {
-                center: init.center,
-                width: init.width,
-                direction: init.direction,
-                amplitude: init.amplitude,
-            };
-            let ops = stepper.operators().clone();
-            let (te, th) = (stepper.time_e(), stepper.time_h());
-            for blk in ops.e_blocks.iter().chain(&ops.h_blocks) {
-                let set = &arrangement.sets[blk.set];
-                let electric = blk.component.is_electric();
-                let t = if electric { te } else { th };
-                let vals: Vec<f64> = (0..set.len())
-                    .map(|i| pulse.value(blk.component, &set.position(i)[..1], t))
-                    .collect();
-                let f = if electric {
-                    stepper.e_mut()
-                } else {
-                    stepper.h_mut()
-                };
-                f[blk.offset..blk.offset + blk.len].copy_from_slice(&vals);
-            }
-        }
-        match scene.time.operator_values {
-            crate::scene::ValuePrecision::F64 => {}
-            crate::scene::ValuePrecision::F32 => stepper.use_f32_values(),
-            crate::scene::ValuePrecision::Dictionary => {
-                stepper.use_value_dictionary();
-            }
-        }
-        if scene.time.active_set {
-            stepper.enable_active_set();
-        }
-        Ok(Simulation {
-            scene,
-            arrangement,
-            report,
-            stability,
-            global_correction,
-            kernel_name: kernel.name().to_string(),
-            b_over_dx,
-            stepper,
-            steps,
-            probes,
-            pml,
-            incident,
-            dft,
-            exact,
-            drives_end,
-            build_seconds,
-        })
-    }
-
     /// Error of the current fields against the scene's reference, over particles of
     /// the reference component inside the `[reference]` radii.
     pub fn error_now(&self) -> Option<(ErrorReport, Component)> {
@@ -771,76 +481,4 @@ impl Simulation {
             })
             .collect()
     }
-}
-
-/// Why dt_max is not a positive finite number, and which key to change.
-fn degenerate_dt_max(scene: &Scene, model: &Model, dt_max: f64) -> String {
-    let ops = &model.operators;
-    let radius = model.kernel.kernel().support() * model.b_over_dx * model.arrangement.dx;
-    let cause = if ops.nnz() == 0 || dt_max.is_infinite() {
-        let n = model.arrangement.particle_count();
-        if n < 2 {
-            format!("there is {n} particle, and SPH derivatives need neighbours")
-        } else {
-            format!(
-                "the operators are zero: no particle has a neighbour of the other field \
-                 within the kernel support {} m ({} nonzeros); coincident particles or a \
-                 spacing far from dx give this — change kernel.b, domain.dx or \
-                 domain.particles",
-                crate::show_number(radius),
-                ops.nnz()
-            )
-        }
-    } else {
-        "the operators' entries are degenerate (spacing or material constants out of \
-         range): change domain.dx, medium.eps_r or medium.mu_r"
-            .to_string()
-    };
-    format!("dt_max = {dt_max:e} s: {cause} (scene `{}`)", scene.name)
-}
-
-/// Refuses a `[reference]` whose radii leave no particle of `c` to compare.
-fn check_reference_window(
-    scene: &Scene,
-    arr: &Arrangement,
-    ops: &crate::maxwell::CurlOperators,
-    exact: &ExactSolution,
-    c: Component,
-) -> Result<()> {
-    let Some(r) = scene.reference.as_ref() else {
-        return Ok(());
-    };
-    let Some(blk) = ops.block(c) else {
-        return Ok(());
-    };
-    let set = &arr.sets[blk.set];
-    let center = exact.center();
-    let dim = set.dim();
-    let rmax = r.max_radius.unwrap_or(f64::INFINITY);
-    let any = (0..set.len()).into_par_iter().any(|i| {
-        let p = set.position(i);
-        let rad = (0..dim)
-            .map(|a| (p[a] - center[a]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        rad >= r.min_radius && rad <= rmax
-    });
-    if any {
-        return Ok(());
-    }
-    let key = if r.max_radius.is_some() {
-        "reference.max_radius"
-    } else {
-        "reference.min_radius"
-    };
-    Err(Error::scene(
-        key,
-        format!(
-            "no {} particle lies between min_radius = {} m and max_radius = {} m of the \
-             source at {center:?}: the error would be computed over zero particles",
-            c.name(),
-            r.min_radius,
-            rmax
-        ),
-    ))
 }
