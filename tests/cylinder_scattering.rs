@@ -6,7 +6,11 @@ use sph_op::simulation::{RunOptions, Simulation};
 use std::path::Path;
 
 fn combined_error(dx: f64) -> f64 {
-    let text = std::fs::read_to_string("data/scenes/cylinder_tmz_dielectric.toml")
+    scene_error("data/scenes/cylinder_tmz_dielectric.toml", dx)
+}
+
+fn scene_error(file: &str, dx: f64) -> f64 {
+    let text = std::fs::read_to_string(file)
         .expect("committed scene")
         .replace("dx = 0.05", &format!("dx = {dx}"))
         .replace("layers = 20", &format!("layers = {}", (1.0 / dx).round()));
@@ -33,4 +37,17 @@ fn dielectric_cylinder_converges_to_the_mie_series_at_second_order() {
     println!("order {order:.3}");
     assert!(fine < 0.03, "20 ppw: {fine:e}");
     assert!(order >= 1.8, "order {order:.3}");
+}
+
+/// The PEC cylinder is a staircase (E entries inside held at zero): first order, as
+/// MEEP's is (bench/results/meep_cylinder_mie.json). Its plane wave's phase origin
+/// lies inside the PEC, which is allowed (it is not an injection point).
+#[test]
+fn pec_cylinder_converges_at_first_order_on_the_staircase() {
+    let coarse = scene_error("data/scenes/cylinder_tmz_pec.toml", 0.1);
+    let fine = scene_error("data/scenes/cylinder_tmz_pec.toml", 0.05);
+    let order = (coarse / fine).log2();
+    println!("PEC order {order:.3}");
+    assert!(fine < 0.06, "20 ppw: {fine:e}");
+    assert!(order >= 0.8, "order {order:.3}");
 }

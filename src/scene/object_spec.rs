@@ -334,15 +334,20 @@ pub(super) fn validate_objects(scene: &Scene) -> Result<()> {
     for (kind, positions) in [
         (
             "source",
+            // A plane wave's position is only its phase origin.
             scene
                 .sources
                 .iter()
-                .map(|s| &s.position)
+                .map(|s| (s.kind != super::SourceKind::PlaneWave).then_some(&s.position))
                 .collect::<Vec<_>>(),
         ),
-        ("probe", scene.probes.iter().map(|p| &p.position).collect()),
+        (
+            "probe",
+            scene.probes.iter().map(|p| Some(&p.position)).collect(),
+        ),
     ] {
         for (i, p) in positions.iter().enumerate() {
+            let Some(p) = p else { continue };
             if let Some(k) = in_pec(p) {
                 return Err(Error::scene(
                     format!("{kind}[{i}].position"),
