@@ -78,6 +78,18 @@ impl DftAccumulator {
                     .map(|(j, c)| component_of(c, pol, &format!("dft[{k}].components[{j}]")))
                     .collect::<Result<_>>()?
             };
+            // Refused before allocating: one complex128 per particle and frequency.
+            let entries: f64 = comps
+                .iter()
+                .map(|&c| ops.block(c).map_or(0, |b| b.len) as f64)
+                .sum::<f64>()
+                * d.frequencies.len() as f64;
+            crate::memory::check_budget(
+                16.0 * entries,
+                &format!("the running DFTs of dft[{k}] ({entries:.3e} complex values)"),
+                &format!("dft[{k}].frequencies"),
+                true,
+            )?;
             for &c in &comps {
                 let blk = ops.block(c).expect("component in operators");
                 for &f in &d.frequencies {
@@ -87,7 +99,11 @@ impl DftAccumulator {
                         offset: blk.offset,
                         frequency: f,
                         index,
-                        sum: vec![Complex64::new(0.0, 0.0); blk.len],
+                        sum: crate::memory::try_vec(
+                            blk.len,
+                            Complex64::new(0.0, 0.0),
+                            &format!("dft[{k}]"),
+                        )?,
                         incident: Complex64::new(0.0, 0.0),
                     });
                 }
