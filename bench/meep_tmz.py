@@ -26,7 +26,13 @@ did). Each Yee cell holds three unknowns (Ez, Hx, Hy),
 so the comparable sph-op figure is unknown_steps_per_s / 3 (also printed here as
 unknown_steps_per_s = 3 N^2 K / median_s).
 
-Threads: one process, no MPI. Debian's libmeep 1.25 is built without OpenMP (it neither
+MPI: run under `mpirun -np P` (Debian's python3-meep-mpi-default with openmpi-bin) to
+step on P ranks; MEEP splits the cell into P chunks. Each block's wall time is the
+slowest rank's (max over ranks), and only rank 0 prints. "peak_rss_bytes" is the sum
+over ranks of each process's peak resident memory (ru_maxrss), "ranks" the number of
+processes.
+
+Threads: one thread per process. Debian's libmeep 1.25 is built without OpenMP (it neither
 needs libgomp nor calls GOMP_*; a libgomp that another library maps into the process is
 not used by MEEP), so MEEP steps on one thread. The script scans libmeep for OpenMP
 symbols ("libmeep_openmp"), and reports the ratio of process CPU time to wall time
@@ -37,6 +43,7 @@ import json
 import os
 import platform
 import re
+import resource
 import statistics
 import sys
 import time
@@ -120,13 +127,17 @@ def main():
         c0 = time.process_time()
         t0 = time.perf_counter()
         done = block(args.steps)
-        walls.append(time.perf_counter() - t0)
+        walls.append(mp.max_to_all(time.perf_counter() - t0))
         cpus.append(time.process_time() - c0)
         if done != args.steps:
             raise SystemExit(f"MEEP took {done} steps in a block, expected {args.steps}")
     med = statistics.median(walls)
     cells = args.n * args.n
     meep_omp, omp_runtimes, meep_libs = openmp_status()
+    peak_rss = mp.sum_to_all(float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024.0)
+    init_s = mp.max_to_all(init_s)
+    if not mp.am_master():
+        return
     out = {
         "n": args.n,
         "steps": args.steps,
@@ -146,6 +157,8 @@ def main():
         "cpu_over_wall": statistics.median(c / w for c, w in zip(cpus, walls)),
         "load_avg_1min": os.getloadavg()[0],
         "mpi": bool(mp.with_mpi()),
+        "ranks": mp.count_processors(),
+        "peak_rss_bytes": peak_rss,
         "chunks": fields.num_chunks,
         "single_precision": bool(mp.is_single_precision()),
         "method": args.method,

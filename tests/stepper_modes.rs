@@ -1,6 +1,6 @@
-//! The stepping options that must not change results: the active set and the value
-//! dictionary give the same fields as plain stepping; f32 values stay within their
-//! rounding.
+//! The stepping options that must not change results: the active set, the value
+//! dictionary and the stencil storage give the same fields as plain CSR stepping;
+//! f32 values stay within their rounding.
 
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{RunOptions, Simulation};
@@ -41,8 +41,8 @@ fn rel(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn active_set_gives_the_same_fields_as_full_stepping() {
-    let (ef, hf) = fields(false, "f64");
-    let (ea, ha) = fields(true, "f64");
+    let (ef, hf) = fields(false, "csr");
+    let (ea, ha) = fields(true, "csr");
     assert!(ef.iter().any(|v| *v != 0.0));
     assert_eq!(ef, ea);
     assert_eq!(hf, ha);
@@ -50,7 +50,7 @@ fn active_set_gives_the_same_fields_as_full_stepping() {
 
 #[test]
 fn value_dictionary_gives_the_same_fields_as_plain_values() {
-    let (ef, hf) = fields(false, "f64");
+    let (ef, hf) = fields(false, "csr");
     for active in [false, true] {
         let (ed, hd) = fields(active, "dictionary");
         assert_eq!(ef, ed, "active set {active}");
@@ -60,7 +60,7 @@ fn value_dictionary_gives_the_same_fields_as_plain_values() {
 
 #[test]
 fn f32_values_stay_within_single_precision_rounding() {
-    let (ef, hf) = fields(false, "f64");
+    let (ef, hf) = fields(false, "csr");
     let (e32, h32) = fields(true, "f32");
     let (de, dh) = (rel(&e32, &ef), rel(&h32, &hf));
     assert!(de > 0.0 && de < 1e-6, "E differs by {de:e}");
@@ -69,7 +69,7 @@ fn f32_values_stay_within_single_precision_rounding() {
 
 #[test]
 fn dictionary_has_few_entries_on_a_lattice() {
-    let text = SCENE.replace("ACTIVE", "false").replace("VALUES", "f64");
+    let text = SCENE.replace("ACTIVE", "false").replace("VALUES", "csr");
     let scene = parse_scene(&text, "<test>", Path::new(".")).unwrap();
     let mut sim = Simulation::new(scene).unwrap();
     let rows = (
@@ -84,4 +84,159 @@ fn dictionary_has_few_entries_on_a_lattice() {
         rows.0,
         rows.1
     );
+}
+
+/// A 1-D pulse with the wide kernel (b = 0.92 Δx) and a hard source.
+const SCENE_1D: &str = r#"
+name = "modes_1d"
+[domain]
+polarization = "1d"
+layout = "staggered"
+size = [30.0]
+dx = 0.1
+[kernel]
+name = "cubic"
+b = 0.92
+[time]
+steps = 80
+active_set = ACTIVE
+operator_values = "VALUES"
+[[source]]
+component = "Ex"
+type = "hard"
+position = [15.0]
+profile = { kind = "half_sine", frequency = 7.0e7 }
+"#;
+
+/// TEz with a PML on x, PMC walls on y and a dielectric cylinder.
+const SCENE_TEZ_PML_WALL_MATERIAL: &str = r#"
+name = "modes_tez"
+[domain]
+polarization = "tez"
+layout = "yee"
+size = [6.0, 5.0]
+dx = 0.1
+[kernel]
+b = "auto"
+[time]
+steps = 80
+active_set = ACTIVE
+operator_values = "VALUES"
+[boundary]
+x = "pml"
+y = "pmc"
+[boundary.pml]
+layers = 8
+[[object]]
+shape = "circle"
+center = [3.6, 2.5]
+radius = 0.7
+eps_r = 4.0
+[[source]]
+component = "Hz"
+type = "current"
+position = [2.0, 2.4]
+profile = { kind = "ricker", frequency = 3.0e8 }
+"#;
+
+/// TMz with PMLs on both axes and a dielectric square-ish cylinder (Ez).
+const SCENE_TMZ_PML_MATERIAL: &str = r#"
+name = "modes_tmz_pml"
+[domain]
+polarization = "tmz"
+layout = "yee"
+size = [5.0, 5.0]
+dx = 0.1
+[kernel]
+b = "auto"
+[time]
+steps = 80
+active_set = ACTIVE
+operator_values = "VALUES"
+[boundary]
+x = "pml"
+y = "pml"
+[boundary.pml]
+layers = 8
+[[object]]
+shape = "circle"
+center = [2.9, 2.5]
+radius = 0.6
+eps_r = 3.0
+[[source]]
+component = "Ez"
+type = "current"
+position = [1.8, 2.5]
+profile = { kind = "ricker", frequency = 3.0e8 }
+"#;
+
+/// Runs `scene` with the active set on or off and the given `operator_values`;
+/// returns the fields and the storage names chosen for (C_EH, C_HE).
+fn run_scene(scene: &str, active: bool, values: &str) -> (Vec<f64>, Vec<f64>, [&'static str; 2]) {
+    let text = scene
+        .replace("ACTIVE", if active { "true" } else { "false" })
+        .replace("VALUES", values);
+    let scene = parse_scene(&text, "<test>", Path::new(".")).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.run(&RunOptions::default()).unwrap();
+    let (se, sh) = sim.stepper.operator_storage();
+    let names = [se.name(), sh.name()];
+    (sim.stepper.e().to_vec(), sim.stepper.h().to_vec(), names)
+}
+
+#[test]
+fn stencil_storage_gives_bitwise_the_csr_fields() {
+    for (label, scene) in [
+        ("tmz", SCENE),
+        ("1d", SCENE_1D),
+        ("tez pml/pmc/material", SCENE_TEZ_PML_WALL_MATERIAL),
+        ("tmz pml/material", SCENE_TMZ_PML_MATERIAL),
+    ] {
+        let (ec, hc, names) = run_scene(scene, false, "csr");
+        assert_eq!(names, ["csr", "csr"], "{label}");
+        assert!(ec.iter().any(|v| *v != 0.0), "{label}: nothing propagated");
+        for active in [false, true] {
+            for values in ["stencil", "auto"] {
+                let (es, hs, names) = run_scene(scene, active, values);
+                assert_eq!(names, ["stencil", "stencil"], "{label} {values}");
+                // Bitwise, including the sign of zero.
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                if active {
+                    // A skipped row keeps −0.0 where a product gives +0.0 (see
+                    // `ActiveSet`): compare values.
+                    assert_eq!(ec, es, "{label} {values} active");
+                    assert_eq!(hc, hs, "{label} {values} active");
+                } else {
+                    assert_eq!(bits(&ec), bits(&es), "{label} {values}");
+                    assert_eq!(bits(&hc), bits(&hs), "{label} {values}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn stencil_runs_cover_most_lattice_rows() {
+    let text = SCENE
+        .replace("ACTIVE", "false")
+        .replace("VALUES", "stencil");
+    let scene = parse_scene(&text, "<test>", Path::new(".")).unwrap();
+    let sim = Simulation::new(scene).unwrap();
+    let ops = sim.stepper.operators();
+    let (se, sh) = sim.stepper.operator_storage();
+    for (store, m) in [(se, &ops.c_eh), (sh, &ops.c_he)] {
+        let sph_op::stepper::ValueStore::Stencil(op) = store else {
+            panic!("not stencil storage");
+        };
+        // 61 × 61 lattice: all but the rows at the domain edge are in runs.
+        assert!(
+            op.run_rows() * 10 > 9 * m.rows(),
+            "{} of {}",
+            op.run_rows(),
+            m.rows()
+        );
+        // A pattern per lattice line at most (offsets shift where a line ends).
+        assert!(op.stencils() * 20 < m.rows(), "{} stencils", op.stencils());
+        assert!(store.matrix_bytes(m) < 0.5 * sph_op::stepper::csr_matrix_bytes(m));
+    }
 }

@@ -8,7 +8,7 @@ use crate::maxwell::{assemble_curl, CurlOperators, Medium};
 use crate::particles::{Arrangement, Layout, Polarization};
 use crate::scan::SmoothingLength;
 use crate::simulation::weights;
-use crate::stepper::Stepper;
+use crate::stepper::{OperatorStorage, Stepper};
 use rand::{Rng, SeedableRng};
 use serde::Serialize;
 use std::time::Instant;
@@ -28,10 +28,26 @@ pub struct Case {
     pub b_over_dx: f64,
     /// `nearest` (Yee-equivalent, first (9) root) or `wide`.
     pub width: String,
-    /// Operator values stored as f32 in the stepping kernel.
-    pub f32_values: bool,
-    /// Operator values from a dictionary of distinct rows.
-    pub dictionary: bool,
+    /// Operator storage in the stepping kernel: `csr`, `stencil`, `f32` or
+    /// `dictionary`.
+    pub storage: String,
+}
+
+impl Case {
+    /// The stepper's storage mode for [`Case::storage`].
+    pub fn storage_mode(&self) -> OperatorStorage {
+        match self.storage.as_str() {
+            "stencil" => OperatorStorage::Stencil,
+            "f32" => OperatorStorage::F32,
+            "dictionary" => OperatorStorage::Dictionary,
+            _ => OperatorStorage::Csr,
+        }
+    }
+
+    /// Whether the case steps plain CSR (the scipy and MEEP comparisons run on those).
+    pub fn is_csr(&self) -> bool {
+        self.storage == "csr"
+    }
 }
 
 /// Result of one case.
@@ -76,8 +92,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         kernel: cubic,
         b_over_dx: nearest(cubic, Layout::Staggered, 1)?,
         width: "nearest".into(),
-        f32_values: false,
-        dictionary: false,
+        storage: "csr".into(),
     });
     out.push(Case {
         name: format!("1d-{n1}-wide"),
@@ -86,8 +101,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         kernel: cubic,
         b_over_dx: 1.0,
         width: "wide".into(),
-        f32_values: false,
-        dictionary: false,
+        storage: "csr".into(),
     });
     let sizes: &[usize] = if quick {
         &[200, 400]
@@ -102,8 +116,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             kernel: cubic,
             b_over_dx: nearest(cubic, Layout::Yee, 2)?,
             width: "nearest".into(),
-            f32_values: false,
-            dictionary: false,
+            storage: "csr".into(),
         });
         out.push(Case {
             name: format!("tmz-{n}-wide"),
@@ -113,30 +126,33 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             // Second root of the (9) residual on the Yee layout (see `sph-op scan`).
             b_over_dx: 0.902892,
             width: "wide".into(),
-            f32_values: false,
-            dictionary: false,
+            storage: "csr".into(),
         });
     }
-    // The f32 storage mode on the largest 2-D sizes.
-    let f32_cases: Vec<Case> = out
+    // Stencil storage on every case; f32 and the dictionary on the second 2-D size
+    // (1000², or 400² with `quick`).
+    let largest = sizes[sizes.len().min(2) - 1];
+    let variants: Vec<Case> = out
         .iter()
-        .filter(|c| c.cells.len() == 2 && c.cells[0] == sizes[sizes.len().min(2) - 1])
         .flat_map(|c| {
-            [
-                Case {
-                    name: format!("{}-f32", c.name),
-                    f32_values: true,
-                    ..c.clone()
-                },
-                Case {
-                    name: format!("{}-dict", c.name),
-                    dictionary: true,
-                    ..c.clone()
-                },
-            ]
+            let mut v = vec![Case {
+                name: format!("{}-stencil", c.name),
+                storage: "stencil".into(),
+                ..c.clone()
+            }];
+            if c.cells.len() == 2 && c.cells[0] == largest {
+                for s in ["f32", "dictionary"] {
+                    v.push(Case {
+                        name: format!("{}-{s}", c.name),
+                        storage: s.into(),
+                        ..c.clone()
+                    });
+                }
+            }
+            v
         })
         .collect();
-    out.extend(f32_cases);
+    out.extend(variants);
     Ok(out)
 }
 
@@ -180,12 +196,7 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
             .map(|s| (8 * (s.dim() + 1) * s.len()) as u64)
             .sum::<u64>();
     let mut st = Stepper::new(ops, ew, hw);
-    if case.f32_values {
-        st.use_f32_values();
-    }
-    if case.dictionary {
-        st.use_value_dictionary();
-    }
+    st.set_operator_storage(case.storage_mode());
     let bytes = traffic_f64 - st.value_bytes_saved();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     st.e_mut()

@@ -240,23 +240,32 @@ pub struct TimeSpec {
     /// same either way).
     #[serde(default = "yes")]
     pub active_set: bool,
-    /// Store the operator values as `"f64"` (default), `"f32"` or `"dictionary"` in
-    /// the stepping kernel (fields and sums stay f64; see `sph-op bench`).
+    /// How the stepping kernel stores the operators: `"auto"` (default: stencil runs
+    /// where they cut the matrix traffic, else CSR), `"csr"` (alias `"f64"`),
+    /// `"stencil"`, `"f32"` or `"dictionary"`; all but `"f32"` give bitwise the same
+    /// fields (see `sph-op bench`).
     #[serde(default)]
     pub operator_values: ValuePrecision,
 }
 
-/// Storage precision of the operator values in the stepping kernel.
+/// Storage of the operators in the stepping kernel (`time.operator_values`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ValuePrecision {
-    /// 8-byte values (12 bytes per nonzero with the index).
+    /// Stencil runs per operator where they cut its matrix bytes by a quarter, else
+    /// CSR.
     #[default]
-    F64,
+    Auto,
+    /// CSR with 8-byte values (12 bytes per nonzero with the index).
+    #[serde(alias = "f64")]
+    Csr,
+    /// Runs of rows sharing one (relative offsets, values) stencil, stored once, and
+    /// a CSR remainder (bitwise the same fields).
+    Stencil,
     /// 4-byte values (8 bytes per nonzero).
     F32,
     /// A dictionary of the distinct value rows (bitwise the same fields; pays on
-    /// lattices, falls back to f64 on irregular particles).
+    /// lattices, falls back to CSR on irregular particles).
     Dictionary,
 }
 

@@ -11,7 +11,7 @@ use crate::boundary::{build_cpml, PmlStage};
 use crate::error::{Error, Result};
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene};
-use crate::stepper::{LossRows, Stepper};
+use crate::stepper::{LossRows, OperatorStorage, Stepper};
 use rayon::prelude::*;
 
 impl Simulation {
@@ -173,13 +173,13 @@ impl Simulation {
                 f[blk.offset..blk.offset + blk.len].copy_from_slice(&vals);
             }
         }
-        match scene.time.operator_values {
-            crate::scene::ValuePrecision::F64 => {}
-            crate::scene::ValuePrecision::F32 => stepper.use_f32_values(),
-            crate::scene::ValuePrecision::Dictionary => {
-                stepper.use_value_dictionary();
-            }
-        }
+        stepper.set_operator_storage(match scene.time.operator_values {
+            crate::scene::ValuePrecision::Auto => OperatorStorage::Auto,
+            crate::scene::ValuePrecision::Csr => OperatorStorage::Csr,
+            crate::scene::ValuePrecision::Stencil => OperatorStorage::Stencil,
+            crate::scene::ValuePrecision::F32 => OperatorStorage::F32,
+            crate::scene::ValuePrecision::Dictionary => OperatorStorage::Dictionary,
+        });
         if scene.time.active_set {
             stepper.enable_active_set();
         }

@@ -5,11 +5,13 @@ mod loss;
 mod spmv;
 mod stability;
 mod state;
+mod stencil;
 mod value_store;
 
 pub use active_set::{ActiveRows, ActiveSet};
 pub use loss::LossRows;
-pub use spmv::{RowPartition, SpmvKernel, StoredValue};
+pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
 pub use stability::{skew_defect, stable_dt, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
-pub use value_store::{ValueDictionary, ValueStore};
+pub use stencil::{StencilOperator, LANES, MIN_RUN};
+pub use value_store::{csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};

@@ -70,6 +70,29 @@ impl RowPartition {
     }
 }
 
+/// Where the kernel takes the values of row `i` (nonzeros `s..e` of the pattern):
+/// the matrix's own f64 values, an f32 copy, or a dictionary of distinct rows.
+pub trait ValueSource: Sync {
+    /// The stored value type.
+    type Value: StoredValue;
+    /// Number of values the source holds for `nnz` nonzeros of the pattern
+    /// (`None`: it does not store per-nonzero values).
+    fn stored_len(&self) -> Option<usize>;
+    /// Values of row `i`, whose nonzeros are `s..e` of the pattern.
+    fn row(&self, i: usize, s: usize, e: usize) -> &[Self::Value];
+}
+
+impl<V: StoredValue> ValueSource for [V] {
+    type Value = V;
+    fn stored_len(&self) -> Option<usize> {
+        Some(self.len())
+    }
+    #[inline(always)]
+    fn row(&self, _i: usize, s: usize, e: usize) -> &[V] {
+        &self[s..e]
+    }
+}
+
 /// A CSR matrix with its row partition, ready for repeated products.
 #[derive(Debug, Clone)]
 pub struct SpmvKernel {
@@ -84,9 +107,15 @@ impl SpmvKernel {
         }
     }
 
-    /// `y ← y + A·x`; returns the sum of the updated `y` entries (NaN or infinite iff
-    /// an updated entry is, barring overflow of the sum of finite values), which the
-    /// stepper uses as its non-finite guard at no extra pass over memory.
+    /// The row partition of the parallel product.
+    pub fn partition(&self) -> &RowPartition {
+        &self.partition
+    }
+
+    /// `y ← y + A·x` with the values of `a`; returns the sum of the updated `y`
+    /// entries (NaN or infinite iff an updated entry is, barring overflow of the sum
+    /// of finite values), which the stepper uses as its non-finite guard at no extra
+    /// pass over memory.
     ///
     /// # Panics
     /// If the shapes do not match.
@@ -94,141 +123,82 @@ impl SpmvKernel {
         self.apply_add_values(a, a.data(), x, y)
     }
 
-    /// [`SpmvKernel::apply_add`] with the pattern of `a` and the values `values`
-    /// (e.g. an `f32` copy of `a.data()`, see [`StoredValue`]).
+    /// `y ← y + A·x` with the pattern of `a` and the values from `values`, over all
+    /// rows; returns the sum of the updated entries (see [`SpmvKernel::apply_add`]).
     ///
     /// # Panics
-    /// If the shapes do not match or `values.len() != a.nnz()`.
-    pub fn apply_add_values<V: StoredValue>(
+    /// If the shapes do not match or `values` holds other than `a.nnz()` values.
+    pub fn apply_add_values<S: ValueSource + ?Sized>(
         &self,
         a: &SparseMatrix,
-        values: &[V],
+        values: &S,
         x: &[f64],
         y: &mut [f64],
     ) -> f64 {
-        assert_eq!(values.len(), a.nnz(), "spmv: values length");
-        assert_eq!(
-            a.cols(),
-            x.len(),
-            "spmv: x has length {} for {} columns",
-            x.len(),
-            a.cols()
-        );
-        assert_eq!(
-            a.rows(),
-            y.len(),
-            "spmv: y has length {} for {} rows",
-            y.len(),
-            a.rows()
-        );
+        check_shapes(a, values, x, y);
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
         let idx = a.indices();
-        let val = values;
         split(self.partition.bounds(), y, &|first, ys| {
-            rows_add(ptr, idx, val, x, first, ys)
+            rows_add(ptr, idx, values, x, first, ys)
         })
     }
-}
 
-impl SpmvKernel {
-    /// `y ← y + A·x` with the values of `a` taken from the dictionary `d` (built from
-    /// `a`), over all rows or over `listed = (rows, cuts)`.
-    ///
-    /// # Panics
-    /// If the shapes do not match.
-    pub fn apply_add_dictionary(
-        &self,
-        a: &SparseMatrix,
-        d: &super::ValueDictionary,
-        x: &[f64],
-        y: &mut [f64],
-        listed_rows: Option<(&[u32], &[usize])>,
-    ) -> f64 {
-        assert_eq!(a.cols(), x.len(), "spmv: x length");
-        assert_eq!(a.rows(), y.len(), "spmv: y length");
-        let ptr = a.indptr();
-        let ptr = ptr.raw_storage();
-        let idx = a.indices();
-        match listed_rows {
-            None => split(self.partition.bounds(), y, &|first, ys| {
-                let mut sum = 0.0;
-                for (k, yi) in ys.iter_mut().enumerate() {
-                    let i = first + k;
-                    let (s, e) = (ptr[i], ptr[i + 1]);
-                    *yi += row_dot(&idx[s..e], d.row(i, e - s), x);
-                    sum += *yi;
-                }
-                sum
-            }),
-            Some((rows, cuts)) => {
-                if rows.is_empty() {
-                    return 0.0;
-                }
-                listed(rows, cuts, 0, y, &|list, first, ys| {
-                    let mut sum = 0.0;
-                    for &r in list {
-                        let i = r as usize;
-                        let (s, e) = (ptr[i], ptr[i + 1]);
-                        let yi = &mut ys[i - first];
-                        *yi += row_dot(&idx[s..e], d.row(i, e - s), x);
-                        sum += *yi;
-                    }
-                    sum
-                })
-            }
-        }
-    }
-
-    /// `y_i ← y_i + (A·x)_i` for the listed rows only (ascending, distinct), in
-    /// parallel over the chunks `rows[cuts[k]..cuts[k+1]]`. Returns the sum of the
-    /// updated entries (the non-finite guard).
+    /// `y_i ← y_i + (A·x)_i` with the values from `values`, for the listed rows only
+    /// (ascending, distinct), in parallel over the chunks `rows[cuts[k]..cuts[k+1]]`.
+    /// Returns the sum of the updated entries (the non-finite guard).
     ///
     /// # Panics
     /// If the shapes do not match or `rows` is not ascending.
-    pub fn apply_add_listed(
+    pub fn apply_add_listed<S: ValueSource + ?Sized>(
         &self,
         a: &SparseMatrix,
+        values: &S,
         x: &[f64],
         y: &mut [f64],
         rows: &[u32],
         cuts: &[usize],
     ) -> f64 {
-        self.apply_add_listed_values(a, a.data(), x, y, rows, cuts)
-    }
-
-    /// [`SpmvKernel::apply_add_listed`] with separate values (see
-    /// [`SpmvKernel::apply_add_values`]).
-    pub fn apply_add_listed_values<V: StoredValue>(
-        &self,
-        a: &SparseMatrix,
-        values: &[V],
-        x: &[f64],
-        y: &mut [f64],
-        rows: &[u32],
-        cuts: &[usize],
-    ) -> f64 {
-        assert_eq!(values.len(), a.nnz(), "spmv: values length");
-        assert_eq!(a.cols(), x.len(), "spmv: x length");
-        assert_eq!(a.rows(), y.len(), "spmv: y length");
+        check_shapes(a, values, x, y);
         if rows.is_empty() {
             return 0.0;
         }
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
-        let (idx, val) = (a.indices(), values);
+        let idx = a.indices();
         listed(rows, cuts, 0, y, &|list, first, ys| {
             let mut sum = 0.0;
             for &r in list {
                 let i = r as usize;
                 let (s, e) = (ptr[i], ptr[i + 1]);
                 let yi = &mut ys[i - first];
-                *yi += row_dot(&idx[s..e], &val[s..e], x);
+                *yi += row_dot(&idx[s..e], values.row(i, s, e), x);
                 sum += *yi;
             }
             sum
         })
     }
+}
+
+/// Asserts that `values`, `x` and `y` fit `a`.
+fn check_shapes<S: ValueSource + ?Sized>(a: &SparseMatrix, values: &S, x: &[f64], y: &[f64]) {
+    if let Some(n) = values.stored_len() {
+        assert_eq!(n, a.nnz(), "spmv: values length");
+    }
+    assert_eq!(
+        a.cols(),
+        x.len(),
+        "spmv: x has length {} for {} columns",
+        x.len(),
+        a.cols()
+    );
+    assert_eq!(
+        a.rows(),
+        y.len(),
+        "spmv: y has length {} for {} rows",
+        y.len(),
+        a.rows()
+    );
 }
 
 /// A leaf of [`listed`]: `(rows, first row of the y slice, y slice) → Σ updated y`.
@@ -253,7 +223,11 @@ fn listed(rows: &[u32], cuts: &[usize], first: usize, y: &mut [f64], f: &ListedR
 
 /// Recursively halves the list of parts and runs the halves with `rayon::join`; no
 /// allocation.
-fn split(bounds: &[usize], y: &mut [f64], f: &(dyn Fn(usize, &mut [f64]) -> f64 + Sync)) -> f64 {
+pub(super) fn split(
+    bounds: &[usize],
+    y: &mut [f64],
+    f: &(dyn Fn(usize, &mut [f64]) -> f64 + Sync),
+) -> f64 {
     let parts = bounds.len() - 1;
     if parts == 1 {
         return f(bounds[0], y);
@@ -267,12 +241,12 @@ fn split(bounds: &[usize], y: &mut [f64], f: &(dyn Fn(usize, &mut [f64]) -> f64 
     a + b
 }
 
-/// Serial CSR rows `first..first + ys.len()`.
+/// Serial CSR rows `first..first + ys.len()`; returns the sum of the updated entries.
 #[inline]
-fn rows_add<V: StoredValue>(
+pub(super) fn rows_add<S: ValueSource + ?Sized>(
     ptr: &[usize],
     idx: &[u32],
-    val: &[V],
+    values: &S,
     x: &[f64],
     first: usize,
     ys: &mut [f64],
@@ -281,7 +255,7 @@ fn rows_add<V: StoredValue>(
     for (k, y) in ys.iter_mut().enumerate() {
         let i = first + k;
         let (s, e) = (ptr[i], ptr[i + 1]);
-        *y += row_dot(&idx[s..e], &val[s..e], x);
+        *y += row_dot(&idx[s..e], values.row(i, s, e), x);
         sum += *y;
     }
     sum

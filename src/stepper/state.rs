@@ -3,7 +3,7 @@
 use super::active_set::ActiveSet;
 use super::loss::LossRows;
 use super::SpmvKernel;
-use super::{ValueDictionary, ValueStore};
+use super::{csr_matrix_bytes, OperatorStorage, ValueStore};
 use crate::boundary::PmlStage;
 use crate::error::{Error, Result};
 use crate::maxwell::CurlOperators;
@@ -203,44 +203,36 @@ impl Stepper {
         ));
     }
 
-    /// Steps with `f32` copies of the operator values (8 instead of 12 bytes per
-    /// nonzero; products and fields stay f64). Each value is rounded by up to 6e-8
-    /// relative, which perturbs the wave speed by the same order.
-    pub fn use_f32_values(&mut self) {
-        let narrow = |m: &crate::operator::SparseMatrix| -> Vec<f32> {
-            m.data().iter().map(|&v| v as f32).collect()
-        };
+    /// Stores the operators for stepping as `mode` says (see [`OperatorStorage`]);
+    /// every mode but `F32` gives bitwise the same fields as plain CSR.
+    pub fn set_operator_storage(&mut self, mode: OperatorStorage) {
         self.values = (
-            ValueStore::F32(narrow(&self.ops.c_eh)),
-            ValueStore::F32(narrow(&self.ops.c_he)),
+            ValueStore::for_mode(mode, &self.ops.c_eh),
+            ValueStore::for_mode(mode, &self.ops.c_he),
         );
     }
 
     /// Steps with a dictionary of distinct value rows where one pays (see
-    /// [`ValueDictionary`]); the fields are bitwise the same. Returns the number
+    /// [`super::ValueDictionary`]); the fields are bitwise the same. Returns the number
     /// of dictionary entries of C_EH and C_HE (`None` where the plain values stay).
     pub fn use_value_dictionary(&mut self) -> (Option<usize>, Option<usize>) {
-        let build = |m: &crate::operator::SparseMatrix| match ValueDictionary::build(m) {
-            Some(d) => (ValueStore::Dictionary(d.clone()), Some(d.entries())),
-            None => (ValueStore::F64, None),
+        self.set_operator_storage(OperatorStorage::Dictionary);
+        let entries = |s: &ValueStore| match s {
+            ValueStore::Dictionary(d) => Some(d.entries()),
+            _ => None,
         };
-        let (se, ne) = build(&self.ops.c_eh);
-        let (sh, nh) = build(&self.ops.c_he);
-        self.values = (se, sh);
-        (ne, nh)
+        (entries(&self.values.0), entries(&self.values.1))
     }
 
-    /// Whether the operator values are stepped as f32.
-    pub fn f32_values(&self) -> bool {
-        matches!(self.values.0, ValueStore::F32(_))
+    /// The storage of `(C_EH, C_HE)` in the stepping kernel.
+    pub fn operator_storage(&self) -> (&ValueStore, &ValueStore) {
+        (&self.values.0, &self.values.1)
     }
 
-    /// Bytes per step the value storage saves against 8 bytes per nonzero.
+    /// Bytes per step the operator storage saves against CSR with f64 values.
     pub fn value_bytes_saved(&self) -> f64 {
-        let saved = |s: &ValueStore, m: &crate::operator::SparseMatrix| match s {
-            ValueStore::F64 => 0.0,
-            ValueStore::F32(_) => 4.0 * m.nnz() as f64,
-            ValueStore::Dictionary(_) => 8.0 * m.nnz() as f64 - 4.0 * m.rows() as f64,
+        let saved = |s: &ValueStore, m: &crate::operator::SparseMatrix| {
+            csr_matrix_bytes(m) - s.matrix_bytes(m)
         };
         saved(&self.values.0, &self.ops.c_eh) + saved(&self.values.1, &self.ops.c_he)
     }

@@ -1,5 +1,6 @@
-//! How the stepping kernel stores operator values: plain f64, an f32 copy, or a
-//! dictionary of distinct rows.
+//! How the stepping kernel stores an operator: plain CSR (f64 values), an f32 copy
+//! of the values, a dictionary of distinct value rows, or stencil runs with a CSR
+//! remainder ([`StencilOperator`]).
 //!
 //! On a uniform lattice most rows carry the same value sequence: the default scene's
 //! C_EH has 160 801 rows but only 576 bitwise-distinct value rows, C_HE 320 800 rows
@@ -8,7 +9,8 @@
 //! instead of 12 bytes per nonzero — with bitwise the same products, since the values
 //! are the same numbers summed in the same order.
 
-use super::SpmvKernel;
+use super::spmv::ValueSource;
+use super::{SpmvKernel, StencilOperator};
 use crate::operator::SparseMatrix;
 use std::collections::HashMap;
 
@@ -71,19 +73,97 @@ impl ValueDictionary {
     }
 }
 
-/// Value storage of one operator in the stepper.
-#[derive(Debug, Clone)]
-pub enum ValueStore {
-    /// The matrix's own f64 values.
-    F64,
-    /// An f32 copy (8 bytes per nonzero with the index).
-    F32(Vec<f32>),
-    /// Distinct rows once, one id per row.
-    Dictionary(ValueDictionary),
+impl ValueSource for ValueDictionary {
+    type Value = f64;
+    fn stored_len(&self) -> Option<usize> {
+        None
+    }
+    #[inline(always)]
+    fn row(&self, i: usize, s: usize, e: usize) -> &[f64] {
+        ValueDictionary::row(self, i, e - s)
+    }
+}
+
+/// How the stepper stores its operators (the scene's `time.operator_values`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OperatorStorage {
+    /// Stencil runs where they cut the matrix bytes by a quarter, else CSR
+    /// (per operator, see [`ValueStore::auto`]).
+    #[default]
+    Auto,
+    /// Plain CSR with f64 values.
+    Csr,
+    /// Stencil runs and a CSR remainder, even where few rows repeat.
+    Stencil,
+    /// CSR with an f32 copy of the values (not lossless).
+    F32,
+    /// CSR pattern with a dictionary of distinct value rows, where one pays.
+    Dictionary,
 }
 
 impl ValueStore {
-    /// `y ← y + A x` over all rows, or over `listed = (rows, cuts)` only.
+    /// The storage of `a` for `mode`.
+    pub fn for_mode(mode: OperatorStorage, a: &SparseMatrix) -> Self {
+        match mode {
+            OperatorStorage::Auto => ValueStore::auto(a),
+            OperatorStorage::Csr => ValueStore::F64,
+            OperatorStorage::Stencil => ValueStore::Stencil(StencilOperator::build(a)),
+            OperatorStorage::F32 => ValueStore::F32(a.data().iter().map(|&v| v as f32).collect()),
+            OperatorStorage::Dictionary => {
+                ValueDictionary::build(a).map_or(ValueStore::F64, ValueStore::Dictionary)
+            }
+        }
+    }
+
+    /// Short name: `csr`, `f32`, `dictionary` or `stencil`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ValueStore::F64 => "csr",
+            ValueStore::F32(_) => "f32",
+            ValueStore::Dictionary(_) => "dictionary",
+            ValueStore::Stencil(_) => "stencil",
+        }
+    }
+}
+
+/// Storage of one operator in the stepper.
+#[derive(Debug, Clone)]
+pub enum ValueStore {
+    /// The matrix's own CSR with f64 values.
+    F64,
+    /// An f32 copy of the values (8 bytes per nonzero with the index).
+    F32(Vec<f32>),
+    /// Distinct value rows once, one id per row.
+    Dictionary(ValueDictionary),
+    /// Stencil runs and a CSR remainder (bitwise the same products).
+    Stencil(StencilOperator),
+}
+
+impl ValueStore {
+    /// Stencil runs when they cut the matrix bytes of a product by at least a quarter
+    /// against CSR, else plain CSR.
+    pub fn auto(a: &SparseMatrix) -> Self {
+        let op = StencilOperator::build(a);
+        if op.matrix_bytes() <= 0.75 * csr_matrix_bytes(a) {
+            ValueStore::Stencil(op)
+        } else {
+            ValueStore::F64
+        }
+    }
+
+    /// Matrix bytes one product over all rows reads (values, indices, row pointers
+    /// or their replacement).
+    pub fn matrix_bytes(&self, a: &SparseMatrix) -> f64 {
+        match self {
+            ValueStore::F64 => csr_matrix_bytes(a),
+            ValueStore::F32(_) => 8.0 * a.nnz() as f64 + 8.0 * a.rows() as f64,
+            ValueStore::Dictionary(_) => 4.0 * a.nnz() as f64 + 12.0 * a.rows() as f64,
+            ValueStore::Stencil(op) => op.matrix_bytes(),
+        }
+    }
+
+    /// `y ← y + A x` over all rows, or over `listed = (rows, cuts)` only (stencil
+    /// storage serves listed rows from the CSR values: the same products).
     pub fn apply(
         &self,
         kernel: &SpmvKernel,
@@ -93,11 +173,20 @@ impl ValueStore {
         listed: Option<(&[u32], &[usize])>,
     ) -> f64 {
         match (self, listed) {
+            (ValueStore::F64 | ValueStore::Stencil(_), Some((r, c))) => {
+                kernel.apply_add_listed(a, a.data(), x, y, r, c)
+            }
             (ValueStore::F64, None) => kernel.apply_add(a, x, y),
-            (ValueStore::F64, Some((r, c))) => kernel.apply_add_listed(a, x, y, r, c),
-            (ValueStore::F32(v), None) => kernel.apply_add_values(a, v, x, y),
-            (ValueStore::F32(v), Some((r, c))) => kernel.apply_add_listed_values(a, v, x, y, r, c),
-            (ValueStore::Dictionary(d), l) => kernel.apply_add_dictionary(a, d, x, y, l),
+            (ValueStore::Stencil(op), None) => op.apply_add(kernel, a, x, y),
+            (ValueStore::F32(v), None) => kernel.apply_add_values(a, &v[..], x, y),
+            (ValueStore::F32(v), Some((r, c))) => kernel.apply_add_listed(a, &v[..], x, y, r, c),
+            (ValueStore::Dictionary(d), None) => kernel.apply_add_values(a, d, x, y),
+            (ValueStore::Dictionary(d), Some((r, c))) => kernel.apply_add_listed(a, d, x, y, r, c),
         }
     }
+}
+
+/// CSR matrix bytes of one product: 12 B per nonzero, 8 B per row pointer.
+pub fn csr_matrix_bytes(a: &SparseMatrix) -> f64 {
+    12.0 * a.nnz() as f64 + 8.0 * (a.rows() + 1) as f64
 }
