@@ -1,6 +1,8 @@
 //! Source time profiles: TOML reading, validation, analytic derivatives, tails,
-//! tabulated CSV files and their errors.
+//! the ramped sine, tabulated CSV files and their errors.
 
+use sph_op::scene::parse_scene;
+use sph_op::simulation::{RunOptions, Simulation};
 use sph_op::source::{FnSignal, Signal, Tabulated, TimeProfile};
 use sph_op::Error;
 use std::f64::consts::PI;
@@ -91,12 +93,38 @@ fn analytic_profiles() -> Vec<Case> {
             slope_scale: 0.5 * (2.0 * PI * F).max(1.0 / (2.0 * W)),
             tail_unit: 2.0 * W,
         },
+        Case {
+            profile: TimeProfile::RampedSine {
+                frequency: F,
+                ramp_periods: 2.5,
+                amplitude: 1.5,
+                phase: 0.7,
+            },
+            time_scale: 1.0 / F,
+            amplitude: 1.5,
+            // |s'| ≤ A (2πf + π/(2 T_r)).
+            slope_scale: 1.5 * (2.0 * PI * F + 0.5 * PI * F / 2.5),
+            tail_unit: f64::NAN,
+        },
     ]
 }
 
+/// A profile table read as the scene reads it (serde on the tagged enum), then
+/// checked with the scene's key prefix.
 fn parse(text: &str) -> Result<TimeProfile, Error> {
-    let table: toml::Table = toml::from_str(text).expect("test TOML is well formed");
-    TimeProfile::from_toml(&table, "source.profile")
+    let profile: TimeProfile = toml::from_str(text)
+        .map_err(|e| Error::scene("source.profile", e.message().trim().to_string()))?;
+    profile.validate("source.profile")?;
+    Ok(profile)
+}
+
+/// A 1-D scene with one current source whose profile is the inline table `profile`.
+fn scene_with_profile(profile: &str) -> String {
+    format!(
+        "[domain]\npolarization = \"1d\"\nsize = [2.0]\ndx = 0.05\n[time]\nsteps = 10\n\
+         [[source]]\ncomponent = \"Ex\"\ntype = \"current\"\nposition = [1.0]\n\
+         profile = {{ {profile} }}\n"
+    )
 }
 
 fn scene_key(err: &Error) -> String {
@@ -120,6 +148,10 @@ fn toml_reads_every_kind_with_defaults() {
         (
             "kind = \"modulated_gaussian\"\nfrequency = 2e7\nwidth = 1e-8",
             "modulated_gaussian",
+        ),
+        (
+            "kind = \"ramped_sine\"\nfrequency = 2e7\nramp_periods = 3",
+            "ramped_sine",
         ),
         ("kind = \"tabulated\"\nfile = \"pulse.csv\"", "tabulated"),
     ];
@@ -173,21 +205,28 @@ fn default_delays() {
 }
 
 #[test]
-fn unknown_and_missing_kind_list_the_valid_kinds() {
-    let err = parse("kind = \"square\"\nfrequency = 1.0").unwrap_err();
-    assert_eq!(scene_key(&err), "source.profile.kind");
-    let msg = err.to_string();
-    assert!(msg.contains("square"), "{msg}");
+fn unknown_and_missing_kind_are_scene_errors_naming_the_profile() {
+    let refuse = |profile: &str| {
+        let text = scene_with_profile(profile);
+        match parse_scene(&text, "<test>", Path::new(".")).unwrap_err() {
+            Error::Scene { key, reason } => (key, reason),
+            other => panic!("expected a scene error, got {other:?}"),
+        }
+    };
+    let (key, reason) = refuse("kind = \"square\", frequency = 1.0");
+    assert_eq!(key, "source[0].profile.kind");
+    assert!(reason.contains("square"), "{reason}");
     for kind in TimeProfile::KINDS {
-        assert!(msg.contains(kind), "{msg} lacks {kind}");
+        assert!(reason.contains(kind), "{reason} lacks {kind}");
     }
-    let err = parse("frequency = 1.0").unwrap_err();
-    assert_eq!(scene_key(&err), "source.profile.kind");
-    assert!(err.to_string().contains("ricker"));
-    let err = parse("kind = 3").unwrap_err();
-    assert_eq!(scene_key(&err), "source.profile.kind");
-    assert!(TimeProfile::parse_kind("gaussian", "k").is_ok());
-    assert!(TimeProfile::parse_kind("Gaussian", "k").is_err());
+    let (key, reason) = refuse("frequency = 1.0");
+    assert_eq!(key, "source[0].profile");
+    assert!(reason.contains("kind"), "{reason}");
+    let (key, _) = refuse("kind = 3");
+    assert_eq!(key, "source[0].profile.kind");
+    // Parameter errors name the parameter's key.
+    let (key, _) = refuse("kind = \"ramped_sine\", frequency = 1e6, ramp_periods = 0.0");
+    assert_eq!(key, "source[0].profile.ramp_periods");
 }
 
 #[test]
@@ -252,6 +291,18 @@ fn validation_names_the_key() {
         ),
         (
             "kind = \"modulated_gaussian\"\nfrequency = 0.0\nwidth = 1.0",
+            "source.profile.frequency",
+        ),
+        (
+            "kind = \"ramped_sine\"\nfrequency = 1e6\nramp_periods = -1",
+            "source.profile.ramp_periods",
+        ),
+        (
+            "kind = \"ramped_sine\"\nfrequency = 1e6\nramp_periods = inf",
+            "source.profile.ramp_periods",
+        ),
+        (
+            "kind = \"ramped_sine\"\nfrequency = 0.0\nramp_periods = 2",
             "source.profile.frequency",
         ),
         (
@@ -340,7 +391,7 @@ fn active_until_bounds_the_tail_and_is_tight() {
         let profile = &case.profile;
         let end = profile.active_until();
         if !end.is_finite() {
-            assert_eq!(profile.kind(), "sine");
+            assert!(["sine", "ramped_sine"].contains(&profile.kind()));
             // A continuous wave never stops.
             assert!(profile.value(1e3 / F + 0.1 / F).abs() > 0.1);
             continue;
@@ -595,4 +646,116 @@ fn tabulated_from_samples_checks_its_input() {
 fn evaluating_an_unloaded_table_is_a_contract_violation() {
     let p = parse("kind = \"tabulated\"\nfile = \"x.csv\"").unwrap();
     p.value(0.5);
+}
+
+// ---------------------------------------------------------------- ramped sine
+
+#[test]
+fn ramped_sine_turns_on_smoothly_and_becomes_the_plain_sine() {
+    let (f, n, a, phase) = (F, 3.0, 2.0, 1.1);
+    let ramped = TimeProfile::RampedSine {
+        frequency: f,
+        ramp_periods: n,
+        amplitude: a,
+        phase,
+    };
+    let sine = TimeProfile::Sine {
+        frequency: f,
+        amplitude: a,
+        phase,
+    };
+    let ramp_end = n / f;
+    // No jump at the switch-on, whatever the phase: s(0) = s'(0) = 0.
+    assert_eq!(ramped.value(0.0), 0.0);
+    assert!(ramped.derivative(0.0).abs() < 1e-15 * a * f);
+    // Half-way up the ramp the envelope is 1/2.
+    let mid = 0.5 * ramp_end;
+    assert!((ramped.value(mid) - 0.5 * sine.value(mid)).abs() < 1e-14 * a);
+    // The envelope never exceeds 1 and grows monotonically during the ramp:
+    // |s| ≤ |plain sine| at every sample, and the peaks of successive half-periods grow.
+    let peaks: Vec<f64> = (0..(2.0 * n) as usize)
+        .map(|k| {
+            (0..200)
+                .map(|j| ramped.value((k as f64 + j as f64 / 200.0) * 0.5 / f).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    assert!(peaks.windows(2).all(|w| w[1] > w[0]), "{peaks:?}");
+    for k in 0..1000 {
+        let t = ramp_end * k as f64 / 1000.0;
+        assert!(ramped.value(t).abs() <= sine.value(t).abs() + 1e-15 * a);
+    }
+    // From the end of the ramp on it is the plain sine, value and slope continuous
+    // across T_r (C¹ join).
+    for t in [ramp_end, ramp_end + 0.3 / f, ramp_end + 17.25 / f] {
+        assert_eq!(ramped.value(t), sine.value(t));
+        assert_eq!(ramped.derivative(t), sine.derivative(t));
+    }
+    let before = ramp_end * (1.0 - 1e-12);
+    assert!((ramped.value(before) - sine.value(ramp_end)).abs() < 1e-9 * a);
+    assert!(
+        (ramped.derivative(before) - sine.derivative(ramp_end)).abs() < 1e-9 * 2.0 * PI * f * a
+    );
+    assert_eq!(ramped.breakpoints(), vec![0.0, ramp_end]);
+    assert_eq!(ramped.active_until(), f64::INFINITY);
+    assert_eq!(ramped.characteristic_frequency(), Some(f));
+}
+
+/// A 1-D plane wave (TF/SF, between PMLs) and a point current source, both driven by
+/// a ramped sine: inside the total-field region the field follows the analytic
+/// incident wave A r(t − τ) sin(ω(t − τ)) to the scheme's dispersion error.
+#[test]
+fn ramped_sine_drives_plane_waves_and_point_sources() {
+    let profile = "kind = \"ramped_sine\", frequency = 150e6, ramp_periods = 2, amplitude = 3.0";
+    let text = format!(
+        r#"
+[domain]
+polarization = "1d"
+size = [6.0]
+dx = 0.01
+[time]
+duration = 40e-9
+courant = 0.99
+[boundary]
+z = "pml"
+[boundary.pml]
+layers = 50
+[[source]]
+component = "Ex"
+type = "plane_wave"
+position = [2.0]
+total_field_box = [[1.0], [5.0]]
+profile = {{ {profile} }}
+[[probe]]
+component = "Ex"
+position = [3.5]
+"#
+    );
+    let scene = parse_scene(&text, "<test>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("builds");
+    let wave = sim.incident.clone().expect("a plane wave");
+    let z = 3.5;
+    let (mut worst, mut peak) = (0.0_f64, 0.0_f64);
+    for _ in 0..sim.steps {
+        sim.stepper.step().expect("finite");
+        let value = sim.probes[0].read(sim.stepper.e(), sim.stepper.h());
+        let exact = wave.value(sph_op::particles::Component::Ex, &[z], sim.stepper.time_e());
+        worst = worst.max((value - exact).abs());
+        peak = peak.max(exact.abs());
+    }
+    // λ = 2 m at 200 particles per wavelength: phase error ≈ (π/200)²/24 per radian.
+    println!("ramped plane wave: max |Ex − incident| = {worst:.2e} of peak {peak:.3}");
+    assert!(
+        (peak - 3.0).abs() < 1e-3,
+        "the ramp reaches the amplitude: {peak}"
+    );
+    assert!(worst < 5e-3 * peak, "{worst:e}");
+
+    // A point current source with the same profile is accepted and radiates.
+    let point = scene_with_profile(profile);
+    let scene = parse_scene(&point, "<test>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("builds");
+    sim.run(&RunOptions::default()).expect("runs");
+    let radiated = sim.stepper.e().iter().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(radiated > 0.0 && radiated.is_finite());
 }

@@ -9,7 +9,7 @@ use super::probe_stream::ProbeStream;
 use super::run_folder::RunFolder;
 use super::scattering_error::mie_error;
 use super::summary::{FailedRun, ProbePhase, RunSummary};
-use crate::boundary::CpmlReport;
+use crate::boundary::{BoundaryResiduals, CpmlReport};
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
 use crate::maxwell::{AssemblyReport, GlobalCorrectionReport};
@@ -38,22 +38,6 @@ pub struct RunOptions {
 /// them the probe is still written to `probes.csv` but gets no phase error.
 pub const MAX_PHASE_SAMPLES: usize = 1 << 22;
 
-/// A characteristic frequency of a profile (its carrier or peak frequency; for the
-/// Gaussian family 1/(π w), the e⁻¹ point of its spectrum).
-fn profile_frequency(p: &crate::source::TimeProfile) -> Option<f64> {
-    use crate::source::TimeProfile as T;
-    match p {
-        T::Sine { frequency, .. }
-        | T::HalfSine { frequency, .. }
-        | T::Ricker { frequency, .. }
-        | T::ModulatedGaussian { frequency, .. } => Some(*frequency),
-        T::Gaussian { width, .. } | T::GaussianDerivative { width, .. } => {
-            Some(1.0 / (std::f64::consts::PI * width))
-        }
-        T::Tabulated(_) => None,
-    }
-}
-
 /// A scene ready to step.
 pub struct Simulation {
     /// The scene.
@@ -78,6 +62,9 @@ pub struct Simulation {
     pub probes: Vec<Probe>,
     /// The PML, if any face has one.
     pub pml: Option<CpmlReport>,
+    /// (8)/(9) on the rows at the domain faces before and after the walls (absent for
+    /// operators read from a file).
+    pub boundary_residuals: Option<BoundaryResiduals>,
     /// The incident wave of the first plane-wave source, if any.
     pub incident: Option<IncidentWave>,
     /// Running DFTs of the `[[dft]]` tables.
@@ -423,6 +410,7 @@ impl Simulation {
                 self.incident.as_ref(),
             )?,
             pml: self.pml.clone(),
+            boundary_residuals: self.boundary_residuals.clone(),
             lossy_rows: self.stepper.lossy_rows().into(),
             files,
             snapshots,
@@ -445,7 +433,7 @@ impl Simulation {
                 .scene
                 .sources
                 .first()
-                .and_then(|s| profile_frequency(&s.profile))
+                .and_then(|s| s.profile.characteristic_frequency())
                 .is_some()
     }
 
@@ -458,7 +446,7 @@ impl Simulation {
             .scene
             .sources
             .first()
-            .and_then(|s| profile_frequency(&s.profile))
+            .and_then(|s| s.profile.characteristic_frequency())
         else {
             return Vec::new();
         };
