@@ -376,3 +376,139 @@ fn bad_boundaries_plane_waves_and_dfts_name_their_key() {
         assert!(!shown.contains('\n'), "one line: {shown}");
     }
 }
+
+/// A 2 m × 1.6 m TMz box on the Yee lattice with the given `[boundary]` section.
+fn yee_box(boundary: &str) -> String {
+    format!(
+        r#"
+[domain]
+polarization = "tmz"
+layout = "yee"
+size = [2.0, 1.6]
+dx = 0.1
+{boundary}
+[kernel]
+b = "auto"
+[time]
+steps = 1
+"#
+    )
+}
+
+/// Periodic faces: every row whose support crosses a face is wrapped (an interior
+/// row, its (8)/(9) residuals at the interior level, round-off for these nearest-
+/// neighbour operators); the cut box has boundary rows with order-one residuals.
+#[test]
+fn periodic_face_rows_are_interior_and_cut_faces_are_not() {
+    let ring = sim(&yee_box("[boundary]\nx = \"periodic\"\ny = \"periodic\""));
+    let r = ring.boundary_residuals.clone().expect("reported");
+    let interior = ring.report.as_ref().expect("report").worst_interior_grad1();
+    println!(
+        "periodic: {} wrapped rows, (8) max {:.2e}, (9) max {:.2e} (interior (9) {:.2e}); {} boundary rows",
+        r.wrapped.rows, r.wrapped.grad0_max, r.wrapped.grad1_max, interior, r.open.rows
+    );
+    assert_eq!(r.open.rows, 0);
+    assert_eq!(r.with_walls.rows, 0);
+    assert!(r.wrapped.rows > 0);
+    // The wrapped rows are interior rows: the same residuals as the interior ones (b =
+    // "auto" is the root of (9), found to ~1e-12; G entries are ±1/Δx = ±10).
+    let interior0 = ring
+        .report
+        .as_ref()
+        .expect("report")
+        .terms
+        .iter()
+        .map(|t| t.grad0.interior_max)
+        .fold(0.0, f64::max);
+    assert!(
+        r.wrapped.grad0_max <= interior0 + 1e-13,
+        "{:e}",
+        r.wrapped.grad0_max
+    );
+    assert!(
+        r.wrapped.grad1_max <= interior + 1e-13,
+        "{:e}",
+        r.wrapped.grad1_max
+    );
+    assert!(r.wrapped.grad0_max <= 1e-10 && r.wrapped.grad1_max <= 1e-10);
+
+    let cut = sim(&yee_box(""));
+    let c = cut.boundary_residuals.clone().expect("reported");
+    println!(
+        "cut box: {} boundary rows, (8) max {:.2e}, (9) max {:.2e}",
+        c.open.rows, c.open.grad0_max, c.open.grad1_max
+    );
+    assert_eq!(c.wrapped.rows, 0);
+    assert!(c.open.rows > 0);
+    assert!(
+        c.open.grad1_max > 0.1,
+        "truncated sums: {:e}",
+        c.open.grad1_max
+    );
+    // No walls: nothing excluded, the same rows and values after them.
+    assert_eq!(c.with_walls, c.open);
+    assert_eq!(c.held_excluded.term_rows, 0);
+}
+
+/// PEC faces: the held Ez rows (on the faces) are the rows left out after the walls,
+/// two curl terms each; the counts match the rows the walls zeroed.
+#[test]
+fn pec_held_rows_are_excluded_from_the_walled_residuals() {
+    let s = sim(&pec_box(""));
+    let r = s.boundary_residuals.clone().expect("reported");
+    println!(
+        "PEC box: open {} rows, (8) max {:.2e}, (9) max {:.2e}; with walls {} rows, (8) max {:.2e}, (9) max {:.2e}; held {:?}",
+        r.open.rows,
+        r.open.grad0_max,
+        r.open.grad1_max,
+        r.with_walls.rows,
+        r.with_walls.grad0_max,
+        r.with_walls.grad1_max,
+        r.held_excluded
+    );
+    // Ez on the nodes: 2·31 + 2·19 of them on the faces, held at zero.
+    let zero_rows = s
+        .stepper
+        .operators()
+        .c_eh
+        .outer_iterator()
+        .filter(|row| row.data().iter().all(|v| *v == 0.0))
+        .count();
+    assert_eq!(r.held_excluded.e, 2 * 31 + 2 * 19);
+    assert_eq!(r.held_excluded.e, zero_rows);
+    assert_eq!(r.held_excluded.h, 0);
+    // Ez has two curl terms (∂Hy/∂x, ∂Hx/∂y).
+    assert_eq!(r.held_excluded.term_rows, 2 * r.held_excluded.e);
+    assert_eq!(r.open.rows - r.with_walls.rows, r.held_excluded.term_rows);
+    assert_eq!(r.wrapped.rows, 0);
+    // The summary carries the report.
+    let mut s = s;
+    let summary = s
+        .run(&RunOptions {
+            steps: Some(1),
+            ..RunOptions::default()
+        })
+        .expect("run");
+    let json = serde_json::to_value(&summary).expect("serialises");
+    let b = &json["boundary_residuals"];
+    assert_eq!(b["held_excluded"]["e"], 2 * 31 + 2 * 19);
+    assert!(b["open"]["grad1_max"].as_f64().expect("number") > 0.0);
+    assert!(b["with_walls"]["rows"].as_u64().expect("number") > 0);
+}
+
+/// The committed scenes of the PML, slab and PEC-cylinder cases load (their runs are
+/// in `bench/pml_reflection.py`, `bench/fresnel_slab.py`, `bench/sph_cylinder_mie.py`).
+#[test]
+fn committed_boundary_scenes_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes");
+    for name in [
+        "pml_reflection_tmz.toml",
+        "pml_reflection_tmz_reference.toml",
+        "fresnel_slab_1d.toml",
+        "cylinder_tez_pec.toml",
+    ] {
+        let scene = sph_op::scene::load_scene(&dir.join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(!scene.sources.is_empty(), "{name}");
+    }
+}

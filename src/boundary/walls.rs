@@ -23,6 +23,9 @@ pub struct WallReport {
     pub e_entries: usize,
     /// H entries held at zero (PMC faces).
     pub h_entries: usize,
+    /// (8)/(9) on the rows at the faces before and after the walls (filled by the
+    /// assembly of a scene; absent where the walls were applied on their own).
+    pub boundary_residuals: Option<super::BoundaryResiduals>,
 }
 
 /// Whether component `c` is tangential to a face normal to `axis` in a `dim`-D scene
@@ -145,6 +148,7 @@ pub fn hold_tangential_zero(
     WallReport {
         e_entries: e_zero.len(),
         h_entries: h_zero.len(),
+        boundary_residuals: None,
     }
 }
 

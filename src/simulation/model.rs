@@ -1,6 +1,8 @@
 //! The model: particles, kernel, smoothing length and the assembled curl operators.
 
-use crate::boundary::{hold_tangential_zero, wall_entries, WallFaces, WallReport};
+use crate::boundary::{
+    hold_tangential_zero, open_boundary_residuals, wall_entries, WallFaces, WallReport,
+};
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::materials::MaterialMap;
@@ -196,10 +198,11 @@ impl Model {
                 correction: scene.kernel.correction,
                 correction_degree: scene.kernel.correction_degree,
                 pairing: scene.kernel.pairing,
+                // Always given, so that the face rows' residuals are reported even
+                // where no face is a wall.
                 walls: {
                     let (lo, hi) = scene.bounds();
-                    let w = WallFaces::new(&scene.boundary, dim, &lo, &hi);
-                    w.any().then_some(w)
+                    Some(WallFaces::new(&scene.boundary, dim, &lo, &hi))
                 },
             },
             ObjectOptions {
@@ -304,7 +307,13 @@ impl Model {
         let walls = match &options.walls {
             Some(w) => {
                 let (e_zero, h_zero) = wall_entries(&arrangement, &operators, w)?;
-                Some(hold_tangential_zero(&mut operators, &e_zero, &h_zero))
+                let (eps, mu) = (medium.eps, medium.mu);
+                let open =
+                    open_boundary_residuals(&operators, &arrangement, k.support() * b, eps, mu);
+                let mut report = hold_tangential_zero(&mut operators, &e_zero, &h_zero);
+                report.boundary_residuals =
+                    Some(open.with_walls(&operators, &arrangement, eps, mu, &e_zero, &h_zero));
+                Some(report)
             }
             None => None,
         };

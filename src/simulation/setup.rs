@@ -75,7 +75,7 @@ impl Simulation {
             report,
             stability,
             global_correction,
-            walls: _,
+            walls,
             build_seconds,
             materials,
         } = model;
@@ -195,6 +195,7 @@ impl Simulation {
             steps,
             probes,
             pml,
+            boundary_residuals: walls.and_then(|w| w.boundary_residuals),
             incident,
             dft,
             exact,

@@ -2,7 +2,7 @@
 //! phase error of a probe.
 
 use super::scattering_error::ScatteringError;
-use crate::boundary::CpmlReport;
+use crate::boundary::{BoundaryResiduals, CpmlReport};
 use crate::maxwell::GlobalCorrectionReport;
 use crate::metrics::ErrorReport;
 use serde::Serialize;
@@ -63,6 +63,11 @@ pub struct RunSummary {
     pub scattering_error: Option<ScatteringError>,
     /// The PML (`[boundary]` faces of kind `pml`), else null.
     pub pml: Option<CpmlReport>,
+    /// (8)/(9) residuals on the rows whose support crosses a face of the domain box:
+    /// `wrapped` (periodic faces only: interior after the wrap), `open` (boundary rows
+    /// as assembled) and `with_walls` (after PEC/PMC, the held rows left out and
+    /// counted in `held_excluded`); null for operators read from a file.
+    pub boundary_residuals: Option<BoundaryResiduals>,
     /// Lossy rows `[E, H]` (conductive materials).
     pub lossy_rows: [usize; 2],
     /// Files written into the output folder, relative to it, besides the snapshots.

@@ -1,0 +1,230 @@
+//! Consistency conditions (8) and (9) on the rows at the faces of the domain box,
+//! before and after the walls are applied.
+//!
+//! For each curl term `sign · ∂_a S` of a target T, read from its block of the curl
+//! operators as in [`crate::maxwell::term_residual_stats`] (G = block · m/(sign dt),
+//! m = ε or μ), row i has the residuals
+//!
+//! ```text
+//! (8)  Σ_j G_a[i,j]                    (exact: 0)
+//! (9)  Σ_j (x_j − x_i)_r G_a[i,j] − δ_ar  (exact: 0, r = 1..d)
+//! ```
+//! with `x_j − x_i` the minimum-image displacement along periodic axes. A row whose
+//! support ball (radius = kernel support · b) leaves the bounding box of the source
+//! particles is a *face row*. A face row that leaves the box only across periodic
+//! faces is *wrapped*: its neighbours were found across the face, so it is an
+//! interior row and its residuals are at round-off. The others are *boundary rows*;
+//! their truncated sums are reported as assembled (`open`) and after the PEC/PMC
+//! faces held their tangential entries at zero (`with_walls`). A held row is left
+//! out of `with_walls` and counted in `held_excluded`: its update is overwritten
+//! (its row of C_EH or C_HE is zero), so its residual does not act on the fields.
+
+use crate::maxwell::{e_terms, h_terms, CurlOperators};
+use crate::particles::Arrangement;
+use serde::Serialize;
+
+/// Max and RMS of (8) and (9) over a set of rows (summed over the curl terms: a row
+/// of a component with two terms counts twice).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct RowResiduals {
+    /// Rows (per curl term).
+    pub rows: usize,
+    /// max |(8)|.
+    pub grad0_max: f64,
+    /// RMS of (8).
+    pub grad0_rms: f64,
+    /// max |(9)| over the rows and the d components.
+    pub grad1_max: f64,
+    /// RMS of (9).
+    pub grad1_rms: f64,
+}
+
+/// Running sums behind a [`RowResiduals`].
+#[derive(Debug, Clone, Copy, Default)]
+struct RowAccumulator {
+    rows: usize,
+    values1: usize,
+    max0: f64,
+    sum0: f64,
+    max1: f64,
+    sum1: f64,
+}
+
+impl RowAccumulator {
+    fn push(&mut self, r0: f64, r1: &[f64]) {
+        self.rows += 1;
+        self.max0 = self.max0.max(r0.abs());
+        self.sum0 += r0 * r0;
+        for v in r1 {
+            self.max1 = self.max1.max(v.abs());
+            self.sum1 += v * v;
+        }
+        self.values1 += r1.len();
+    }
+
+    fn finish(&self) -> RowResiduals {
+        let rms = |s: f64, n: usize| if n == 0 { 0.0 } else { (s / n as f64).sqrt() };
+        RowResiduals {
+            rows: self.rows,
+            grad0_max: self.max0,
+            grad0_rms: rms(self.sum0, self.rows),
+            grad1_max: self.max1,
+            grad1_rms: rms(self.sum1, self.values1),
+        }
+    }
+}
+
+/// Rows held at zero by PEC (E) and PMC (H) faces, left out of
+/// [`BoundaryResiduals::with_walls`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct HeldRows {
+    /// E entries held at zero (PEC faces).
+    pub e: usize,
+    /// H entries held at zero (PMC faces).
+    pub h: usize,
+    /// Their rows per curl term (what `open.rows − with_walls.rows` counts).
+    pub term_rows: usize,
+}
+
+/// (8)/(9) on the face rows of the domain box (see the module docs).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct BoundaryResiduals {
+    /// Support radius of the classification (m).
+    pub support_radius: f64,
+    /// Face rows whose support crosses periodic faces only: interior after the
+    /// minimum-image wrap.
+    pub wrapped: RowResiduals,
+    /// Boundary rows (support crossing a non-periodic face) as assembled, before the
+    /// walls.
+    pub open: RowResiduals,
+    /// The same rows after the walls, held rows excluded.
+    pub with_walls: RowResiduals,
+    /// Rows held by the walls (their update is overwritten).
+    pub held_excluded: HeldRows,
+}
+
+/// Which rows a residual pass visits.
+struct RowFilter<'a> {
+    e_held: &'a [bool],
+    h_held: &'a [bool],
+}
+
+/// Accumulates (8)/(9) of every curl term over the wrapped and the boundary rows of
+/// `ops`; rows marked in `filter` are skipped (and counted in the third value).
+fn face_row_residuals(
+    ops: &CurlOperators,
+    arr: &Arrangement,
+    radius: f64,
+    eps: f64,
+    mu: f64,
+    filter: &RowFilter<'_>,
+) -> (RowAccumulator, RowAccumulator, usize) {
+    let periodicity = arr.periodicity;
+    let (mut wrapped, mut boundary, mut skipped) =
+        (RowAccumulator::default(), RowAccumulator::default(), 0);
+    for term in e_terms(ops.polarization)
+        .iter()
+        .chain(h_terms(ops.polarization))
+    {
+        let electric = term.target.is_electric();
+        let (m, material, held) = if electric {
+            (&ops.c_eh, eps, filter.e_held)
+        } else {
+            (&ops.c_he, mu, filter.h_held)
+        };
+        let rb = ops.block(term.target).expect("target block");
+        let cb = ops.block(term.source).expect("source block");
+        let (target, source) = (&arr.sets[rb.set], &arr.sets[cb.set]);
+        let dim = target.dim();
+        let Some((lo, hi)) = source.bounds() else {
+            continue;
+        };
+        let scale = material / (f64::from(term.sign) * ops.dt);
+        for i in 0..rb.len {
+            let p = target.position(i);
+            if crate::operator::ball_inside(p, radius, lo, hi, dim) {
+                continue;
+            }
+            if held.get(rb.offset + i).copied().unwrap_or(false) {
+                skipped += 1;
+                continue;
+            }
+            let row = m.outer_view(rb.offset + i).expect("row in range");
+            let (mut s0, mut s1) = (0.0, [0.0; 3]);
+            for (j, &v) in row.iter() {
+                if j < cb.offset || j >= cb.offset + cb.len {
+                    continue;
+                }
+                let g = v * scale;
+                let d = periodicity.displacement(source.position(j - cb.offset), p, dim);
+                s0 += g;
+                for r in 0..dim {
+                    s1[r] += d[r] * g;
+                }
+            }
+            s1[term.axis] -= 1.0;
+            if periodicity.ball_inside(p, radius, lo, hi, dim) {
+                wrapped.push(s0, &s1[..dim]);
+            } else {
+                boundary.push(s0, &s1[..dim]);
+            }
+        }
+    }
+    (wrapped, boundary, skipped)
+}
+
+/// The face-row residuals of `ops` before the walls: call it before
+/// [`hold_tangential_zero`](super::hold_tangential_zero), then pass the result to
+/// [`BoundaryResiduals::with_walls`] after it.
+pub fn open_boundary_residuals(
+    ops: &CurlOperators,
+    arr: &Arrangement,
+    radius: f64,
+    eps: f64,
+    mu: f64,
+) -> BoundaryResiduals {
+    let none = RowFilter {
+        e_held: &[],
+        h_held: &[],
+    };
+    let (wrapped, open, _) = face_row_residuals(ops, arr, radius, eps, mu, &none);
+    BoundaryResiduals {
+        support_radius: radius,
+        wrapped: wrapped.finish(),
+        open: open.finish(),
+        with_walls: open.finish(),
+        held_excluded: HeldRows::default(),
+    }
+}
+
+impl BoundaryResiduals {
+    /// Adds the residuals of `ops` after the walls held the E entries `e_zero` and the
+    /// H entries `h_zero` at zero; those rows are excluded.
+    pub fn with_walls(
+        mut self,
+        ops: &CurlOperators,
+        arr: &Arrangement,
+        eps: f64,
+        mu: f64,
+        e_zero: &[usize],
+        h_zero: &[usize],
+    ) -> Self {
+        let mut e_held = vec![false; ops.e_len()];
+        e_zero.iter().for_each(|&i| e_held[i] = true);
+        let mut h_held = vec![false; ops.h_len()];
+        h_zero.iter().for_each(|&i| h_held[i] = true);
+        let filter = RowFilter {
+            e_held: &e_held,
+            h_held: &h_held,
+        };
+        let (_, after, skipped) =
+            face_row_residuals(ops, arr, self.support_radius, eps, mu, &filter);
+        self.with_walls = after.finish();
+        self.held_excluded = HeldRows {
+            e: e_zero.len(),
+            h: h_zero.len(),
+            term_rows: skipped,
+        };
+        self
+    }
+}
