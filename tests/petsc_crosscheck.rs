@@ -317,3 +317,91 @@ fn hostile_petsc_exports_give_one_line_errors_and_write_nothing() {
     }
     std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o755)).unwrap();
 }
+
+/// A TMz plane wave (TF/SF at 30°, ramped sine) in a cut box: its corrections are
+/// drives, exported like any source, so the distributed stepper reproduces
+/// `sph-op step`. A PML face or a `[[dft]]` table needs a stage the distributed
+/// stepper does not have: the export refuses them in one line naming the key.
+const PLANE_WAVE_SCENE: &str = r#"
+name = "petsc_plane_wave"
+[domain]
+polarization = "tmz"
+layout = "yee"
+size = [4.0, 4.0]
+dx = 0.1
+[kernel]
+b = "auto"
+[time]
+steps = 80
+[[source]]
+component = "Ez"
+type = "plane_wave"
+position = [2.0, 2.0]
+angle = 30.0
+total_field_box = [[1.0, 1.0], [3.0, 3.0]]
+profile = { kind = "ramped_sine", frequency = 3e8, ramp_periods = 2 }
+[[probe]]
+component = "Ez"
+position = [2.5, 2.0]
+[[probe]]
+component = "Hy"
+position = [1.6, 2.3]
+"#;
+
+#[test]
+fn plane_waves_export_for_petsc_and_pml_or_dft_are_refused_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let scene = d.join("scene.toml");
+    std::fs::write(&scene, PLANE_WAVE_SCENE).unwrap();
+    let ops = d.join("ops.sphop");
+    sph_op_ok(&["build", &s(&scene), "-o", &s(&ops)]);
+    let refused = |extra: &str, name: &str| {
+        let text = PLANE_WAVE_SCENE.replacen("[[probe]]", &format!("{extra}\n[[probe]]"), 1);
+        let bad = d.join(format!("{name}.toml"));
+        std::fs::write(&bad, text).unwrap();
+        let target = d.join(name);
+        let out = sph_op(&[
+            "export",
+            &s(&ops),
+            "--format",
+            "petsc",
+            "--scene",
+            &s(&bad),
+            "-o",
+            &s(&target),
+        ]);
+        assert!(!target.exists(), "{name}: nothing written");
+        out
+    };
+    let pml = "[boundary]\nx = \"pml\"\ny = \"pml\"\n[boundary.pml]\nlayers = 5";
+    one_line_error(&refused(pml, "pml"), "boundary.x");
+    let dft = "[[dft]]\nfrequencies = [3e8]\ncomponents = [\"Ez\"]";
+    one_line_error(&refused(dft, "dft"), "`dft`");
+
+    if let Some(why) = petsc_missing(32) {
+        assert!(
+            std::env::var_os("SPH_OP_REQUIRE_PETSC").is_none(),
+            "SPH_OP_REQUIRE_PETSC is set but PETSc cannot run: {why}"
+        );
+        eprintln!("NOT RUN: plane-wave PETSc cross-check needs mpiexec and petsc4py: {why}");
+        return;
+    }
+    let reference = d.join("run");
+    sph_op_ok(&[
+        "step",
+        "--ops",
+        &s(&ops),
+        &s(&scene),
+        "-o",
+        &s(&reference),
+        "-q",
+    ]);
+    let export = d.join("petsc");
+    sph_op_ok(&["export", &s(&ops), "--format", "petsc", "-o", &s(&export)]);
+    let out = d.join("mpi1");
+    mpi_step(1, &export, &out);
+    let rel = compare(&reference, &out, 80);
+    println!("plane wave, mpiexec -n 1 vs sph-op step: max relative difference {rel:.3e}");
+    assert!(rel <= 1e-12, "{rel:e}");
+}

@@ -27,15 +27,55 @@ use crate::io::{
     check_petsc_counts, npy_bytes_i64, write_atomic, write_coordinates_npy, write_npy_f64,
     write_petsc_matrix, write_petsc_vector, PetscIndex,
 };
-use crate::maxwell::ComponentBlock;
+use crate::maxwell::{axis_name, ComponentBlock};
 use crate::particles::{inverse_permutation, morton_order, Arrangement};
+use crate::scene::FaceKind;
 use crate::stepper::DriveMode;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
-/// Checks every count of the run against the index width, before anything is
-/// written; the error names `--petsc-index`.
+/// Checks that the distributed stepper can run `sim` and every count of the run
+/// against the index width, before anything is written.
+///
+/// The distributed stepper does the plain leapfrog with additive or imposed drives,
+/// so what acts through the operators and drives is exported: PEC/PMC walls and
+/// PEC objects (rows and columns removed from the operators), ε_r/μ_r (folded into
+/// the operators), periodic faces (in the assembly) and plane waves (their TF/SF
+/// corrections are drives, evaluated here like any source). What needs a stage of
+/// the Rust stepper is refused, naming the key: a `pml` face (`boundary.<axis>`,
+/// the CPML's ψ fields), a conductive object (`object[k].sigma` / `.sigma_m`, the
+/// semi-implicit loss) and `[[dft]]` tables (`dft`, the running transforms). Index
+/// overflow names `--petsc-index`.
 pub fn check_petsc_export(sim: &Simulation, index: PetscIndex) -> Result<()> {
+    let scene = &sim.scene;
+    let dim = scene.dim();
+    for axis in 0..dim {
+        if scene.boundary.faces(dim, axis).contains(&FaceKind::Pml) {
+            return Err(Error::scene(
+                format!("boundary.{}", axis_name(dim, axis)),
+                "a pml face cannot be exported for PETSc: the distributed stepper has no \
+                 CPML auxiliary fields; step this scene with `sph-op step`",
+            ));
+        }
+    }
+    for (k, o) in scene.objects.iter().enumerate() {
+        for (name, value) in [("sigma", o.sigma()), ("sigma_m", o.sigma_m())] {
+            if value > 0.0 {
+                return Err(Error::scene(
+                    format!("object[{k}].{name}"),
+                    "a conductive object cannot be exported for PETSc: the distributed \
+                     stepper has no semi-implicit loss update; step this scene with `sph-op step`",
+                ));
+            }
+        }
+    }
+    if !scene.dfts.is_empty() {
+        return Err(Error::scene(
+            "dft",
+            "[[dft]] tables cannot be exported for PETSc: the distributed stepper writes \
+             probes and final fields, not running DFTs; step this scene with `sph-op step`",
+        ));
+    }
     let ops = sim.stepper.operators();
     for (name, m) in [("C_EH", &ops.c_eh), ("C_HE", &ops.c_he)] {
         check_petsc_counts(
