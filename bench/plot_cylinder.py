@@ -1,12 +1,24 @@
 #!/usr/bin/env python3
-"""|Ez| of the DFT at f0 and its error against the Mie series, as PNG maps.
+"""Cylinder figures (needs numpy and matplotlib: /usr/bin/python3 on this machine).
+
+Maps of |Ez| of the DFT at f0 and of its error against the Mie series:
 
     sph-op step data/scenes/cylinder_tmz_dielectric.toml -o out/cylinder_tmz
     /usr/bin/python3 bench/plot_cylinder.py out/cylinder_tmz bench/results/cylinder_tmz
 
-writes <prefix>_abs.png and <prefix>_error.png (needs numpy and matplotlib).
+writes <prefix>_abs.png and <prefix>_error.png.
+
+Error against particles per wavelength, sph-op and MEEP, one line per centre shift,
+TMz and TEz dielectric cylinder, from the committed results of
+bench/sph_cylinder_mie.py and bench/meep_cylinder_mie.py:
+
+    /usr/bin/python3 bench/plot_cylinder.py --convergence bench/results/cylinder_convergence.png
+
+(combined rel L2 over the annulus r in [a, a + lambda0] and the inside; MEEP's
+resolution res per lambda0 is res/2 particles per wavelength in the eps_r = 4
+dielectric).
 """
-import os, sys
+import json, os, sys
 import numpy as np
 import matplotlib
 matplotlib.use("Agg")
@@ -42,5 +54,38 @@ def main(run, prefix, comp="Ez", eps=4.0, radius=1.0, wavelength=2.0):
         print(f"{prefix}_{name}.png")
 
 
+def convergence(png, results=os.path.join(HERE, "results")):
+    sph = json.load(open(os.path.join(results, "sph_cylinder_mie.json")))
+    meep = json.load(open(os.path.join(results, "meep_cylinder_mie.json")))["runs"]
+    cases = [("tmz", "tm_dielectric", "TMz (Ez), eps_r = 4"), ("tez", "te_dielectric", "TEz (Hz), eps_r = 4")]
+    colours = {0.0: "C0", 0.25: "C1", 0.5: "C2"}
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.2), dpi=120, sharey=True)
+    for ax, (case, meep_case, title) in zip(axes, cases):
+        for shift, colour in colours.items():
+            rows = sorted((r["ppw"], r["combined"]) for r in sph if r["case"] == case and r["shift"] == shift)
+            if rows:
+                ax.loglog(*zip(*rows), "o-", color=colour, label=f"sph-op, shift {shift:g} dx")
+            rows = sorted((r["res"] / 2, r["err"]["combined"]) for r in meep
+                          if r["case"] == meep_case and r["shift"] == shift)
+            if rows:
+                ax.loglog(*zip(*rows), "s--", color=colour, mfc="none", label=f"MEEP, shift {shift:g} dx")
+        ppw = np.array([10.0, 40.0])
+        ax.loglog(ppw, 0.1 * (ppw / 10.0) ** -2, ":", color="grey", label="slope -2")
+        ax.set_xticks([10, 20, 40], ["10", "20", "40"])
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel("particles per wavelength in the dielectric")
+        ax.set_title(title)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("rel L2 of the total field vs Mie")
+    axes[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+    print(png)
+
+
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    if sys.argv[1] == "--convergence":
+        convergence(sys.argv[2])
+    else:
+        main(sys.argv[1], sys.argv[2])

@@ -1,20 +1,31 @@
 #!/usr/bin/env python3
-"""sph-op on the dielectric cylinder (eps_r = 4, a = lambda0/2) against the Mie series.
+"""sph-op on the cylinder (eps_r = 4 or PEC, a = lambda0/2) against the Mie series.
 
-Runs `sph-op step --json` on data/scenes/cylinder_{tmz,tez}_dielectric.toml at 10, 20
-and 40 particles per wavelength in the dielectric (dx = 0.1, 0.05, 0.025 m; the PML
-stays 1 m thick) with the cylinder centre shifted by 0, 1/4 and 1/2 dx along x and y,
-and prints the rel L2 of the DFT field at f0 (annulus r in [a, a + lambda0] and inside)
-next to MEEP's from bench/results/meep_cylinder_mie.json (same cell sizes: MEEP
-resolution 20/40/80 per lambda0). Results: bench/results/sph_cylinder_mie.json.
+Runs `sph-op step --json` on data/scenes/cylinder_{tmz,tez}_dielectric.toml (cases
+`tmz`, `tez`) and data/scenes/cylinder_{tmz,tez}_pec.toml (cases `tmz_pec`, `tez_pec`)
+at 10, 20 and 40 particles per wavelength in the eps_r = 4 dielectric (dx = 0.1, 0.05,
+0.025 m, i.e. 20/40/80 per vacuum wavelength; the PML stays 1 m thick) with the
+cylinder centre shifted by 0, 1/4 and 1/2 dx along x and y, and prints the rel L2 of
+the DFT field at f0 (annulus r in [a, a + lambda0] and inside; for a PEC cylinder the
+annulus alone) next to MEEP's from bench/results/meep_cylinder_mie.json (same cell
+sizes: MEEP resolution 20/40/80 per lambda0). Results:
+bench/results/sph_cylinder_mie.json (--merge keeps the rows of other cases, resolutions
+and shifts already there).
 
-    cargo build --release && python3 bench/sph_cylinder_mie.py [--ppw 10 20 40]
+    cargo build --release && python3 bench/sph_cylinder_mie.py [--ppw 10 20 40] [--cases tmz tez tmz_pec tez_pec]
 """
 import argparse, json, os, re, subprocess, sys, tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-BIN = os.path.join(ROOT, "target", "release", "sph-op")
+BIN = os.environ.get("SPH_OP", os.path.join(ROOT, "target", "release", "sph-op"))
+SCENES = {
+    "tmz": "cylinder_tmz_dielectric.toml",
+    "tez": "cylinder_tez_dielectric.toml",
+    "tmz_pec": "cylinder_tmz_pec.toml",
+    "tez_pec": "cylinder_tez_pec.toml",
+}
+MEEP_CASE = {"tmz": "tm_dielectric", "tez": "te_dielectric", "tmz_pec": "tm_pec", "tez_pec": "te_pec"}
 
 
 def variant(text, dx, shift):
@@ -30,11 +41,17 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--ppw", type=int, nargs="+", default=[10, 20, 40])
     ap.add_argument("--shifts", type=float, nargs="+", default=[0.0, 0.25, 0.5])
-    ap.add_argument("--cases", nargs="+", default=["tmz", "tez"])
+    ap.add_argument("--cases", nargs="+", default=list(SCENES), choices=list(SCENES))
+    ap.add_argument("--merge", action="store_true",
+                    help="keep the rows of other (case, ppw, shift) already in the results file")
     args = ap.parse_args()
+    results = os.path.join(HERE, "results", "sph_cylinder_mie.json")
     rows = []
+    if args.merge and os.path.exists(results):
+        runs = {(c, p, sh) for c in args.cases for p in args.ppw for sh in args.shifts}
+        rows = [r for r in json.load(open(results)) if (r["case"], r["ppw"], r["shift"]) not in runs]
     for case in args.cases:
-        base = open(os.path.join(ROOT, "data", "scenes", f"cylinder_{case}_dielectric.toml")).read()
+        base = open(os.path.join(ROOT, "data", "scenes", SCENES[case])).read()
         for ppw in args.ppw:
             dx = 1.0 / ppw
             for s in args.shifts:
@@ -51,7 +68,7 @@ def main():
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
-    with open(os.path.join(HERE, "results", "sph_cylinder_mie.json"), "w") as f:
+    with open(results, "w") as f:
         json.dump(rows, f, indent=1)
     meep = {}
     try:
@@ -59,14 +76,15 @@ def main():
             meep.setdefault((r["case"], r["res"]), []).append(r)
     except (OSError, KeyError, TypeError):
         pass
-    print("\ncase  ppw(diel)  sph-op combined (min-max over shifts)   MEEP combined")
+    print("\ncase     ppw(diel)  sph-op (min-max over shifts)           MEEP (combined; PEC: annulus)")
     for case in args.cases:
+        key = "annulus" if case.endswith("_pec") else "combined"
         for ppw in args.ppw:
-            c = [r["combined"] for r in rows if r["case"] == case and r["ppw"] == ppw]
-            m = meep.get(({"tmz": "tm_dielectric", "tez": "te_dielectric"}[case], 2 * ppw), [])
-            mc = [r["err"]["combined"] for r in m]
+            c = [r[key] for r in rows if r["case"] == case and r["ppw"] == ppw]
+            m = meep.get((MEEP_CASE[case], 2 * ppw), [])
+            mc = [r["err"][key] for r in m]
             ms = f"{min(mc):.4f}-{max(mc):.4f}" if mc else "n/a"
-            print(f"{case}   {ppw:3d}        {min(c):.4f}-{max(c):.4f} (spread {max(c)/min(c)-1:.3f})      {ms}")
+            print(f"{case:8s} {ppw:3d}        {min(c):.4f}-{max(c):.4f} (spread {max(c)/min(c)-1:.3f})      {ms}")
 
 
 if __name__ == "__main__":

@@ -85,11 +85,11 @@ impl TimeProfile {
         }
     }
 
-    /// Times where quadratures should split ([`Signal::breakpoints`]): the switch-on
-    /// t = 0 (all kinds); 1/(2f) and 1/f for the half-sine; the end of the ramp
-    /// T_r = n/f for the ramped sine; t0 and t0 ± (tail
-    /// half-width x_c w or a_c/(πf)) for the pulses, where inside [0, ∞); the samples
-    /// of a table.
+    /// Times where quadratures should split
+    /// ([`Signal::breakpoints`](super::Signal::breakpoints)): the switch-on t = 0 (all
+    /// kinds); 1/(2f) and 1/f for the half-sine; the end of the ramp T_r = n/f for the
+    /// ramped sine; t0 and t0 ± (tail half-width x_c w or a_c/(πf)) for the pulses,
+    /// where inside [0, ∞); the samples of a table.
     pub fn breakpoints(&self) -> Vec<f64> {
         let t0 = self.delay();
         let half_width = match *self {
