@@ -507,8 +507,8 @@ fn committed_boundary_scenes_load() {
         "fresnel_slab_1d.toml",
         "cylinder_tez_pec.toml",
     ] {
-        let scene = sph_op::scene::load_scene(&dir.join(name))
-            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let scene =
+            sph_op::scene::load_scene(&dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(!scene.sources.is_empty(), "{name}");
     }
 }
