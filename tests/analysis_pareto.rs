@@ -144,7 +144,35 @@ fn a_sweep_point_reports_its_error_time_and_work() {
     };
     let p = run_point(&config, KernelKind::Cubic, BSpec::Root(1), 10.0, 0.9).unwrap();
     assert_eq!(p.repeats, 2);
-    assert!(p.rel_l2.is_finite() && p.rel_l2 > 0.0 && p.rel_l2 < 2.0);
+    // The error is the committed sweep's (data/figures/pareto.csv, which the README's
+    // Pareto figure plots): same scene, kernel, b, resolution and Courant number; the
+    // CSV keeps 7 significant digits, the run is deterministic.
+    let committed = parse_sweep_csv(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("data/figures/pareto.csv"),
+        )
+        .unwrap(),
+    )
+    .unwrap()
+    .into_iter()
+    .find(|q| {
+        (
+            q.scene.as_str(),
+            q.solver.as_str(),
+            q.kernel.as_str(),
+            q.b.as_str(),
+        ) == ("1d", "sph-op", "cubic", "auto")
+            && q.ppw == 10.0
+            && q.courant == 0.9
+    })
+    .expect("pareto.csv has the 1d sph-op cubic auto 10 ppw Courant 0.9 row");
+    assert!(
+        (p.rel_l2 / committed.rel_l2 - 1.0).abs() < 1e-6,
+        "rel L2 {:e} differs from the committed {:e}",
+        p.rel_l2,
+        committed.rel_l2
+    );
+    assert_eq!((p.steps, p.nnz), (committed.steps, committed.nnz));
     assert!(p.step_s > 0.0 && p.build_s > 0.0);
     assert!((p.dx - std::f64::consts::PI / 10.0).abs() < 1e-12);
     // The prediction (lattice nonzeros × (steps + build)) is close to the run's count.

@@ -600,3 +600,51 @@ fn nearest_neighbour_root_reproduces_the_staggered_central_difference() {
         }
     }
 }
+
+/// The roots and the paper-matching interval printed in the README's consistency
+/// table (section "Consistency scan: admissible b"), recomputed on a narrow window
+/// around each with the README's step (0.005) and tolerance (1e-2). Roots are printed
+/// to 6 decimals and bisected to 1e-6; interval ends to 4 significant digits.
+#[test]
+fn readme_consistency_table_roots_are_what_the_scan_finds() {
+    let window = |dim, kernel, layout, around: f64| {
+        scan(&ScanConfig {
+            dim,
+            kernel,
+            layout,
+            from: around - 0.015,
+            to: around + 0.015,
+            step: 0.005,
+            tol: 1e-2,
+        })
+        .unwrap()
+    };
+    for (dim, kernel, layout, readme_root) in [
+        (1, CUBIC, Layout::Staggered, 0.324424),
+        (1, GAUSSIAN, Layout::Staggered, 0.275397),
+        (2, CUBIC, Layout::Collocated, 0.452981),
+        (2, GAUSSIAN, Layout::Collocated, 0.385958),
+        (2, CUBIC, Layout::Yee, 0.288165),
+        (2, GAUSSIAN, Layout::Yee, 0.229660),
+    ] {
+        let roots = window(dim, kernel, layout, readme_root).roots.grad1;
+        assert!(
+            roots.iter().any(|r| (r - readme_root).abs() <= 1.5e-6),
+            "{} {} {dim}-D: README root {readme_root}, scan finds {roots:?}",
+            kernel.name(),
+            layout.name()
+        );
+    }
+    // The paper's Gaussian 2-D value b = 0.385 Δx lies in the collocated (9) interval
+    // [0.3845, 0.3874] of the README.
+    let res = window(2, GAUSSIAN, Layout::Collocated, 0.385958);
+    let near = |a: f64, b: f64| (a - b).abs() <= 5e-5 + 1e-6;
+    assert!(
+        res.intervals
+            .grad1
+            .iter()
+            .any(|&[lo, hi]| near(lo, 0.3845) && near(hi, 0.3874) && lo <= 0.385 && 0.385 <= hi),
+        "collocated Gaussian (9) intervals {:?}",
+        res.intervals.grad1
+    );
+}

@@ -7,6 +7,10 @@ use sph_op::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/python_modules.rs"]
+mod python_modules;
+use python_modules::python_can_import;
+
 #[path = "common/allocation_guard.rs"]
 mod allocation_guard;
 
@@ -244,20 +248,9 @@ fn missing_file_is_an_io_error() {
     assert!(err.to_string().contains("op.mtx"));
 }
 
-fn python_has_scipy() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import scipy, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("note: python3 with scipy not found; skipping the scipy.io.mmread check");
-    }
-    ok
-}
-
 #[test]
 fn scipy_mmread_reads_what_we_write() {
-    if !python_has_scipy() {
+    if !python_can_import("scipy.io, scipy.sparse, numpy", "the scipy.io.mmread check") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

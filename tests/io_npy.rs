@@ -8,6 +8,10 @@ use sph_op::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/python_modules.rs"]
+mod python_modules;
+use python_modules::python_can_import;
+
 /// Refuses any single allocation above 256 MiB (the process aborts), so that a bad
 /// file claiming a huge length cannot pass by allocating it.
 #[path = "common/allocation_guard.rs"]
@@ -273,20 +277,9 @@ fn missing_file_is_an_io_error_naming_it() {
     assert!(err.to_string().contains("out.npy"));
 }
 
-fn python_has_numpy() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("note: python3 with numpy not found; skipping the numpy check");
-    }
-    ok
-}
-
 #[test]
 fn numpy_loads_what_we_write() {
-    if !python_has_numpy() {
+    if !python_can_import("numpy", "the numpy check") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -7,6 +7,10 @@ use sph_op::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/python_modules.rs"]
+mod python_modules;
+use python_modules::python_can_import;
+
 #[path = "common/allocation_guard.rs"]
 mod allocation_guard;
 
@@ -264,20 +268,9 @@ fn missing_file_is_an_io_error() {
     assert!(err.to_string().contains("/nonexistent/op.npz"));
 }
 
-fn python_has_scipy() -> bool {
-    let ok = Command::new("python3")
-        .args(["-c", "import scipy, numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("note: python3 with scipy not found; skipping the scipy.sparse.load_npz check");
-    }
-    ok
-}
-
 #[test]
 fn scipy_load_npz_reads_what_we_write() {
-    if !python_has_scipy() {
+    if !python_can_import("scipy.sparse, numpy", "the scipy.sparse.load_npz check") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

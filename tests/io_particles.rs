@@ -9,6 +9,10 @@ use sph_op::Error;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+#[path = "common/python_modules.rs"]
+mod python_modules;
+use python_modules::python_can_import;
+
 #[path = "common/allocation_guard.rs"]
 mod allocation_guard;
 
@@ -271,12 +275,7 @@ fn field_and_coordinate_outputs() {
 
 #[test]
 fn numpy_reads_our_outputs() {
-    let ok = Command::new("python3")
-        .args(["-c", "import numpy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !ok {
-        eprintln!("note: python3 with numpy not found; skipping the numpy check");
+    if !python_can_import("numpy", "the numpy check of our outputs") {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

@@ -18,9 +18,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-/// A global allocator that keeps, per thread, the bytes held and their peak, so a
-/// test can show that reading a hostile file allocates nothing near what a length
-/// field in it claims.
+/// A global allocator that keeps, per thread, the bytes held and their peak, and the
+/// largest single request (granted or not), so a test can show that reading a hostile
+/// file neither allocates nor asks for anything near what a length field in it claims.
 mod peak {
     use std::alloc::{GlobalAlloc, Layout, System};
     use std::cell::Cell;
@@ -28,6 +28,11 @@ mod peak {
     thread_local! {
         static LIVE: Cell<isize> = const { Cell::new(0) };
         static PEAK: Cell<isize> = const { Cell::new(0) };
+        static LARGEST: Cell<usize> = const { Cell::new(0) };
+    }
+
+    fn asked(n: usize) {
+        let _ = LARGEST.try_with(|l| l.set(l.get().max(n)));
     }
 
     fn add(n: isize) {
@@ -46,6 +51,7 @@ mod peak {
 
     unsafe impl GlobalAlloc for Counting {
         unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            asked(layout.size());
             let p = System.alloc(layout);
             if !p.is_null() {
                 add(layout.size() as isize);
@@ -53,6 +59,7 @@ mod peak {
             p
         }
         unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            asked(layout.size());
             let p = System.alloc_zeroed(layout);
             if !p.is_null() {
                 add(layout.size() as isize);
@@ -64,6 +71,7 @@ mod peak {
             add(-(layout.size() as isize));
         }
         unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            asked(new_size);
             let p = System.realloc(ptr, layout, new_size);
             if !p.is_null() {
                 add(new_size as isize - layout.size() as isize);
@@ -77,9 +85,17 @@ mod peak {
     pub fn measure<T>(f: impl FnOnce() -> T) -> (T, usize) {
         let start = LIVE.with(|l| l.get());
         PEAK.with(|p| p.set(start));
+        LARGEST.with(|l| l.set(0));
         let r = f();
         let top = PEAK.with(|p| p.get());
         (r, (top - start).max(0) as usize)
+    }
+
+    /// The largest single allocation this thread requested during the last
+    /// [`measure`], including a request the system refused (so a fallible
+    /// `try_reserve` of the claimed length shows here even when it fails).
+    pub fn largest_request() -> usize {
+        LARGEST.with(|l| l.get())
     }
 }
 
@@ -624,8 +640,8 @@ fn an_array_length_of_2_pow_60_is_refused_without_allocating() {
             put_u64(&mut b, f.len_at, huge);
             rechecksum(&mut b);
             let path = s.write("huge.sphop", &b);
-            let t0 = std::time::Instant::now();
             let (r, used) = peak::measure(|| load(&path, &f.name));
+            let asked = peak::largest_request();
             let reason = bad_reason(&path, r, &f.name);
             let want = format!(
                 "{}: array claims {huge} elements where the header says {}",
@@ -633,7 +649,13 @@ fn an_array_length_of_2_pow_60_is_refused_without_allocating() {
             );
             assert!(reason.contains(&want), "{reason:?} lacks {want:?}");
             assert!(used < READ_BUDGET, "{}: {used} bytes allocated", f.name);
-            assert!(t0.elapsed().as_secs_f64() < 1.0);
+            // Refused from the lengths alone: no request for the claimed array was
+            // made, not even one that failed.
+            assert!(
+                asked < READ_BUDGET,
+                "{}: a {asked}-byte allocation was requested",
+                f.name
+            );
         }
         // Header and prefix agree: the size check against the bytes left must refuse
         // it before allocating 8 EiB.
@@ -645,6 +667,7 @@ fn an_array_length_of_2_pow_60_is_refused_without_allocating() {
         rechecksum(&mut b);
         let path = s.write("huge_nnz.sphop", &b);
         let (r, used) = peak::measure(|| load(&path, "nnz 2^60"));
+        let asked = peak::largest_request();
         let reason = bad_reason(&path, r, "nnz 2^60");
         let left = fx.bytes.len() - 4 - f.data_at();
         for want in [
@@ -654,6 +677,10 @@ fn an_array_length_of_2_pow_60_is_refused_without_allocating() {
             assert!(reason.contains(&want), "{reason:?} lacks {want:?}");
         }
         assert!(used < READ_BUDGET, "nnz 2^60: {used} bytes allocated");
+        assert!(
+            asked < READ_BUDGET,
+            "nnz 2^60: a {asked}-byte allocation was requested"
+        );
     }
     // An extra particle set no component uses, of 2^60 particles.
     let fx = fx1();
@@ -672,6 +699,7 @@ fn an_array_length_of_2_pow_60_is_refused_without_allocating() {
     let b = assemble(1, &hb, &payload);
     let path = s.write("huge_set.sphop", &b);
     let (r, used) = peak::measure(|| load(&path, "set of 2^60"));
+    let asked = peak::largest_request();
     let reason = bad_reason(&path, r, "set of 2^60");
     assert!(
         reason.contains(&format!(
@@ -680,6 +708,10 @@ fn an_array_length_of_2_pow_60_is_refused_without_allocating() {
         "{reason:?}"
     );
     assert!(used < READ_BUDGET, "set of 2^60: {used} bytes allocated");
+    assert!(
+        asked < READ_BUDGET,
+        "set of 2^60: a {asked}-byte allocation was requested"
+    );
 }
 
 /// Index `k` of the stored index array `name` (u32).
@@ -863,7 +895,7 @@ fn trailing_bytes_after_the_checksum_are_refused() {
     let fx = fx2();
     for extra in [1usize, 3, 4, 5, 1000] {
         let mut b = fx.bytes.clone();
-        b.extend(std::iter::repeat(0xa5).take(extra));
+        b.extend(std::iter::repeat_n(0xa5, extra));
         expect_bad(
             &s,
             &format!("{extra} bytes appended"),
@@ -872,7 +904,7 @@ fn trailing_bytes_after_the_checksum_are_refused() {
         );
         // also with a checksum that covers them
         let mut b = fx.bytes.clone();
-        b.extend(std::iter::repeat(0x00).take(extra));
+        b.extend(std::iter::repeat_n(0x00, extra));
         rechecksum(&mut b);
         expect_bad(
             &s,

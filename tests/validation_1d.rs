@@ -99,11 +99,23 @@ fn predicted_error(distance: f64, dx: f64, courant: f64) -> f64 {
     distance * (1.0 - courant * courant) * dx * dx * 15f64.sqrt() / (24.0 * W.powi(3))
 }
 
+/// The README's validation table, "1-D travelling pulse, b = auto": rel L2 at 10 / 20 /
+/// 40 particles per wavelength, printed to 3 significant digits, the same for both
+/// kernels (the automatic b is the nearest-neighbour stencil for either).
+const README_AUTO_B_REL_L2: [(f64, &str); 3] =
+    [(10.0, "6.34e-2"), (20.0, "1.53e-2"), (40.0, "3.79e-3")];
+
 fn check_second_order(kernel: &str) {
     let runs = convergence_errors(kernel, "\"auto\"");
     let mut previous: Option<f64> = None;
-    for (ppw, s) in &runs {
+    for ((ppw, s), (readme_ppw, readme)) in runs.iter().zip(README_AUTO_B_REL_L2) {
         let e = s.error.expect("pulse_1d reference").rel_l2;
+        assert_eq!(*ppw, readme_ppw);
+        assert_eq!(
+            format!("{e:.2e}"),
+            readme,
+            "{kernel}, ppw {ppw}: rel L2 {e:e} is not the README's {readme}"
+        );
         let p = predicted_error(TRAVEL, dx_of(*ppw), s.courant);
         println!(
             "{kernel} auto b = {:.4} dx, ppw {ppw}: rel L2 {e:.4e} (leading-order Yee \
