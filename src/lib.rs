@@ -19,9 +19,16 @@
 //!   (9) reads `Σ_j (x_j − x_i)_r ∂_a W(x_i − x_j) V_j = δ_ar`.
 //! - Signs of the updates come from the PDEs (paper eqs. 11, 12), see [`maxwell`].
 //! - The paper's 2-D "TE" case (Ez, Hx, Hy) is called TMz here, as in FDTD codes.
+//!
+//! ## Features
+//! - `tools` (default): the studies ([`analysis`]), the benchmark helpers ([`perf`]),
+//!   the figures ([`plot`], plotters) and the terminal progress bar (indicatif) — what
+//!   the `sph-op` binary needs beyond the core. Without it (`--no-default-features`)
+//!   the library keeps scenes, operators, stepping, runs and files.
 
 #![warn(missing_docs)]
 
+#[cfg(feature = "tools")]
 pub mod analysis;
 pub mod boundary;
 pub mod error;
@@ -32,16 +39,22 @@ pub mod materials;
 pub mod maxwell;
 pub mod memory;
 pub mod metrics;
+pub mod model;
 pub mod neighbours;
 pub mod operator;
 pub mod particles;
+#[cfg(feature = "tools")]
 pub mod perf;
+#[cfg(feature = "tools")]
 pub mod plot;
 pub mod reference;
 pub mod scan;
 pub mod scene;
 pub mod simulation;
 pub mod source;
+// `stepper/state.rs` writes `!x.is_some_and(..)`, which clippy asks to spell
+// `is_none_or` (stable since 1.82) now that the declared rust-version allows it.
+#[allow(clippy::nonminimal_bool)]
 pub mod stepper;
 pub mod store;
 pub mod units;

@@ -8,7 +8,8 @@ use sph_op::analysis::{
 };
 use sph_op::kernel::{CubicSpline, KernelKind};
 use sph_op::maxwell::{Correction, Pairing};
-use sph_op::particles::{sph_volumes, Arrangement, Layout, Polarization, VolumeRule};
+use sph_op::operator::sph_volumes;
+use sph_op::particles::{Arrangement, Layout, Polarization, VolumeRule};
 use sph_op::scan::SmoothingLength;
 use sph_op::simulation::Model;
 use sph_op::stepper::stable_dt;

@@ -4,7 +4,8 @@
 
 use sph_op::kernel::CubicSpline;
 use sph_op::neighbours::{brute_force_pairs_periodic, neighbour_pairs_periodic};
-use sph_op::particles::{jitter, sph_volumes, sph_volumes_periodic, ParticleSet, Periodicity};
+use sph_op::operator::{sph_volumes, sph_volumes_periodic};
+use sph_op::particles::{jitter, ParticleSet, Periodicity};
 use sph_op::scene::parse_scene;
 use sph_op::simulation::Simulation;
 use sph_op::units::C0;

@@ -346,7 +346,7 @@ fn non_finite_guard_stops_within_one_step() {
         println!("1.5 dt_max: stopped at step {at}, first non-finite value after step {first_nonfinite:?}: {e}");
         assert_nonfinite_with_ratio(&e, "1.5000");
         assert!(
-            first_nonfinite.map_or(true, |k| at <= k + 1),
+            first_nonfinite.is_none_or(|k| at <= k + 1),
             "stopped at {at}, first non-finite value after step {first_nonfinite:?}"
         );
         assert!(

@@ -8,7 +8,8 @@ use super::{
 use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::maxwell::Medium;
-use crate::particles::{jitter, sph_volumes, Arrangement, VolumeRule};
+use crate::operator::sph_volumes;
+use crate::particles::{jitter, Arrangement, VolumeRule};
 use crate::simulation::{Model, RunOptions, Simulation};
 use crate::stepper::Stepper;
 use crate::units::C0;

@@ -408,7 +408,7 @@ pub(crate) fn read_zip(path: &Path) -> Result<Vec<(String, Vec<u8>)>> {
             )))
         }
     }
-    if count.checked_mul(46).map_or(true, |b| b > cd_size) {
+    if count.checked_mul(46).is_none_or(|b| b > cd_size) {
         return Err(src.bad(format!(
             "central directory claims {count} members but has only {cd_size} bytes"
         )));

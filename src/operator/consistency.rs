@@ -15,7 +15,7 @@
 //! source the kernel reaches exists) and boundary rows.
 
 use super::SparseMatrix;
-use crate::particles::ParticleSet;
+use crate::particles::{ball_inside, ParticleSet};
 use serde::Serialize;
 
 /// Max and RMS of a residual over interior and boundary rows.
@@ -140,13 +140,6 @@ impl ResidualAccumulator {
             boundary_rows: self.nb,
         }
     }
-}
-
-/// Whether the support ball of radius `radius` around `p` lies inside the box
-/// `[lo, hi]` (first `dim` axes), with a relative slack of 1e-9·radius.
-pub fn ball_inside(p: [f64; 3], radius: f64, lo: [f64; 3], hi: [f64; 3], dim: usize) -> bool {
-    let eps = 1e-9 * radius;
-    (0..dim).all(|a| p[a] - radius >= lo[a] - eps && p[a] + radius <= hi[a] + eps)
 }
 
 /// Rows of `target` whose support ball of `radius` lies inside the bounding box of

@@ -3,10 +3,12 @@
 mod builder;
 mod consistency;
 mod sparse;
+mod sph_volumes;
 
 pub use builder::{AssemblyStats, GradientOperator, OperatorBuilder};
 pub use consistency::{
-    ball_inside, gradient_residuals, interior_rows, interpolation_residuals, GradientResiduals,
+    gradient_residuals, interior_rows, interpolation_residuals, GradientResiduals,
     ResidualAccumulator, ResidualStats,
 };
 pub use sparse::{dense_to_sparse, sparse_to_dense, SparseMatrix};
+pub use sph_volumes::{sph_volumes, sph_volumes_periodic};

@@ -7,6 +7,7 @@ mod layout;
 mod morton;
 mod particle_set;
 mod periodicity;
+mod support_ball;
 mod volumes;
 
 pub use arrangement::Arrangement;
@@ -16,4 +17,5 @@ pub use layout::Layout;
 pub use morton::{inverse_permutation, morton_order};
 pub use particle_set::ParticleSet;
 pub use periodicity::Periodicity;
-pub use volumes::{sph_volumes, sph_volumes_periodic, voronoi_volumes, VolumeRule};
+pub use support_ball::ball_inside;
+pub use volumes::{voronoi_volumes, VolumeRule};

@@ -150,7 +150,7 @@ impl Periodicity {
     }
 
     /// Whether the ball of `radius` around `p` lies inside the box `[lo, hi]` along
-    /// every non-periodic axis ([`crate::operator::ball_inside`], with its slack); a
+    /// every non-periodic axis ([`super::ball_inside`], with its slack); a
     /// periodic axis has no edge, so along it every row is interior.
     pub fn ball_inside(
         &self,
@@ -166,6 +166,6 @@ impl Periodicity {
                 hi[a] = f64::INFINITY;
             }
         }
-        crate::operator::ball_inside(p, radius, lo, hi, dim)
+        super::ball_inside(p, radius, lo, hi, dim)
     }
 }

@@ -82,7 +82,7 @@ pub struct DomainSpec {
     pub seed: u64,
     /// Particle volumes: `"nominal"` (Δx^d, default) or `"sph"`
     /// (`V_i = 1/Σ_j W(x_i − x_j, b_V)` over the particle's own set, after the jitter;
-    /// see [`crate::particles::sph_volumes`]).
+    /// see [`crate::operator::sph_volumes`]).
     #[serde(default)]
     pub volumes: VolumeRule,
     /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).

@@ -1,27 +1,27 @@
-//! From a scene to a finished run: the model (particles and assembled operators), the
-//! drives, the observers and the run loop.
+//! From a scene to a finished run: the drives, the observers and the run loop, on a
+//! [`Model`] (particles and assembled operators, [`crate::model`]).
 
 mod dft;
 mod drives;
 mod exact;
 mod fit;
 mod interrupt;
-mod model;
 mod observers;
 mod petsc_export;
 mod plane_wave;
 mod probe_stream;
+mod progress;
 mod run;
 mod run_folder;
 mod scattering_error;
 mod setup;
 mod summary;
 
+pub use crate::model::{weights, Model, ObjectOptions, OperatorOptions};
 pub use dft::{DftAccumulator, DftFile};
 pub use exact::ExactSolution;
 pub use fit::check_scene_fits;
 pub use interrupt::{install_interrupt_handler, interrupted};
-pub use model::{weights, Model, ObjectOptions, OperatorOptions};
 pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use plane_wave::{plane_wave_drives, IncidentWave};

@@ -6,6 +6,7 @@ use super::exact::ExactSolution;
 use super::observers::{Probe, ProbeRecord};
 use super::plane_wave::IncidentWave;
 use super::probe_stream::ProbeStream;
+use super::progress::StepProgress;
 use super::run_folder::RunFolder;
 use super::scattering_error::mie_error;
 use super::summary::{FailedRun, ProbePhase, RunSummary};
@@ -216,18 +217,7 @@ impl Simulation {
         let mut energy_last: Option<f64> = None;
         let mut last_snapshot: Option<PathBuf> = None;
         let mut snapshots = 0usize;
-        let bar = if opts.progress {
-            indicatif::ProgressBar::new(steps as u64)
-        } else {
-            indicatif::ProgressBar::hidden()
-        };
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} step {pos}/{len} [{bar:40}] {per_sec} eta {eta}",
-            )
-            .expect("template")
-            .progress_chars("=> "),
-        );
+        let bar = StepProgress::new(steps, opts.progress);
         let dt = self.stepper.dt();
         let t_step = Instant::now();
         let mut failure: Option<Error> = None;
@@ -241,7 +231,7 @@ impl Simulation {
             }
             let n = self.stepper.steps();
             let quiet_from_here = n as f64 * dt > self.drives_end + dt;
-            let want_energy = (energy_every > 0 && n % energy_every == 0)
+            let want_energy = (energy_every > 0 && n.is_multiple_of(energy_every))
                 || (quiet_from_here && energy_ref.is_none())
                 || s + 1 == steps;
             let res = if want_energy {
@@ -255,7 +245,7 @@ impl Simulation {
                     break;
                 }
                 Ok(Some(u)) => {
-                    if energy_every > 0 && n % energy_every == 0 {
+                    if energy_every > 0 && n.is_multiple_of(energy_every) {
                         energy.push((n, n as f64 * dt, u));
                     }
                     if quiet_from_here {
@@ -273,7 +263,7 @@ impl Simulation {
                 self.dft
                     .accumulate(st.e(), st.h(), st.time_e(), st.time_h(), dt);
             }
-            if done % probe_every == 0 && !self.probes.is_empty() {
+            if done.is_multiple_of(probe_every) && !self.probes.is_empty() {
                 let (e, h) = (self.stepper.e(), self.stepper.h());
                 let (te, th) = (self.stepper.time_e(), self.stepper.time_h());
                 let time = |p: &Probe| if p.component.is_electric() { te } else { th };
@@ -292,7 +282,7 @@ impl Simulation {
                 }
             }
             if let Some(dir) = &snap_dir {
-                if (snap_every > 0 && done % snap_every == 0)
+                if (snap_every > 0 && done.is_multiple_of(snap_every))
                     || snap_steps.contains(&done)
                     || s + 1 == steps
                 {
@@ -314,9 +304,9 @@ impl Simulation {
                     }
                 }
             }
-            bar.inc(1);
+            bar.inc();
         }
-        bar.finish_and_clear();
+        bar.finish();
         let step_s = t_step.elapsed().as_secs_f64();
         if let Some(f) = &folder {
             let dir = f.path();

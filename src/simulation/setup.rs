@@ -4,11 +4,11 @@
 use super::dft::DftAccumulator;
 use super::drives::{build_drives, drives_end};
 use super::exact::ExactSolution;
-use super::model::Model;
 use super::observers::Probe;
 use super::run::Simulation;
 use crate::boundary::{build_cpml, PmlStage};
 use crate::error::{Error, Result};
+use crate::model::Model;
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene};
 use crate::stepper::{LossRows, Stepper};

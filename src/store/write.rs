@@ -4,8 +4,8 @@ use super::format::{MatrixInfo, OperatorHeader, FORMAT_VERSION, MAGIC};
 use super::wire::{encode_header, CrcWriter};
 use crate::error::Result;
 use crate::io::write_atomic_with;
+use crate::model::Model;
 use crate::operator::SparseMatrix;
-use crate::simulation::Model;
 use std::io::Write;
 use std::path::Path;
 

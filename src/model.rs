@@ -1,4 +1,6 @@
-//! The model: particles, kernel, smoothing length and the assembled curl operators.
+//! The model: particles, kernel, smoothing length and the assembled curl operators —
+//! what an operator file (`store`) saves and a run (`simulation`) steps, so it sits
+//! below both.
 
 use crate::boundary::{hold_tangential_zero, wall_entries, WallFaces, WallReport};
 use crate::error::{Error, Result};
@@ -8,7 +10,8 @@ use crate::maxwell::{
     assemble_curl, correct_curl, correct_curl_global, pair_operators, AssemblyReport,
     ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
-use crate::particles::{jitter, sph_volumes_periodic, voronoi_volumes, Arrangement, VolumeRule};
+use crate::operator::sph_volumes_periodic;
+use crate::particles::{jitter, voronoi_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
 use crate::scene::{ObjectSpec, Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
