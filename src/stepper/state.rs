@@ -58,7 +58,7 @@ impl std::fmt::Debug for Drive {
 impl Drive {
     /// Whether the drive acts at stage time `t` of step `step`.
     pub fn acts(&self, t: f64, step: usize) -> bool {
-        t <= self.until && !self.max_steps.is_some_and(|k| step >= k)
+        t <= self.until && self.max_steps.is_none_or(|k| step < k)
     }
 
     /// The stage time at which the drive is evaluated in step `n` (see the type docs).
