@@ -26,6 +26,68 @@ fn lattice_model(pol: Polarization, layout: Layout, cells: &[usize], b: f64) -> 
     )
 }
 
+/// `dt_max` at most the exact value (to rounding, 1e-12) and within 1e-4 of it.
+fn assert_certified(dt_max: f64, exact: f64, what: &str) {
+    let rel = (dt_max - exact) / exact;
+    println!("{what}: dt_max {dt_max:.12e}, dense {exact:.12e}, relative {rel:.2e}");
+    assert!(
+        rel <= 1e-12,
+        "{what}: dt_max {dt_max:e} above the exact {exact:e}"
+    );
+    assert!(
+        rel >= -1e-4,
+        "{what}: dt_max {dt_max:e} more than 1e-4 below {exact:e}"
+    );
+}
+
+/// The two-sided Lanczos enclosure against dense eigen-solves on small sets whose
+/// operators differ: lattices of both kernel widths, a jittered set (skew pairing),
+/// PEC walls, and a dielectric object (material-scaled pair and weights).
+#[test]
+fn dt_max_is_never_above_the_dense_value_and_within_1e_4() {
+    let scene = |body: &str| {
+        let text = format!(
+            "[domain]\npolarization = \"tmz\"\nlayout = \"yee\"\nsize = [1.2, 1.0]\ndx = 0.05\n\
+             {body}\n[time]\nsteps = 1\n[[probe]]\ncomponent = \"Ez\"\nposition = [0.3, 0.3]\n"
+        );
+        let s =
+            sph_op::scene::parse_scene(&text, "test", std::path::Path::new(".")).expect("scene");
+        Model::build(&s).expect("model")
+    };
+    let cases = [
+        ("lattice, nearest", "[kernel]\nb = \"auto\""),
+        ("lattice, wide", "[kernel]\nb = 0.902892"),
+        (
+            "jitter 0.2, skew pairing",
+            "jitter = 0.2\n[kernel]\nb = 1.2\npairing = \"skew\"",
+        ),
+        (
+            "pec walls",
+            "[kernel]\nb = 1.2\n[boundary]\nx = \"pec\"\ny = \"pec\"",
+        ),
+        (
+            "dielectric",
+            "[kernel]\nb = \"auto\"\n[[object]]\nshape = \"circle\"\ncenter = [0.6, 0.5]\n\
+             radius = 0.2\neps_r = 4.0\nmu_r = 1.5",
+        ),
+    ];
+    for (what, body) in cases {
+        let m = scene(body);
+        let (ew, hw) = m.energy_weights();
+        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
+        assert_eq!(spec.method, "symmetric", "{what}");
+        let exact = spec.summary().dt_max.expect("real spectrum");
+        let bounds = sph_op::stepper::lambda_bounds(&m.operators, &ew, &hw);
+        println!(
+            "{what}: lower {:.12e}, upper {:.12e} (norm bound {:.6e}, residual {:.2e}), {} iterations",
+            bounds.lower, bounds.upper, bounds.norm_bound, bounds.residual, bounds.iterations
+        );
+        assert_eq!(m.stability.method, "lanczos", "{what}");
+        assert!(bounds.lower <= bounds.upper && bounds.upper <= bounds.norm_bound);
+        assert_certified(m.stability.dt_max, exact, what);
+    }
+}
+
 #[test]
 fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
     for (pol, layout, cells, b) in [
@@ -39,20 +101,9 @@ fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
         assert_eq!(spec.method, "symmetric");
         let exact = spec.summary().dt_max.expect("real spectrum");
         let est = stable_dt(&m.operators, &ew, &hw);
-        // Lanczos Ritz values lie below λ_max, so the estimate is never below the
-        // exact dt_max; it is within 1e-4 of it here (about 7e-5 above on the line).
-        assert!(
-            est.dt_max >= exact * (1.0 - 1e-12),
-            "{} vs {}",
-            est.dt_max,
-            exact
-        );
-        assert!(
-            est.dt_max <= exact * (1.0 + 1e-4),
-            "{} vs {}",
-            est.dt_max,
-            exact
-        );
+        // dt_max comes from an upper bound on λ_max: never above the exact dt_max
+        // (beyond rounding), and within 1e-4 of it.
+        assert_certified(est.dt_max, exact, &format!("{layout:?} b = {b}"));
         assert!(spec.amplification(0.999 * exact) < 1.0 + 1e-9);
         assert!(spec.amplification(1.001 * exact) > 1.01);
         // The general (Schur) path gives the same spectrum.

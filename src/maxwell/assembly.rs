@@ -147,9 +147,11 @@ pub fn assemble_curl(
         c_he,
         dt: 1.0,
     };
-    let terms = e_terms(pol)
-        .iter()
-        .chain(h_terms(pol))
+    // One consistency pass per term, the terms in parallel (each pass reads every row
+    // of its block once).
+    let all_terms: Vec<&CurlTerm> = e_terms(pol).iter().chain(h_terms(pol)).collect();
+    let terms = all_terms
+        .into_par_iter()
         .map(|t| {
             let (grad0, grad1) = term_residual_stats_periodic(
                 &ops,

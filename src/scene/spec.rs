@@ -227,7 +227,10 @@ pub struct TimeSpec {
     /// Simulated time (s); steps = round(duration / dt).
     #[serde(default)]
     pub duration: Option<f64>,
-    /// Fraction of dt_max (default 0.9).
+    /// Fraction of dt_max (default 0.99: every skew-adjoint pair is stable there by its
+    /// exact spectrum, dt_max is certified from above, and the Yee-equivalent stencil's
+    /// dispersion error falls towards Courant 1; README, "Stability and run time
+    /// against error").
     #[serde(default = "default_courant")]
     pub courant: f64,
     /// Fixed time step (s); refused above dt_max unless `allow_unstable`.
@@ -261,7 +264,7 @@ pub enum ValuePrecision {
 }
 
 fn default_courant() -> f64 {
-    0.9
+    0.99
 }
 
 /// How a source acts.

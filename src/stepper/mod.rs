@@ -10,6 +10,6 @@ mod value_store;
 pub use active_set::{ActiveRows, ActiveSet};
 pub use loss::LossRows;
 pub use spmv::{RowPartition, SpmvKernel, StoredValue};
-pub use stability::{skew_defect, stable_dt, StabilityEstimate};
+pub use stability::{lambda_bounds, skew_defect, stable_dt, LambdaBounds, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use value_store::{ValueDictionary, ValueStore};

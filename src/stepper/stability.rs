@@ -4,30 +4,64 @@
 //! −K H^n` with `K = −B A`. Each eigenvalue λ of K gives amplification factors z with
 //! `z² − (2 − λ) z + 1 = 0`; for real 0 ≤ λ ≤ 4 both lie on the unit circle. With the
 //! operators scaled by dt, λ scales with dt², so the step is stable iff
-//! `dt < dt_max = 2 dt / √λ_max(K)`.
+//! `dt < dt_max = 2 dt / √λ_max(K)`. The E-side matrix `−A B` has the same non-zero
+//! eigenvalues; the smaller of the two sides is iterated.
 //!
 //! When the pair is skew-adjoint in the energy inner product (`B = −M_H⁻¹ Aᵀ M_E`,
-//! `M = diag(ε V)` or `diag(μ V)`: uniform volumes and an even kernel), K is
-//! self-adjoint and positive semi-definite in the `M_H` inner product and λ_max is
-//! found by Lanczos to near machine precision. Otherwise K is not symmetric: its
-//! spectral radius is estimated by power iteration, and complex eigenvalues (which
-//! make leapfrog grow for every dt) are not detected by this estimate.
+//! `M = diag(ε V)` or `diag(μ V)`: uniform volumes and an even kernel, or a paired
+//! operator), K is self-adjoint and positive semi-definite in the `M` inner product of
+//! its side, and λ_max is enclosed from both sides ([`lambda_bounds`]): the top Lanczos
+//! Ritz value θ from below, and from above the smaller of an unconditional norm bound
+//! and the residual bound θ + ‖r‖. dt_max is taken from the **upper** bound, so it errs
+//! on the stable side. Otherwise K is not symmetric: its spectral radius is estimated by
+//! power iteration (a lower estimate of the radius, so that dt_max is not certified),
+//! and complex eigenvalues (which make leapfrog grow for every dt) are not detected by
+//! this estimate.
 
 use super::SpmvKernel;
 use crate::maxwell::CurlOperators;
 use crate::operator::SparseMatrix;
 use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
 use serde::Serialize;
 
-/// Iteration cap of the Lanczos estimate.
+/// Iteration cap of the Lanczos enclosure.
 const MAX_LANCZOS: usize = 300;
+
+/// The top Ritz value counts as converged when it moved by at most this, relative,
+/// over [`STALL_WINDOW`] iterations.
+const RITZ_TOLERANCE: f64 = 1e-6;
+
+/// Iterations over which convergence of the Ritz value and progress of the upper
+/// bound are judged.
+const STALL_WINDOW: usize = 10;
+
+/// A converged Ritz value stops the iteration once the enclosure gap shrank by less
+/// than this factor over [`STALL_WINDOW`] iterations (the upper bound has stopped
+/// tightening).
+const BOUND_PROGRESS: f64 = 0.9;
+
+/// The enclosure counts as closed (to rounding) below this relative gap.
+const CLOSED_GAP: f64 = 1e-13;
+
+/// On long vectors (at least [`LONG_VECTORS`] entries, where every iteration is a pass
+/// over both operators) the iteration also stops once the norm bound is the active
+/// upper bound and the gap is below this: dt_max, taken from the norm bound, is then
+/// proven within 1e-4 of the exact value, and further iterations could only raise θ.
+const TARGET_GAP: f64 = 2e-4;
+
+/// Vector length from which [`TARGET_GAP`] applies; shorter problems iterate to a
+/// closed or stalled enclosure, which costs little.
+const LONG_VECTORS: usize = 1 << 16;
 
 /// Result of [`stable_dt`].
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct StabilityEstimate {
-    /// Largest stable time step (s).
+    /// Largest stable time step (s); from the upper bound on λ_max when `method` is
+    /// `"lanczos"`.
     pub dt_max: f64,
-    /// λ_max of K at the operators' current dt.
+    /// λ_max of K at the operators' current dt (the upper bound of
+    /// [`LambdaBounds`] for `"lanczos"`).
     pub lambda_max: f64,
     /// Iterations used.
     pub iterations: usize,
@@ -37,45 +71,83 @@ pub struct StabilityEstimate {
     pub skew_defect: f64,
 }
 
+/// Two-sided bounds on λ_max of K for a skew-adjoint pair (see [`lambda_bounds`]).
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct LambdaBounds {
+    /// The top Ritz value θ: `θ ≤ λ_max`.
+    pub lower: f64,
+    /// Residual `‖K y − θ y‖_M` of the top Ritz pair (y of unit M-norm).
+    pub residual: f64,
+    /// The norm bound `max_i (|Q| |P| 1)_i ≥ λ_max` (unconditional).
+    pub norm_bound: f64,
+    /// `min(norm_bound, lower + residual)`: the value dt_max is taken from.
+    pub upper: f64,
+    /// Lanczos iterations (operator products `K v`).
+    pub iterations: usize,
+}
+
+impl LambdaBounds {
+    /// `(upper − lower) / upper`: dt_max from `upper` is within half of this of the
+    /// exact value (relative), and never above it.
+    pub fn relative_gap(&self) -> f64 {
+        if self.upper > 0.0 {
+            (self.upper - self.lower) / self.upper
+        } else {
+            0.0
+        }
+    }
+}
+
 /// Pairs with a relative skew defect below this are treated as skew-adjoint.
 const SKEW_TOLERANCE: f64 = 1e-10;
 
 /// `‖C_HE + M_H⁻¹ C_EHᵀ M_E‖_F / ‖C_HE‖_F`: zero for a skew-adjoint pair.
+///
+/// Computed without forming the transpose, in parallel over rows: every entry of C_HE
+/// meets its mirror `C_EH[j, i]` (binary search in the sorted row j), and the entries
+/// of C_EH without a mirror in C_HE add their own square.
 pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> f64 {
-    let t: SparseMatrix = ops.c_eh.transpose_view().to_csr();
-    let (mut diff2, mut norm2) = (0.0, 0.0);
-    for (i, &hw) in h_weights.iter().enumerate().take(ops.c_he.rows()) {
-        let a = ops.c_he.outer_view(i).expect("row");
-        let b = t.outer_view(i).expect("row");
-        let (ai, av) = (a.indices(), a.data());
-        let (bi, bv) = (b.indices(), b.data());
-        let (mut p, mut q) = (0, 0);
-        while p < ai.len() || q < bi.len() {
-            let (ja, jb) = (
-                ai.get(p).copied().unwrap_or(u32::MAX),
-                bi.get(q).copied().unwrap_or(u32::MAX),
-            );
-            let j = ja.min(jb);
-            let va = if ja == j { av[p] } else { 0.0 };
-            let vb = if jb == j {
-                bv[q] * e_weights[j as usize] / hw
-            } else {
-                0.0
-            };
-            if ja == j {
-                p += 1;
+    let (he, eh) = (&ops.c_he, &ops.c_eh);
+    let entry = |m: &SparseMatrix, row: usize, col: usize| -> Option<f64> {
+        let r = m.outer_view(row)?;
+        let (idx, val) = (r.indices(), r.data());
+        idx.binary_search(&(col as u32)).ok().map(|k| val[k])
+    };
+    // Rows of C_HE: (a_ij + t_ij)² with t_ij = C_EH[j, i] ε V_j / (μ V_i), and ‖C_HE‖².
+    let (matched, norm2) = (0..he.rows().min(h_weights.len()))
+        .into_par_iter()
+        .map(|i| {
+            let r = he.outer_view(i).expect("row");
+            let (mut d2, mut n2) = (0.0, 0.0);
+            for (&j, &a) in r.indices().iter().zip(r.data()) {
+                let j = j as usize;
+                let t = entry(eh, j, i).map_or(0.0, |v| v * e_weights[j] / h_weights[i]);
+                d2 += (a + t) * (a + t);
+                n2 += a * a;
             }
-            if jb == j {
-                q += 1;
+            (d2, n2)
+        })
+        .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
+    // Rows of C_EH: entries whose mirror in C_HE is absent.
+    let unmatched: f64 = (0..eh.rows())
+        .into_par_iter()
+        .map(|j| {
+            let r = eh.outer_view(j).expect("row");
+            let mut d2 = 0.0;
+            for (&i, &v) in r.indices().iter().zip(r.data()) {
+                let i = i as usize;
+                if i < h_weights.len() && entry(he, i, j).is_none() {
+                    let t = v * e_weights[j] / h_weights[i];
+                    d2 += t * t;
+                }
             }
-            diff2 += (va + vb) * (va + vb);
-            norm2 += va * va;
-        }
-    }
+            d2
+        })
+        .sum();
     if norm2 == 0.0 {
         0.0
     } else {
-        (diff2 / norm2).sqrt()
+        ((matched + unmatched) / norm2).sqrt()
     }
 }
 
@@ -83,33 +155,19 @@ pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) ->
 /// `h_weights = μ V_H` per vector entry.
 pub fn stable_dt(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> StabilityEstimate {
     let defect = skew_defect(ops, e_weights, h_weights);
-    let ke = SpmvKernel::new(&ops.c_eh);
-    let kh = SpmvKernel::new(&ops.c_he);
-    let mut tmp = vec![0.0; ops.e_len()];
-    // K v = −C_HE (C_EH v)
-    let mut apply = |v: &[f64], out: &mut [f64]| {
-        tmp.iter_mut().for_each(|x| *x = 0.0);
-        ke.apply_add(&ops.c_eh, v, &mut tmp);
-        out.iter_mut().for_each(|x| *x = 0.0);
-        kh.apply_add(&ops.c_he, &tmp, out);
-        out.iter_mut().for_each(|x| *x = -*x);
-    };
-    let n = ops.h_len();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
-    let start: Vec<f64> = (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect();
     let (lambda, iterations, method) = if defect <= SKEW_TOLERANCE {
-        let (l, it) = lanczos_max(&mut apply, h_weights, start);
-        (l, it, "lanczos")
+        let b = lambda_bounds(ops, e_weights, h_weights);
+        (b.upper, b.iterations, "lanczos")
     } else {
-        let (l, it) = power_max(&mut apply, start);
+        // The H side, as for Lanczos before it took the smaller side: the power
+        // estimate of a pair without the skew structure is unchanged.
+        let side = Side::h(ops, h_weights);
+        let mut apply = side.product();
+        let (l, it) = power_max(&mut apply, random_start(side.len()));
         (l, it, "power")
     };
     StabilityEstimate {
-        dt_max: if lambda > 0.0 {
-            2.0 * ops.dt / lambda.sqrt()
-        } else {
-            f64::INFINITY
-        },
+        dt_max: dt_from_lambda(ops.dt, lambda),
         lambda_max: lambda,
         iterations,
         method,
@@ -117,55 +175,277 @@ pub fn stable_dt(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> S
     }
 }
 
-/// Largest eigenvalue of an operator self-adjoint in the inner product
-/// `⟨u, v⟩ = Σ w_i u_i v_i`, by Lanczos without reorthogonalisation (extremal Ritz
-/// values converge first; spurious copies do not affect the largest one). Stops when
-/// the top Ritz value changes by less than 1e-10 relative over 10 iterations, or after `MAX_LANCZOS`
-/// iterations: for a dense spectrum the top Ritz value is then within O(1/k²) of
-/// the spread of the spectrum below λ_max (a few 1e-6 relative at k = 300).
-fn lanczos_max(
+/// `2 dt / √λ` (infinite for λ ≤ 0).
+fn dt_from_lambda(dt: f64, lambda: f64) -> f64 {
+    if lambda > 0.0 {
+        2.0 * dt / lambda.sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The seeded random start vector of the iterations (reproducible dt_max).
+fn random_start(n: usize) -> Vec<f64> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
+    (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect()
+}
+
+/// The side of the leapfrog pair that is iterated: `K = −Q P` on vectors of length
+/// `P.cols()`, self-adjoint in the inner product with weights `w` when the pair is
+/// skew-adjoint. E side: `P = C_HE`, `Q = C_EH`, `w = ε V_E`; H side: `P = C_EH`,
+/// `Q = C_HE`, `w = μ V_H`.
+struct Side<'a> {
+    p: &'a SparseMatrix,
+    q: &'a SparseMatrix,
+    w: &'a [f64],
+}
+
+impl<'a> Side<'a> {
+    /// The side with the shorter vectors.
+    fn smaller(ops: &'a CurlOperators, e_weights: &'a [f64], h_weights: &'a [f64]) -> Self {
+        if ops.e_len() < ops.h_len() {
+            Side {
+                p: &ops.c_he,
+                q: &ops.c_eh,
+                w: e_weights,
+            }
+        } else {
+            Side::h(ops, h_weights)
+        }
+    }
+
+    /// The H side.
+    fn h(ops: &'a CurlOperators, h_weights: &'a [f64]) -> Self {
+        Side {
+            p: &ops.c_eh,
+            q: &ops.c_he,
+            w: h_weights,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.p.cols()
+    }
+
+    /// `v ↦ K v = −Q (P v)` with the parallel step kernel.
+    fn product(&self) -> impl FnMut(&[f64], &mut [f64]) + 'a {
+        let (p, q) = (self.p, self.q);
+        let (kp, kq) = (SpmvKernel::new(p), SpmvKernel::new(q));
+        let mut tmp = vec![0.0; p.rows()];
+        move |v: &[f64], out: &mut [f64]| {
+            tmp.par_iter_mut().for_each(|x| *x = 0.0);
+            kp.apply_add(p, v, &mut tmp);
+            out.par_iter_mut().for_each(|x| *x = 0.0);
+            kq.apply_add(q, &tmp, out);
+            out.par_iter_mut().for_each(|x| *x = -*x);
+        }
+    }
+
+    /// `max_i (|Q| (|P| 1))_i`, an upper bound on every |λ| of K.
+    ///
+    /// Proof: `|K| ≤ |Q| |P|` entrywise, so by Wielandt's theorem and the monotonicity
+    /// of the spectral radius of non-negative matrices `|λ| ≤ ρ(K) ≤ ρ(|K|) ≤
+    /// ρ(|Q| |P|)`, and by the Collatz–Wielandt formula `ρ(N) ≤ max_i (N x)_i / x_i`
+    /// for any non-negative N and positive x, here x = 1 (R. A. Horn, C. R. Johnson,
+    /// *Matrix Analysis*, 2nd ed., Thms. 8.1.18, 8.1.26). It equals the Gershgorin row
+    /// bound of K when no products cancel; on a nearest-neighbour (Yee) lattice it is
+    /// the unbounded-lattice λ_max, within O(1/N²) of the exact value.
+    fn norm_bound(&self) -> f64 {
+        let ones = vec![1.0; self.p.cols()];
+        let pa = abs_product(self.p, &ones);
+        abs_product(self.q, &pa)
+            .into_par_iter()
+            .reduce(|| 0.0, f64::max)
+    }
+}
+
+/// `|A| x` for non-negative x, parallel over rows.
+fn abs_product(a: &SparseMatrix, x: &[f64]) -> Vec<f64> {
+    let ptr = a.indptr();
+    let ptr = ptr.raw_storage();
+    let (idx, val) = (a.indices(), a.data());
+    (0..a.rows())
+        .into_par_iter()
+        .map(|i| {
+            (ptr[i]..ptr[i + 1])
+                .map(|k| val[k].abs() * x[idx[k] as usize])
+                .sum()
+        })
+        .collect()
+}
+
+/// Two-sided bounds on λ_max of K for a skew-adjoint pair (defect below the
+/// tolerance of [`stable_dt`]), by Lanczos in the energy inner product of the smaller
+/// side with a seeded random start.
+///
+/// What is proven, in exact arithmetic (rounding perturbs each bound by
+/// O(ε‖K‖); C. C. Paige, *J. Inst. Maths Applics* 18 (1976) 341, shows the computed
+/// Ritz values and residuals keep these meanings without reorthogonalisation):
+/// - `lower = θ`, the largest eigenvalue of the Lanczos tridiagonal T_k, is a
+///   Rayleigh quotient of K, so `θ ≤ λ_max` (Rayleigh–Ritz).
+/// - `norm_bound = max_i (|Q| |P| 1)_i ≥ λ_max` unconditionally (see
+///   `Side::norm_bound`: Wielandt and Collatz–Wielandt).
+/// - `residual = |β_k s_k|` (β_k the next Lanczos coefficient, s_k the last entry of
+///   T_k's top unit eigenvector) is `‖K y − θ y‖_M` for the Ritz vector y, and an
+///   eigenvalue of K lies in `[θ − ‖r‖, θ + ‖r‖]` (B. N. Parlett, *The Symmetric
+///   Eigenvalue Problem*, SIAM 1998, Thm. 4.5.1 and §13.2). `θ + ‖r‖ ≥ λ_max` holds
+///   when that eigenvalue is λ_max, i.e. when the start vector is not deficient in
+///   the top eigenvector: the condition under which Y. Zhou and R.-C. Li, "Bounding
+///   the spectrum of large Hermitian matrices", *Linear Algebra Appl.* 435 (2011)
+///   480–493, prove their Lanczos upper bounds of this form. With a random start the
+///   probability that Lanczos misses λ_max by a relative ε after k steps is at most
+///   `1.648 √n e^{−√ε (2k − 1)}` (J. Kuczyński, H. Woźniakowski, *SIAM J. Matrix
+///   Anal. Appl.* 13 (1992) 1094); the tests compare with dense eigen-solves.
+/// - `upper = min(norm_bound, θ + ‖r‖)`. On small sets the residual bound closes the
+///   enclosure to rounding; on large lattices, where the top of the spectrum is dense
+///   and ‖r‖ stays large, the norm bound is within O(1/N²) of λ_max.
+///
+/// Stops when the enclosure is closed (`relative_gap ≤ 1e-13`), when the top Ritz
+/// value has converged to 1e-6 relative over 10 iterations and the gap stopped
+/// shrinking (by less than 10 % over those iterations), at an invariant subspace, on
+/// vectors of 65 536 entries or more once the norm bound is the active upper bound
+/// and the gap is at most 2e-4 (dt_max proven within 1e-4: on a large lattice the top
+/// of the spectrum is dense, θ creeps up as O(1/k²) and only the lower bound would
+/// improve), or after 300 iterations.
+pub fn lambda_bounds(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> LambdaBounds {
+    let side = Side::smaller(ops, e_weights, h_weights);
+    let norm_bound = side.norm_bound();
+    let mut apply = side.product();
+    lanczos_bounds(&mut apply, side.w, random_start(side.len()), norm_bound)
+}
+
+/// `Σ w_i a_i b_i`, parallel.
+fn weighted_dot(a: &[f64], b: &[f64], w: &[f64]) -> f64 {
+    a.par_iter()
+        .zip(b.par_iter())
+        .zip(w.par_iter())
+        .map(|((x, y), z)| x * y * z)
+        .sum()
+}
+
+/// Lanczos in the inner product `⟨u, v⟩ = Σ w_i u_i v_i` (without
+/// reorthogonalisation; extremal Ritz values converge first and spurious copies do not
+/// affect the largest one), with the bounds and stopping rule of [`lambda_bounds`].
+fn lanczos_bounds(
     apply: &mut impl FnMut(&[f64], &mut [f64]),
     w: &[f64],
     start: Vec<f64>,
-) -> (f64, usize) {
+    norm_bound: f64,
+) -> LambdaBounds {
     let n = start.len();
-    let dot =
-        |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).zip(w).map(|((x, y), z)| x * y * z).sum() };
     let max_iter = n.min(MAX_LANCZOS);
     let mut v = start;
-    let nv = dot(&v, &v).sqrt();
-    v.iter_mut().for_each(|x| *x /= nv);
+    let nv = weighted_dot(&v, &v, w).sqrt();
+    v.par_iter_mut().for_each(|x| *x /= nv);
     let mut v_prev = vec![0.0; n];
     let mut u = vec![0.0; n];
     let mut alphas = Vec::new();
     let mut betas: Vec<f64> = Vec::new();
-    let mut history: Vec<f64> = Vec::new();
+    let mut thetas: Vec<f64> = Vec::new();
+    let mut gaps: Vec<f64> = Vec::new();
     let mut beta = 0.0;
+    let mut bounds = LambdaBounds {
+        lower: 0.0,
+        residual: f64::INFINITY,
+        norm_bound,
+        upper: norm_bound,
+        iterations: 0,
+    };
     for k in 0..max_iter {
         apply(&v, &mut u);
-        let alpha = dot(&u, &v);
-        for i in 0..n {
-            u[i] -= alpha * v[i] + beta * v_prev[i];
-        }
+        u.par_iter_mut()
+            .zip(v_prev.par_iter())
+            .for_each(|(x, p)| *x -= beta * p);
+        let alpha = weighted_dot(&u, &v, w);
+        u.par_iter_mut()
+            .zip(v.par_iter())
+            .for_each(|(x, q)| *x -= alpha * q);
         alphas.push(alpha);
-        let top = tridiagonal_max(&alphas, &betas);
-        history.push(top);
-        let b = dot(&u, &u).sqrt();
-        let converged = history.len() > 10 && {
-            let old = history[history.len() - 11];
-            (top - old).abs() <= 1e-10 * top.abs()
+        let b = weighted_dot(&u, &u, w).sqrt();
+        let theta = tridiagonal_max(&alphas, &betas);
+        let residual = b * top_eigenvector_last(&alphas, &betas, theta).abs();
+        bounds = LambdaBounds {
+            lower: theta,
+            residual,
+            norm_bound,
+            upper: norm_bound.min(theta + residual).max(theta),
+            iterations: k + 1,
         };
-        if converged || b <= 1e-14 * top.abs().max(1e-300) || k + 1 == max_iter {
-            return (top, k + 1);
+        let gap = bounds.relative_gap();
+        thetas.push(theta);
+        gaps.push(gap);
+        let stalled = k >= STALL_WINDOW && {
+            let (t_old, g_old) = (thetas[k - STALL_WINDOW], gaps[k - STALL_WINDOW]);
+            (theta - t_old).abs() <= RITZ_TOLERANCE * theta.abs() && gap > BOUND_PROGRESS * g_old
+        };
+        let invariant = b <= 1e-14 * theta.abs().max(1e-300);
+        let certified = n >= LONG_VECTORS && gap <= TARGET_GAP && theta + residual >= norm_bound;
+        if gap <= CLOSED_GAP || stalled || invariant || certified {
+            return bounds;
         }
         betas.push(b);
         std::mem::swap(&mut v_prev, &mut v);
-        for i in 0..n {
-            v[i] = u[i] / b;
-        }
+        v.par_iter_mut()
+            .zip(u.par_iter())
+            .for_each(|(x, r)| *x = r / b);
         beta = b;
     }
-    (history.last().copied().unwrap_or(0.0), max_iter)
+    bounds
+}
+
+/// Last entry of the unit eigenvector of the symmetric tridiagonal matrix T (diagonal
+/// `a`, off-diagonal `b`) for its largest eigenvalue `top`, by inverse iteration with
+/// the shift σ just above `top`: T − σI is then negative definite, so its LDLᵀ
+/// factorisation needs no pivoting (G. H. Golub, C. F. Van Loan, *Matrix
+/// Computations*, 4th ed., §8.2.2 and §4.3.6).
+fn top_eigenvector_last(a: &[f64], b: &[f64], top: f64) -> f64 {
+    let k = a.len();
+    if k == 1 {
+        return 1.0;
+    }
+    let scale = a
+        .iter()
+        .map(|x| x.abs())
+        .chain(b.iter().map(|x| x.abs()))
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
+    let sigma = top + 1e-14 * scale;
+    // T − σI = L D Lᵀ, L unit lower bidiagonal with subdiagonal l.
+    let mut d = vec![0.0; k];
+    let mut l = vec![0.0; k];
+    d[0] = a[0] - sigma;
+    for i in 1..k {
+        let prev = if d[i - 1] == 0.0 {
+            -f64::EPSILON * scale
+        } else {
+            d[i - 1]
+        };
+        l[i] = b[i - 1] / prev;
+        d[i] = a[i] - sigma - l[i] * b[i - 1];
+    }
+    for x in d.iter_mut() {
+        if *x == 0.0 {
+            *x = -f64::EPSILON * scale;
+        }
+    }
+    let mut z = vec![1.0; k];
+    for _ in 0..3 {
+        for i in 1..k {
+            z[i] -= l[i] * z[i - 1];
+        }
+        for i in 0..k {
+            z[i] /= d[i];
+        }
+        for i in (0..k - 1).rev() {
+            z[i] -= l[i + 1] * z[i + 1];
+        }
+        let norm = z.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if !(norm.is_finite() && norm > 0.0) {
+            return 1.0;
+        }
+        z.iter_mut().for_each(|x| *x /= norm);
+    }
+    z[k - 1]
 }
 
 /// Largest eigenvalue of the symmetric tridiagonal matrix (diagonal `a`, off-diagonal
