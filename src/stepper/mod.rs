@@ -11,7 +11,7 @@ mod value_store;
 pub use active_set::{ActiveRows, ActiveSet};
 pub use loss::LossRows;
 pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
-pub use stability::{skew_defect, stable_dt, StabilityEstimate};
+pub use stability::{lambda_bounds, skew_defect, stable_dt, LambdaBounds, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use stencil::{StencilOperator, LANES, MIN_RUN};
 pub use value_store::{csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};
