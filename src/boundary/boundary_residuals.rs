@@ -142,7 +142,7 @@ fn face_row_residuals(
         let scale = material / (f64::from(term.sign) * ops.dt);
         for i in 0..rb.len {
             let p = target.position(i);
-            if crate::operator::ball_inside(p, radius, lo, hi, dim) {
+            if crate::particles::ball_inside(p, radius, lo, hi, dim) {
                 continue;
             }
             if held.get(rb.offset + i).copied().unwrap_or(false) {
