@@ -25,7 +25,9 @@ use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use serde::Serialize;
 
-/// Iteration cap of the Lanczos enclosure.
+/// Iteration cap of the Lanczos enclosure, whatever the vector length: without
+/// reorthogonalisation the iteration may usefully run past n (the top Ritz value keeps
+/// converging while copies of it appear), which small sets need to close the gap.
 const MAX_LANCZOS: usize = 300;
 
 /// The top Ritz value counts as converged when it moved by at most this, relative,
@@ -38,7 +40,8 @@ const STALL_WINDOW: usize = 10;
 
 /// A converged Ritz value stops the iteration once the enclosure gap shrank by less
 /// than this factor over [`STALL_WINDOW`] iterations (the upper bound has stopped
-/// tightening).
+/// tightening) and the gap is at most [`TARGET_GAP`] (dt_max proven within 1e-4); a
+/// stall with a wider gap iterates on.
 const BOUND_PROGRESS: f64 = 0.9;
 
 /// The enclosure counts as closed (to rounding) below this relative gap.
@@ -114,36 +117,30 @@ pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) ->
         idx.binary_search(&(col as u32)).ok().map(|k| val[k])
     };
     // Rows of C_HE: (a_ij + t_ij)² with t_ij = C_EH[j, i] ε V_j / (μ V_i), and ‖C_HE‖².
-    let (matched, norm2) = (0..he.rows().min(h_weights.len()))
-        .into_par_iter()
-        .map(|i| {
-            let r = he.outer_view(i).expect("row");
-            let (mut d2, mut n2) = (0.0, 0.0);
-            for (&j, &a) in r.indices().iter().zip(r.data()) {
-                let j = j as usize;
-                let t = entry(eh, j, i).map_or(0.0, |v| v * e_weights[j] / h_weights[i]);
-                d2 += (a + t) * (a + t);
-                n2 += a * a;
-            }
-            (d2, n2)
-        })
-        .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
+    let [matched, norm2] = ordered_sums(he.rows().min(h_weights.len()), |i| {
+        let r = he.outer_view(i).expect("row");
+        let (mut d2, mut n2) = (0.0, 0.0);
+        for (&j, &a) in r.indices().iter().zip(r.data()) {
+            let j = j as usize;
+            let t = entry(eh, j, i).map_or(0.0, |v| v * e_weights[j] / h_weights[i]);
+            d2 += (a + t) * (a + t);
+            n2 += a * a;
+        }
+        [d2, n2]
+    });
     // Rows of C_EH: entries whose mirror in C_HE is absent.
-    let unmatched: f64 = (0..eh.rows())
-        .into_par_iter()
-        .map(|j| {
-            let r = eh.outer_view(j).expect("row");
-            let mut d2 = 0.0;
-            for (&i, &v) in r.indices().iter().zip(r.data()) {
-                let i = i as usize;
-                if i < h_weights.len() && entry(he, i, j).is_none() {
-                    let t = v * e_weights[j] / h_weights[i];
-                    d2 += t * t;
-                }
+    let [unmatched] = ordered_sums(eh.rows(), |j| {
+        let r = eh.outer_view(j).expect("row");
+        let mut d2 = 0.0;
+        for (&i, &v) in r.indices().iter().zip(r.data()) {
+            let i = i as usize;
+            if i < h_weights.len() && entry(he, i, j).is_none() {
+                let t = v * e_weights[j] / h_weights[i];
+                d2 += t * t;
             }
-            d2
-        })
-        .sum();
+        }
+        [d2]
+    });
     if norm2 == 0.0 {
         0.0
     } else {
@@ -314,13 +311,40 @@ pub fn lambda_bounds(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) 
     lanczos_bounds(&mut apply, side.w, random_start(side.len()), norm_bound)
 }
 
-/// `Σ w_i a_i b_i`, parallel.
+/// `Σ w_i a_i b_i`, parallel and reproducible ([`ordered_sums`]).
 fn weighted_dot(a: &[f64], b: &[f64], w: &[f64]) -> f64 {
-    a.par_iter()
-        .zip(b.par_iter())
-        .zip(w.par_iter())
-        .map(|((x, y), z)| x * y * z)
-        .sum()
+    ordered_sums(a.len(), |i| [a[i] * b[i] * w[i]])[0]
+}
+
+/// Terms summed per block in [`ordered_sums`].
+const SUM_BLOCK: usize = 4096;
+
+/// `Σ_{i < n} f(i)` for `K` sums at once, in parallel over fixed blocks of
+/// [`SUM_BLOCK`] terms whose partial sums are added in block order: the result does
+/// not depend on the number of threads or on how rayon splits the work, so dt_max is
+/// bitwise the same from run to run (a rayon `sum` of floats is not: its association
+/// follows the work stealing, and the Lanczos stopping rule can then end one iteration
+/// earlier or later).
+fn ordered_sums<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
+    let partial: Vec<[f64; K]> = (0..n.div_ceil(SUM_BLOCK))
+        .into_par_iter()
+        .map(|block| {
+            let mut acc = [0.0; K];
+            for i in block * SUM_BLOCK..((block + 1) * SUM_BLOCK).min(n) {
+                for (a, t) in acc.iter_mut().zip(f(i)) {
+                    *a += t;
+                }
+            }
+            acc
+        })
+        .collect();
+    let mut total = [0.0; K];
+    for p in partial {
+        for (a, t) in total.iter_mut().zip(p) {
+            *a += t;
+        }
+    }
+    total
 }
 
 /// Lanczos in the inner product `⟨u, v⟩ = Σ w_i u_i v_i` (without
@@ -333,7 +357,6 @@ fn lanczos_bounds(
     norm_bound: f64,
 ) -> LambdaBounds {
     let n = start.len();
-    let max_iter = n.min(MAX_LANCZOS);
     let mut v = start;
     let nv = weighted_dot(&v, &v, w).sqrt();
     v.par_iter_mut().for_each(|x| *x /= nv);
@@ -351,7 +374,7 @@ fn lanczos_bounds(
         upper: norm_bound,
         iterations: 0,
     };
-    for k in 0..max_iter {
+    for k in 0..MAX_LANCZOS {
         apply(&v, &mut u);
         u.par_iter_mut()
             .zip(v_prev.par_iter())
@@ -376,7 +399,9 @@ fn lanczos_bounds(
         gaps.push(gap);
         let stalled = k >= STALL_WINDOW && {
             let (t_old, g_old) = (thetas[k - STALL_WINDOW], gaps[k - STALL_WINDOW]);
-            (theta - t_old).abs() <= RITZ_TOLERANCE * theta.abs() && gap > BOUND_PROGRESS * g_old
+            (theta - t_old).abs() <= RITZ_TOLERANCE * theta.abs()
+                && gap > BOUND_PROGRESS * g_old
+                && gap <= TARGET_GAP
         };
         let invariant = b <= 1e-14 * theta.abs().max(1e-300);
         let certified = n >= LONG_VECTORS && gap <= TARGET_GAP && theta + residual >= norm_bound;
