@@ -374,7 +374,9 @@ fn lanczos_bounds(
         upper: norm_bound,
         iterations: 0,
     };
-    for k in 0..MAX_LANCZOS {
+    // An empty side has no spectrum: the bounds stay as initialised.
+    let max_iter = if n == 0 { 0 } else { MAX_LANCZOS };
+    for k in 0..max_iter {
         apply(&v, &mut u);
         u.par_iter_mut()
             .zip(v_prev.par_iter())
