@@ -19,7 +19,7 @@
 //! out of `with_walls` and counted in `held_excluded`: its update is overwritten
 //! (its row of C_EH or C_HE is zero), so its residual does not act on the fields.
 
-use crate::maxwell::{e_terms, h_terms, CurlOperators};
+use crate::maxwell::{e_terms, h_terms, row_moments, CurlOperators};
 use crate::particles::Arrangement;
 use serde::Serialize;
 
@@ -149,20 +149,16 @@ fn face_row_residuals(
                 skipped += 1;
                 continue;
             }
-            let row = m.outer_view(rb.offset + i).expect("row in range");
-            let (mut s0, mut s1) = (0.0, [0.0; 3]);
-            for (j, &v) in row.iter() {
-                if j < cb.offset || j >= cb.offset + cb.len {
-                    continue;
-                }
-                let g = v * scale;
-                let d = periodicity.displacement(source.position(j - cb.offset), p, dim);
-                s0 += g;
-                for r in 0..dim {
-                    s1[r] += d[r] * g;
-                }
-            }
-            s1[term.axis] -= 1.0;
+            let (s0, s1) = row_moments(
+                m,
+                rb.offset + i,
+                p,
+                cb,
+                scale,
+                source,
+                &periodicity,
+                term.axis,
+            );
             if periodicity.ball_inside(p, radius, lo, hi, dim) {
                 wrapped.push(s0, &s1[..dim]);
             } else {

@@ -18,5 +18,5 @@ pub use global_correction::{
 };
 pub use skew::{negative_adjoint, pair_operators, Pairing};
 pub use term_blocks::{
-    all_terms, term_gradient, term_residual_stats, term_residual_stats_periodic,
+    all_terms, row_moments, term_gradient, term_residual_stats, term_residual_stats_periodic,
 };

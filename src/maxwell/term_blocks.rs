@@ -101,24 +101,52 @@ pub fn term_residual_stats_periodic(
     let mut g1 = ResidualAccumulator::default();
     for i in 0..rb.len {
         let p = target.position(i);
-        let row = m.outer_view(rb.offset + i).expect("row in range");
-        let mut s0 = 0.0;
-        let mut s1 = [0.0; 3];
-        for (j, &v) in row.iter() {
-            if j < cb.offset || j >= cb.offset + cb.len {
-                continue;
-            }
-            let g = v * scale;
-            let d = periodicity.displacement(source.position(j - cb.offset), p, dim);
-            s0 += g;
-            for r in 0..dim {
-                s1[r] += d[r] * g;
-            }
-        }
-        s1[term.axis] -= 1.0;
+        let (s0, s1) = row_moments(
+            m,
+            rb.offset + i,
+            p,
+            cb,
+            scale,
+            source,
+            &periodicity,
+            term.axis,
+        );
         let inside = periodicity.ball_inside(p, radius, lo, hi, dim);
         g0.push_row(&[s0], inside);
         g1.push_row(&s1[..dim], inside);
     }
     (g0.finish(), g1.finish())
+}
+
+/// The (8)/(9) residuals of one row of a curl term whose target particle sits at `p`:
+/// `Σ_j g_ij` and `Σ_j (x_j − x_i) g_ij − e_axis` over the entries of row `row` of `m`
+/// in the source block `cb`, with `g_ij = scale · a_ij` the gradient weight (the row
+/// scaled back by the material, the term's sign and dt) and minimum-image offsets
+/// along the periodic axes of `periodicity`.
+#[allow(clippy::too_many_arguments)]
+pub fn row_moments(
+    m: &SparseMatrix,
+    row: usize,
+    p: [f64; 3],
+    cb: super::ComponentBlock,
+    scale: f64,
+    source: &crate::particles::ParticleSet,
+    periodicity: &crate::particles::Periodicity,
+    axis: usize,
+) -> (f64, [f64; 3]) {
+    let dim = source.dim();
+    let (mut s0, mut s1) = (0.0, [0.0; 3]);
+    for (j, &v) in m.outer_view(row).expect("row in range").iter() {
+        if j < cb.offset || j >= cb.offset + cb.len {
+            continue;
+        }
+        let g = v * scale;
+        let d = periodicity.displacement(source.position(j - cb.offset), p, dim);
+        s0 += g;
+        for r in 0..dim {
+            s1[r] += d[r] * g;
+        }
+    }
+    s1[axis] -= 1.0;
+    (s0, s1)
 }
