@@ -247,6 +247,80 @@ fn two_d_square_is_bounded_at_0_99_and_blows_up_at_1_02() {
     assert_nonfinite_with_ratio(&e, "1.0200");
 }
 
+/// A 3-D Yee cube of `CUBE_CELLS`³ cells (Δx = 0.05 m, six components) driven by a
+/// Ricker current element on Ez at the centre (λ = 1 m at the peak frequency), stepped
+/// until the current has stopped.
+const CUBE_CELLS: usize = 16;
+
+fn cube_sim(courant: f64) -> Simulation {
+    let dx = 0.05;
+    let side = CUBE_CELLS as f64 * dx;
+    let f = C0 / 1.0;
+    let mut sim = simulation(&format!(
+        r#"
+[domain]
+polarization = "3d"
+size = [{side}, {side}, {side}]
+dx = {dx}
+[kernel]
+b = "auto"
+[time]
+steps = 1
+courant = {courant}
+allow_unstable = {unstable}
+[[source]]
+component = "Ez"
+type = "current"
+position = [{c}, {c}, {c}]
+profile = {{ kind = "ricker", frequency = {f:e} }}
+"#,
+        c = side / 2.0,
+        unstable = courant >= 1.0
+    ));
+    let until = sph_op::source::TimeProfile::Ricker {
+        frequency: f,
+        delay: None,
+        amplitude: 1.0,
+    }
+    .active_until();
+    let source_steps = (until / sim.stepper.dt()).ceil() as usize + 2;
+    for _ in 0..source_steps {
+        sim.stepper.step().expect("source phase");
+    }
+    sim
+}
+
+/// 3-D: the discrete energy of the source-free leapfrog is conserved to round-off
+/// over 10⁴ steps at 0.99 dt_max (target ≤ 1e-12), and 1.02 dt_max stops cleanly
+/// with a non-finite error quoting the ratio.
+#[test]
+fn three_d_energy_is_conserved_at_0_99_and_1_02_stops() {
+    serial(|| {
+        let mut sim = cube_sim(0.99);
+        assert_eq!(sim.stability.method, "lanczos");
+        assert!(sim.stability.skew_defect <= 1e-12);
+        let mut u0 = 0.0;
+        let mut worst = 0.0_f64;
+        for n in 0..10_000 {
+            let u = sim.stepper.step_with_energy().expect("stable step");
+            if n == 0 {
+                u0 = u;
+            }
+            worst = worst.max(((u - u0) / u0).abs());
+        }
+        println!(
+            "3-D {CUBE_CELLS}³ Yee: dt_max c/dx = {:.6}, max |U − U0|/U0 over 1e4 steps at 0.99 \
+             dt_max = {worst:.3e}",
+            sim.stability.dt_max * C0 / 0.05
+        );
+        assert!(worst <= 1e-12, "energy drift {worst:e}");
+    });
+    let mut sim = cube_sim(1.02);
+    let (e, at) = run_until_failure(&mut sim, 10_000);
+    println!("3-D {CUBE_CELLS}³ at 1.02 dt_max: non-finite at step {at}: {e}");
+    assert_nonfinite_with_ratio(&e, "1.0200");
+}
+
 #[test]
 fn energy_is_conserved_to_1e_10_over_1e5_steps() {
     serial(|| {

@@ -30,7 +30,7 @@ pub struct WallReport {
 
 /// Whether component `c` is tangential to a face normal to `axis` in a `dim`-D scene
 /// (axis 0 is z in 1-D; in 2-D, z components are out of plane and tangential to every
-/// face).
+/// face; in 3-D a component is tangential to the faces not normal to it).
 pub fn tangential_to(c: Component, dim: usize, axis: usize) -> bool {
     if dim == 1 {
         return true;
@@ -38,7 +38,7 @@ pub fn tangential_to(c: Component, dim: usize, axis: usize) -> bool {
     let along = match c {
         Component::Ex | Component::Hx => Some(0),
         Component::Ey | Component::Hy => Some(1),
-        Component::Ez | Component::Hz => None,
+        Component::Ez | Component::Hz => (dim == 3).then_some(2),
     };
     along != Some(axis)
 }

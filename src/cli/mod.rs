@@ -5,6 +5,7 @@ mod build;
 mod check;
 mod dispersion;
 mod export;
+mod plot;
 mod scan;
 mod step;
 mod stress;
@@ -48,6 +49,8 @@ enum Command {
     /// Numerical phase velocity of the lattice operators against particles per
     /// wavelength.
     Dispersion(dispersion::DispersionArgs),
+    /// A PNG of one snapshot of a run folder (2-D, or 3-D with `output.slice`).
+    Plot(plot::PlotArgs),
 }
 
 /// Runs the parsed command.
@@ -65,5 +68,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Stress(a) => stress::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Dispersion(a) => dispersion::run(a),
+        Command::Plot(a) => plot::run(a),
     }
 }

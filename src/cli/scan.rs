@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct ScanArgs {
-    /// Spatial dimension: 1 or 2.
+    /// Spatial dimension: 1, 2 or 3.
     #[arg(long, default_value_t = 1)]
     dim: usize,
     /// Kernel: cubic or gaussian.
@@ -62,7 +62,7 @@ pub fn run(a: ScanArgs) -> Result<()> {
     }
     let layout = match &a.layout {
         Some(l) => Layout::parse(l, "--layout")?,
-        None if a.dim == 2 => Layout::Yee,
+        None if a.dim >= 2 => Layout::Yee,
         None => Layout::Staggered,
     };
     let config = ScanConfig {

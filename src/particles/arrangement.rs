@@ -3,17 +3,55 @@
 use super::{Component, Layout, ParticleSet, Periodicity, Polarization};
 use crate::error::{Error, Result};
 
-/// Offset of a lattice site in units of Δx (TMz naming; see [`Layout`]).
+/// Offset of a lattice site in units of Δx: `half[a]` is true when the site sits at
+/// `i + ½` along axis `a` (see [`Layout`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Site {
-    /// (i, j)
-    Node,
-    /// (i+½, j+½), or (i+½) in 1-D
-    Centre,
-    /// (i, j+½)
-    EdgeY,
-    /// (i+½, j)
-    EdgeX,
+struct Site {
+    half: [bool; 3],
+}
+
+impl Site {
+    const NODE: Site = Site { half: [false; 3] };
+
+    fn new(half: [bool; 3]) -> Self {
+        Site { half }
+    }
+
+    /// The site of component `c` in `layout` and `dim` dimensions.
+    ///
+    /// 2-D positions are given for TMz (Ez, Hx, Hy); TEz puts its dual components on
+    /// them (Hz where Ez is, Ex where Hx is, Ey where Hy is). 3-D `yee` is Yee's cell:
+    /// E on the edges (Ex at (i+½, j, k), Ey at (i, j+½, k), Ez at (i, j, k+½)) and H
+    /// on the faces (Hx at (i, j+½, k+½), Hy at (i+½, j, k+½), Hz at (i+½, j+½, k)),
+    /// whose (x, y) projection of Ez, Hx, Hy is the 2-D TMz Yee layout.
+    fn of(c: Component, layout: Layout, dim: usize) -> Site {
+        match (layout, dim) {
+            (Layout::Same, _) => Site::NODE,
+            (Layout::Staggered, _) => Site::new([!c.is_electric(), false, false]),
+            (Layout::Yee, 3) => Site::new(match c {
+                Component::Ex => [true, false, false],
+                Component::Ey => [false, true, false],
+                Component::Ez => [false, false, true],
+                Component::Hx => [false, true, true],
+                Component::Hy => [true, false, true],
+                Component::Hz => [true, true, false],
+            }),
+            (_, _) => {
+                // TMz roles; the dual swaps E and H.
+                let tmz = match c {
+                    Component::Ez | Component::Hz => 0,
+                    Component::Hx | Component::Ex => 1,
+                    Component::Hy | Component::Ey => 2,
+                };
+                match (layout, tmz) {
+                    (_, 0) => Site::NODE,
+                    (Layout::Collocated, _) => Site::new([true, true, false]),
+                    (_, 1) => Site::new([false, true, false]),
+                    _ => Site::new([true, false, false]),
+                }
+            }
+        }
+    }
 }
 
 /// The particle sets of a scene with the component → set map.
@@ -92,36 +130,6 @@ impl Arrangement {
                 format!("spacing must be positive, got {dx}"),
             ));
         }
-        let site_of = |c: Component| -> Site {
-            // TMz roles; the dual swaps E and H.
-            let tmz = match c {
-                Component::Ez | Component::Hz => 0,
-                Component::Hx | Component::Ex => 1,
-                Component::Hy | Component::Ey => 2,
-            };
-            match (layout, dim) {
-                (Layout::Same, _) => Site::Node,
-                (Layout::Staggered, _) => {
-                    if c.is_electric() {
-                        Site::Node
-                    } else {
-                        Site::Centre
-                    }
-                }
-                (Layout::Collocated, _) => {
-                    if tmz == 0 {
-                        Site::Node
-                    } else {
-                        Site::Centre
-                    }
-                }
-                (Layout::Yee, _) => match tmz {
-                    0 => Site::Node,
-                    1 => Site::EdgeY,
-                    _ => Site::EdgeX,
-                },
-            }
-        };
         let mut sites: Vec<Site> = Vec::new();
         let mut component_set = Vec::new();
         let components = polarization
@@ -129,7 +137,7 @@ impl Arrangement {
             .iter()
             .chain(polarization.h_components());
         for &c in components {
-            let s = site_of(c);
+            let s = Site::of(c, layout, dim);
             let idx = match sites.iter().position(|&t| t == s) {
                 Some(k) => k,
                 None => {
@@ -225,15 +233,7 @@ fn lattice_set(
     let dim = cells.len();
     // Per-axis: (number of points, offset in units of dx).
     let axis_spec = |a: usize| -> (usize, f64) {
-        let half = match (site, a) {
-            (Site::Node, _) => false,
-            (Site::Centre, _) => true,
-            (Site::EdgeY, 0) => false,
-            (Site::EdgeY, _) => true,
-            (Site::EdgeX, 0) => true,
-            (Site::EdgeX, _) => false,
-        };
-        if half {
+        if site.half[a] {
             (cells[a], 0.5)
         } else if periodic[a] {
             (cells[a], 0.0)

@@ -51,6 +51,7 @@ impl Component {
 /// - `OneD`: Ex and Hy varying along z (paper eq. 11); the 1-D particle axis is z.
 /// - `TMz`: Ez, Hx, Hy in the (x, y) plane (paper eq. 12, which the paper calls "TE").
 /// - `TEz`: Hz, Ex, Ey, the dual of TMz.
+/// - `ThreeD`: all six components in (x, y, z).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Polarization {
     /// 1-D Ex/Hy.
@@ -62,6 +63,9 @@ pub enum Polarization {
     /// 2-D Hz, Ex, Ey.
     #[serde(rename = "tez")]
     TEz,
+    /// 3-D Ex, Ey, Ez, Hx, Hy, Hz.
+    #[serde(rename = "3d")]
+    ThreeD,
 }
 
 impl Polarization {
@@ -69,7 +73,8 @@ impl Polarization {
     pub fn dim(self) -> usize {
         match self {
             Polarization::OneD => 1,
-            _ => 2,
+            Polarization::TMz | Polarization::TEz => 2,
+            Polarization::ThreeD => 3,
         }
     }
 
@@ -79,6 +84,7 @@ impl Polarization {
             Polarization::OneD => &[Component::Ex],
             Polarization::TMz => &[Component::Ez],
             Polarization::TEz => &[Component::Ex, Component::Ey],
+            Polarization::ThreeD => &[Component::Ex, Component::Ey, Component::Ez],
         }
     }
 
@@ -88,15 +94,17 @@ impl Polarization {
             Polarization::OneD => &[Component::Hy],
             Polarization::TMz => &[Component::Hx, Component::Hy],
             Polarization::TEz => &[Component::Hz],
+            Polarization::ThreeD => &[Component::Hx, Component::Hy, Component::Hz],
         }
     }
 
-    /// Name as written in scenes (`1d`, `tmz`, `tez`).
+    /// Name as written in scenes (`1d`, `tmz`, `tez`, `3d`).
     pub fn name(self) -> &'static str {
         match self {
             Polarization::OneD => "1d",
             Polarization::TMz => "tmz",
             Polarization::TEz => "tez",
+            Polarization::ThreeD => "3d",
         }
     }
 }

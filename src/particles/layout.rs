@@ -9,12 +9,12 @@ use serde::{Deserialize, Serialize};
 /// components (Hz where Ez is, Ex where Hx is, Ey where Hy is) and 1-D uses Ex for E
 /// and Hy for H.
 ///
-/// | layout | 1-D | 2-D |
-/// |---|---|---|
-/// | `staggered` | E at iΔx, H at (i+½)Δx | — |
-/// | `collocated` | — | Ez at nodes (i, j); Hx and Hy together at centres (i+½, j+½) |
-/// | `yee` | — | Ez at (i, j); Hx at (i, j+½); Hy at (i+½, j) |
-/// | `same` | E and H at iΔx | all components at the nodes |
+/// | layout | 1-D | 2-D | 3-D |
+/// |---|---|---|---|
+/// | `staggered` | E at iΔx, H at (i+½)Δx | — | — |
+/// | `collocated` | — | Ez at nodes (i, j); Hx and Hy together at centres (i+½, j+½) | — |
+/// | `yee` | — | Ez at (i, j); Hx at (i, j+½); Hy at (i+½, j) | E on cell edges (Ex at (i+½, j, k), Ey at (i, j+½, k), Ez at (i, j, k+½)), H on face centres (Hx at (i, j+½, k+½), Hy at (i+½, j, k+½), Hz at (i+½, j+½, k)) |
+/// | `same` | E and H at iΔx | all components at the nodes | all components at the nodes |
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Layout {
@@ -67,20 +67,21 @@ impl Layout {
         let ok = match dim {
             1 => matches!(self, Layout::Staggered | Layout::Same),
             2 => matches!(self, Layout::Collocated | Layout::Yee | Layout::Same),
+            3 => matches!(self, Layout::Yee | Layout::Same),
             _ => {
                 return Err(Error::arg(
                     "--dim",
-                    format!("dimension {dim} is not supported (expected 1 or 2)"),
+                    format!("dimension {dim} is not supported (expected 1, 2 or 3)"),
                 ))
             }
         };
         if ok {
             Ok(())
         } else {
-            let valid = if dim == 1 {
-                "staggered or same"
-            } else {
-                "collocated, yee or same"
+            let valid = match dim {
+                1 => "staggered or same",
+                2 => "collocated, yee or same",
+                _ => "yee or same",
             };
             Err(Error::arg(
                 flag,

@@ -23,12 +23,12 @@ pub struct PatchResiduals {
     pub diagonal: f64,
 }
 
-/// The polarization used for a patch of dimension `dim` (1-D Ex/Hy or 2-D TMz).
+/// The polarization used for a patch of dimension `dim` (1-D Ex/Hy, 2-D TMz or 3-D).
 pub fn patch_polarization(dim: usize) -> Polarization {
-    if dim == 1 {
-        Polarization::OneD
-    } else {
-        Polarization::TMz
+    match dim {
+        1 => Polarization::OneD,
+        2 => Polarization::TMz,
+        _ => Polarization::ThreeD,
     }
 }
 

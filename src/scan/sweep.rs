@@ -28,10 +28,13 @@ pub struct ScanConfig {
 impl ScanConfig {
     /// Checks the ranges; errors name the CLI flag.
     pub fn validate(&self) -> Result<()> {
-        if self.dim != 1 && self.dim != 2 {
+        if !(1..=3).contains(&self.dim) {
             return Err(Error::arg(
                 "--dim",
-                format!("dimension {} is not supported (expected 1 or 2)", self.dim),
+                format!(
+                    "dimension {} is not supported (expected 1, 2 or 3)",
+                    self.dim
+                ),
             ));
         }
         self.layout.check_dim(self.dim, "--layout")?;

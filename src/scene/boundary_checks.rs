@@ -13,7 +13,11 @@ pub fn check_boundary(scene: &Scene) -> Result<()> {
         ("z", b.z.is_some()),
     ];
     for (name, set) in present {
-        let ok = if dim == 1 { name == "z" } else { name != "z" };
+        let ok = match dim {
+            1 => name == "z",
+            2 => name != "z",
+            _ => true,
+        };
         if set && !ok {
             return Err(Error::scene(
                 format!("boundary.{name}"),
@@ -96,10 +100,11 @@ pub fn pml_free_box(scene: &Scene) -> (Vec<f64>, Vec<f64>) {
 pub fn check_plane_waves(scene: &Scene) -> Result<()> {
     let dim = scene.dim();
     let pol = scene.domain.polarization;
-    let want = match pol {
-        crate::particles::Polarization::OneD => "Ex",
-        crate::particles::Polarization::TMz => "Ez",
-        crate::particles::Polarization::TEz => "Hz",
+    let want: &[&str] = match pol {
+        crate::particles::Polarization::OneD => &["Ex"],
+        crate::particles::Polarization::TMz => &["Ez"],
+        crate::particles::Polarization::TEz => &["Hz"],
+        crate::particles::Polarization::ThreeD => &["Ez", "Hz"],
     };
     let (free_lo, free_hi) = pml_free_box(scene);
     for (n, s) in scene.sources.iter().enumerate() {
@@ -107,12 +112,13 @@ pub fn check_plane_waves(scene: &Scene) -> Result<()> {
             continue;
         }
         let key = |k: &str| format!("source[{n}].{k}");
-        if s.component != want {
+        if !want.contains(&s.component.as_str()) {
             return Err(Error::scene(
                 key("component"),
                 format!(
-                    "a {} plane wave is given by its {want} amplitude, got `{}`",
+                    "a {} plane wave is given by its {} amplitude, got `{}`",
                     pol.name(),
+                    want.join(" or "),
                     s.component
                 ),
             ));

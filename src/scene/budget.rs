@@ -49,7 +49,8 @@ pub fn estimate(
     let dx = scene.domain.dx;
     let pol = scene.domain.polarization;
     let (ne, nh) = (pol.e_components().len(), pol.h_components().len());
-    let terms = 2.0 * (ne * nh) as f64;
+    // Curl terms (gradient blocks) of both operators: 2 (1-D), 4 (2-D), 12 (3-D).
+    let terms = (crate::maxwell::e_terms(pol).len() + crate::maxwell::h_terms(pol).len()) as f64;
     let lattice: f64 = scene.domain.size.iter().map(|s| s / dx + 1.0).product();
     let (per_component, density) = match file_particles {
         Some(n) => {

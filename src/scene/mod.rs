@@ -27,7 +27,7 @@ pub use particle_checks::COINCIDENT_FRACTION;
 pub use periodic_checks::check_periodic_particles;
 pub use spec::{
     AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
-    ReferenceSpec, Scene, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
+    ReferenceSpec, Scene, SliceSpec, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
     ValuePrecision,
 };
-pub use validate::component_of;
+pub use validate::{component_of, slice_axis};

@@ -413,6 +413,23 @@ pub struct OutputSpec {
     /// Probe sampling every N steps (default 1).
     #[serde(default)]
     pub probe_every: Option<usize>,
+    /// Write snapshots (and their `coords_<C>.npy`) only on one plane (3-D) or line
+    /// (2-D) instead of every particle.
+    #[serde(default)]
+    pub slice: Option<SliceSpec>,
+}
+
+/// `output.slice = { axis = "z", position = 0.5 }`: the particles of each snapshot
+/// component whose coordinate along `axis` lies in `[position − Δx/2, position + Δx/2)`,
+/// i.e. the one lattice layer of that component nearest to the plane (on a Yee lattice
+/// the components of one slice sit up to Δx/2 apart, as their lattice does).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SliceSpec {
+    /// `x`, `y` or `z` (the axes of the scene; `z` in 1-D).
+    pub axis: String,
+    /// Coordinate of the plane (m), inside the domain.
+    pub position: f64,
 }
 
 /// Which exact solution a scene is compared with.

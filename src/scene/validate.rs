@@ -136,6 +136,40 @@ fn inside(scene: &Scene, p: &[f64], key: &str) -> Result<()> {
     Ok(())
 }
 
+/// The axis index of `output.slice`, checked against the scene's axes and box.
+pub fn slice_axis(scene: &Scene, slice: &super::spec::SliceSpec) -> Result<usize> {
+    let dim = scene.dim();
+    let names: Vec<&str> = (0..dim)
+        .map(|a| crate::maxwell::axis_name(dim, a))
+        .collect();
+    let axis = names.iter().position(|n| *n == slice.axis).ok_or_else(|| {
+        Error::scene(
+            "output.slice.axis",
+            format!(
+                "`{}` is not an axis of this {dim}-D scene (its axes: {})",
+                slice.axis.escape_debug(),
+                names.join(", ")
+            ),
+        )
+    })?;
+    let (lo, hi) = scene.bounds();
+    let x = slice.position;
+    if !(x.is_finite() && x >= lo[axis] && x <= hi[axis]) {
+        return Err(Error::scene(
+            "output.slice.position",
+            format!(
+                "{} m is outside the domain along {} ([{}, {}] m): the slice would hold no \
+                 particle",
+                crate::show_number(x),
+                slice.axis,
+                lo[axis],
+                hi[axis]
+            ),
+        ));
+    }
+    Ok(axis)
+}
+
 /// A scene name becomes the default output folder `out/<name>`: it must be a plain
 /// file name (no separator, not `.` or `..`, not empty, no control characters).
 fn check_name(name: &str) -> Result<()> {
@@ -330,6 +364,9 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     }
     if scene.output.probe_every == Some(0) {
         return Err(Error::scene("output.probe_every", "must be at least 1"));
+    }
+    if let Some(slice) = &scene.output.slice {
+        slice_axis(scene, slice)?;
     }
     super::boundary_checks::check_plane_waves(scene)?;
     super::boundary_checks::check_dfts(scene)?;

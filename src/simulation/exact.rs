@@ -68,7 +68,7 @@ impl ExactSolution {
             Some(c) => component_of(c, pol, "reference.component")?,
             None => match pol {
                 Polarization::OneD => Component::Ex,
-                Polarization::TMz => Component::Ez,
+                Polarization::TMz | Polarization::ThreeD => Component::Ez,
                 Polarization::TEz => Component::Hz,
             },
         };

@@ -29,7 +29,9 @@ use std::sync::Arc;
 /// An incident plane wave.
 #[derive(Clone)]
 pub struct IncidentWave {
-    /// Polarization of the scene.
+    /// Polarization of the wave: the scene's in 1-D and 2-D; in 3-D, TMz for a wave
+    /// given by its Ez amplitude (E ∥ z, k̂ in the (x, y) plane) and TEz for one given
+    /// by its Hz amplitude (H ∥ z), whose component factors are those of the 2-D case.
     pub polarization: Polarization,
     /// Unit propagation vector k̂ (in 1-D only the first entry, ±1).
     pub direction: [f64; 2],
@@ -58,12 +60,23 @@ impl std::fmt::Debug for IncidentWave {
 }
 
 impl IncidentWave {
-    /// The reference component that carries the amplitude: Ex (1-D), Ez (TMz), Hz (TEz).
+    /// The reference component that carries the amplitude: Ex (1-D), Ez (TMz and, by
+    /// default, 3-D), Hz (TEz).
     pub fn reference_component(p: Polarization) -> Component {
         match p {
             Polarization::OneD => Component::Ex,
-            Polarization::TMz => Component::Ez,
+            Polarization::TMz | Polarization::ThreeD => Component::Ez,
             Polarization::TEz => Component::Hz,
+        }
+    }
+
+    /// The polarization of a wave of reference component `c` in a scene of
+    /// polarization `p` (see [`IncidentWave::polarization`]).
+    pub fn wave_polarization(p: Polarization, c: Component) -> Polarization {
+        match (p, c) {
+            (Polarization::ThreeD, Component::Hz) => Polarization::TEz,
+            (Polarization::ThreeD, _) => Polarization::TMz,
+            (p, _) => p,
         }
     }
 
@@ -159,13 +172,15 @@ pub fn plane_wave_drives(
     } else {
         [theta.cos(), theta.sin()]
     };
+    // k̂ lies in the (x, y) plane: z (3-D) does not enter the phase.
+    let plane = dim.min(2);
     let mut origin = [0.0; 2];
-    origin[..dim].copy_from_slice(&s.position[..dim]);
+    origin[..plane].copy_from_slice(&s.position[..plane]);
     // t0: the latest corner-to-origin advance, so every box point starts at rest.
     let mut t0: f64 = 0.0;
-    for corner in 0..(1usize << dim) {
+    for corner in 0..(1usize << plane) {
         let mut proj = 0.0;
-        for a in 0..dim {
+        for a in 0..plane {
             let v = if corner >> a & 1 == 1 { hi[a] } else { lo[a] };
             proj += direction[a] * (v - origin[a]);
         }
@@ -173,8 +188,9 @@ pub fn plane_wave_drives(
     }
     let profile = s.profile.clone();
     let signal: DriveSignal = Arc::new(move |t| Signal::value(&profile, t));
+    let reference = crate::scene::component_of(&s.component, pol, &key("component"))?;
     let wave = IncidentWave {
-        polarization: pol,
+        polarization: IncidentWave::wave_polarization(pol, reference),
         direction,
         origin,
         t0,

@@ -138,21 +138,48 @@ impl Simulation {
         }
     }
 
-    fn write_snapshot(&self, dir: &Path, comps: &[Component]) -> Result<PathBuf> {
+    /// The particles of component `c` in the `output.slice` of the scene (`None`: no
+    /// slice, every particle): the indices within its set whose coordinate along the
+    /// slice axis lies in `[position − Δx/2, position + Δx/2)`.
+    fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
+        let slice = self.scene.output.slice.as_ref()?;
+        let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
+        let blk = self.stepper.operators().block(c)?;
+        let coords = self.arrangement.sets[blk.set].axis(axis);
+        let half = 0.5 * self.arrangement.dx;
+        let (lo, hi) = (slice.position - half, slice.position + half);
+        Some(
+            (0..coords.len())
+                .filter(|&i| coords[i] >= lo && coords[i] < hi)
+                .collect(),
+        )
+    }
+
+    /// Writes one snapshot of `comps`, each restricted to its slice indices.
+    fn write_snapshot(
+        &self,
+        dir: &Path,
+        comps: &[Component],
+        slices: &[Option<Vec<usize>>],
+    ) -> Result<PathBuf> {
         let ops = self.stepper.operators();
         let mut last = dir.to_path_buf();
-        for &c in comps {
+        for (&c, slice) in comps.iter().zip(slices) {
             let blk = ops.block(c).expect("component");
             let f = if c.is_electric() {
                 self.stepper.e()
             } else {
                 self.stepper.h()
             };
-            last = write_field_npy(
-                dir,
-                &format!("{}_{:06}", c.name(), self.stepper.steps()),
-                &f[blk.offset..blk.offset + blk.len],
-            )?;
+            let all = &f[blk.offset..blk.offset + blk.len];
+            let name = format!("{}_{:06}", c.name(), self.stepper.steps());
+            last = match slice {
+                Some(idx) => {
+                    let values: Vec<f64> = idx.iter().map(|&i| all[i]).collect();
+                    write_field_npy(dir, &name, &values)?
+                }
+                None => write_field_npy(dir, &name, all)?,
+            };
         }
         Ok(last)
     }
@@ -173,6 +200,8 @@ impl Simulation {
         let energy_every = out.energy_every;
         let probe_every = out.probe_every.unwrap_or(1);
         let comps = self.snapshot_components();
+        let slices: Vec<Option<Vec<usize>>> =
+            comps.iter().map(|&c| self.slice_indices(c)).collect();
         let mut inputs = opts.inputs.clone();
         inputs.extend(self.scene.domain.particles.clone());
         let folder = match &opts.out_dir {
@@ -184,10 +213,14 @@ impl Simulation {
         let mut stream = None;
         if let Some(f) = &folder {
             let dir = f.path();
-            for &c in &comps {
+            for (&c, slice) in comps.iter().zip(&slices) {
                 let blk = self.stepper.operators().block(c).expect("component");
                 let name = format!("coords_{}", c.name());
-                write_coordinates_npy(dir, &name, &self.arrangement.sets[blk.set])?;
+                let set = &self.arrangement.sets[blk.set];
+                match slice {
+                    Some(idx) => write_coordinates_npy(dir, &name, &set.permuted(idx))?,
+                    None => write_coordinates_npy(dir, &name, set)?,
+                };
                 files.push(format!("{name}.npy"));
             }
             if !self.probes.is_empty() {
@@ -273,7 +306,7 @@ impl Simulation {
                     || snap_steps.contains(&done)
                     || s + 1 == steps
                 {
-                    let written = self.write_snapshot(dir, &comps).and_then(|p| {
+                    let written = self.write_snapshot(dir, &comps, &slices).and_then(|p| {
                         if let Some(w) = stream.as_mut() {
                             w.flush()?;
                         }
