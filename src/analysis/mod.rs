@@ -1,7 +1,7 @@
 //! Analyses of the assembled operators: the stability stress matrix (dense leapfrog
 //! spectra and measured energy growth), the long-run benchmark, the numerical
-//! dispersion of the lattice operators, and the run-time-against-error sweep with its
-//! Pareto front.
+//! dispersion of the lattice operators, the run-time-against-error sweep with its
+//! Pareto front, and the resonant frequencies of a probe signal.
 
 mod b_spec;
 mod dispersion;
@@ -9,6 +9,7 @@ mod energy_growth;
 mod geometry;
 mod long_run;
 mod pareto;
+mod resonances;
 mod spectrum;
 mod stress;
 mod validation;
@@ -23,6 +24,7 @@ pub use pareto::{
     pareto_front, pareto_plot, parse_sweep_csv, predicted_work, run_point, sweep_csv, ParetoFigure,
     SweepConfig, SweepPoint, BUILD_STEP_EQUIVALENTS, SWEEP_CSV_HEADER,
 };
+pub use resonances::{resonances, Resonance};
 pub use spectrum::{LeapfrogSpectrum, SpectrumSummary, REAL_TOLERANCE};
 pub use stress::{
     run_stress, run_stress_case, stress_accuracy, stress_arrangement, stress_cases, stress_csv,

@@ -326,6 +326,14 @@ pub fn owner_of(shapes: &[Shape], p: [f64; 2]) -> Option<usize> {
 /// Checks every `[[object]]` and that no source or probe sits in a PEC object (one
 /// whose material owns the point; a later non-PEC object over it frees the point).
 pub(super) fn validate_objects(scene: &Scene) -> Result<()> {
+    if scene.dim() == 3 && !scene.objects.is_empty() {
+        return Err(Error::scene(
+            "object[0]",
+            "objects (materials, PEC bodies) are not available in 3-D scenes yet: the shapes \
+             are 1-D and 2-D (circle, rectangle, polygon, halfspace); use the [medium] for a \
+             homogeneous 3-D scene",
+        ));
+    }
     for (i, o) in scene.objects.iter().enumerate() {
         o.check_material(&format!("object[{i}]"))?;
     }

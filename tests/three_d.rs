@@ -1,0 +1,278 @@
+//! The 3-D polarization (Ex, Ey, Ez, Hx, Hy, Hz): resonances of a PEC cavity from a
+//! probe spectrum against the analytic and the discrete (Yee) values, and the errors a
+//! 3-D scene gets for 2-D keys, a slice outside the box and a size that does not fit.
+
+use sph_op::analysis::resonances;
+use sph_op::scene::parse_scene;
+use sph_op::simulation::Simulation;
+use sph_op::units::C0;
+use sph_op::Error;
+use std::f64::consts::PI;
+use std::path::Path;
+
+/// Cavity sides (m): a × b × d.
+const SIDES: [f64; 3] = [1.0, 0.8, 0.6];
+
+/// The modes (m, n, p) of the five lowest resonances of the `SIDES` cavity (TE111
+/// and TM111 share one frequency): f = c/2 √((m/a)² + (n/b)² + (p/d)²).
+const LOWEST: [[usize; 3]; 5] = [[1, 1, 0], [1, 0, 1], [0, 1, 1], [1, 1, 1], [2, 1, 0]];
+
+fn analytic(m: [usize; 3]) -> f64 {
+    0.5 * C0
+        * (0..3)
+            .map(|a| (m[a] as f64 / SIDES[a]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+}
+
+/// The same mode of the Yee cavity with spacing `dx` and step `dt`:
+/// `sin(π f dt)/(c dt) = √(Σ_a sin²(k_a Δx/2))/Δx`, k_a = m_a π/L_a (Taflove &
+/// Hagness, 3rd ed., §4.6, on the standing-wave modes of the PEC box).
+fn yee(m: [usize; 3], dx: f64, dt: f64) -> f64 {
+    let s: f64 = (0..3)
+        .map(|a| (m[a] as f64 * PI / SIDES[a] * dx / 2.0).sin().powi(2))
+        .sum();
+    (C0 * dt / dx * s.sqrt()).asin() / (PI * dt)
+}
+
+/// A PEC box of `SIDES` at spacing `dx`, driven by three modulated-Gaussian current
+/// elements (Ex, Ey, Ez at generic points, so every low mode is excited), probed on
+/// all six components at a generic point; returns the probe sum sampled every
+/// `every` steps after the sources are off, the sample spacing and dt.
+fn cavity_record(dx: f64, every: usize, record: f64) -> (Vec<f64>, f64, f64) {
+    let scene = format!(
+        r#"
+name = "cavity"
+[domain]
+polarization = "3d"
+size = [{a}, {b}, {d}]
+dx = {dx}
+[kernel]
+b = "auto"
+[boundary]
+x = "pec"
+y = "pec"
+z = "pec"
+[time]
+steps = 1
+[[source]]
+component = "Ex"
+type = "current"
+position = [0.31, 0.27, 0.19]
+profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
+[[source]]
+component = "Ey"
+type = "current"
+position = [0.63, 0.21, 0.41]
+profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
+[[source]]
+component = "Ez"
+type = "current"
+position = [0.22, 0.58, 0.33]
+profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
+{probes}
+"#,
+        a = SIDES[0],
+        b = SIDES[1],
+        d = SIDES[2],
+        probes = ["Ex", "Ey", "Ez", "Hx", "Hy", "Hz"]
+            .iter()
+            .map(|c| format!("[[probe]]\ncomponent = \"{c}\"\nposition = [0.71, 0.47, 0.23]\n"))
+            .collect::<String>()
+    );
+    let scene = parse_scene(&scene, "<cavity>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("cavity builds");
+    let dt = sim.stepper.dt();
+    let source_off = 40e-9;
+    let quiet = (source_off / dt).ceil() as usize;
+    let samples = (record / (dt * every as f64)).ceil() as usize;
+    let mut y = Vec::with_capacity(samples);
+    for n in 0..quiet + samples * every {
+        sim.stepper.step().expect("stable cavity");
+        if n >= quiet && (n - quiet).is_multiple_of(every) {
+            let (e, h) = (sim.stepper.e(), sim.stepper.h());
+            // E in V/m and H·η0 in V/m: comparable weights.
+            let v: f64 = sim
+                .probes
+                .iter()
+                .map(|p| {
+                    let s = if p.component.is_electric() {
+                        1.0
+                    } else {
+                        376.73
+                    };
+                    s * p.read(e, h)
+                })
+                .sum();
+            y.push(v);
+        }
+    }
+    (y, dt * every as f64, dt)
+}
+
+/// The measured frequencies nearest to each of the five lowest analytic ones, with
+/// their relative errors against the analytic and the discrete Yee values.
+fn lowest_five(dx: f64) -> Vec<(f64, f64, f64)> {
+    let (y, ts, dt) = cavity_record(dx, 4, 100e-9);
+    let modes = resonances(&y, ts, 60, 1e-10).expect("modes");
+    let top = modes.iter().map(|m| m.amplitude).fold(0.0, f64::max);
+    LOWEST
+        .iter()
+        .map(|&m| {
+            let fa = analytic(m);
+            let found = modes
+                .iter()
+                .filter(|r| r.amplitude > 1e-4 * top)
+                .min_by(|p, q| {
+                    (p.frequency - fa)
+                        .abs()
+                        .total_cmp(&(q.frequency - fa).abs())
+                })
+                .expect("a mode");
+            let fy = yee(m, dx, dt);
+            (
+                found.frequency,
+                (found.frequency - fa) / fa,
+                (found.frequency - fy) / fy,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn pec_cavity_resonances_match_the_yee_cavity_and_converge_at_second_order() {
+    let (h_coarse, h_fine) = (0.05, 0.04);
+    let coarse = lowest_five(h_coarse);
+    let fine = lowest_five(h_fine);
+    for (k, (c, f)) in coarse.iter().zip(&fine).enumerate() {
+        let order = (c.1.abs() / f.1.abs()).ln() / (h_coarse / h_fine).ln();
+        let ppw = C0 / analytic(LOWEST[k]) / h_fine;
+        println!(
+            "mode {:?}: f = {:.6e} Hz (analytic {:.6e}); rel. error Δx = 0.05: {:+.3e}, \
+             Δx = 0.04 ({ppw:.1} ppw): {:+.3e} (order {order:.2}); against the discrete Yee \
+             cavity {:+.1e} / {:+.1e}",
+            LOWEST[k],
+            f.0,
+            analytic(LOWEST[k]),
+            c.1,
+            f.1,
+            c.2,
+            f.2
+        );
+        // The frequencies are those of the discrete operator (the probe spectrum
+        // measures the scheme, not the estimator) ...
+        assert!(c.2.abs() < 1e-6 && f.2.abs() < 1e-6, "{c:?} {f:?}");
+        // ... which approach the analytic ones at second order, and are within 0.1 % at
+        // Δx = 0.04 m (21.2 particles per wavelength for mode 210 to 31.2 for 110).
+        assert!(order > 1.8, "mode {:?}: order {order}", LOWEST[k]);
+        assert!(
+            f.1.abs() < 1e-3,
+            "mode {:?}: {:+e} at Δx = 0.04",
+            LOWEST[k],
+            f.1
+        );
+    }
+}
+
+/// A small valid 3-D scene with `extra` TOML appended (tables after the basic ones).
+fn scene_3d(domain_extra: &str, extra: &str) -> String {
+    format!(
+        r#"
+name = "bad3d"
+[domain]
+polarization = "3d"
+size = [1.0, 1.0, 1.0]
+dx = 0.1
+{domain_extra}
+[time]
+steps = 2
+{extra}
+"#
+    )
+}
+
+fn error_of(text: &str) -> Error {
+    match parse_scene(text, "<test>", Path::new(".")).and_then(Simulation::new) {
+        Ok(_) => panic!("scene was accepted:\n{text}"),
+        Err(e) => e,
+    }
+}
+
+fn assert_names(e: &Error, key: &str, words: &str) {
+    let msg = e.to_string();
+    assert!(
+        msg.contains(key) && msg.contains(words),
+        "error does not name `{key}` with `{words}`: {msg}"
+    );
+    assert!(!msg.contains('\n'), "not one line: {msg}");
+}
+
+#[test]
+fn two_d_keys_on_a_3d_scene_are_refused() {
+    let e = error_of(&scene_3d("", "").replace("[1.0, 1.0, 1.0]", "[1.0, 1.0]"));
+    assert_names(&e, "domain.size", "expected 3 lengths");
+    let e = error_of(&scene_3d("layout = \"collocated\"", ""));
+    assert_names(&e, "domain.layout", "not available in 3-D");
+    let e = error_of(&scene_3d(
+        "",
+        "[[source]]\ncomponent = \"Ez\"\ntype = \"current\"\nposition = [0.5, 0.5]\n\
+         profile = { kind = \"ricker\", frequency = 3e8 }",
+    ));
+    assert_names(&e, "source[0].position", "expected 3 coordinates");
+    let e = error_of(&scene_3d(
+        "",
+        "[[source]]\ncomponent = \"Ez\"\ntype = \"current\"\nposition = [0.5, 0.5, 0.5]\n\
+         profile = { kind = \"ricker\", frequency = 3e8 }\n[reference]\nkind = \"line_current\"",
+    ));
+    assert_names(&e, "reference.kind", "2-D scene");
+    let e = error_of(&scene_3d(
+        "",
+        "[[object]]\nshape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.2\neps_r = 2.0",
+    ));
+    assert_names(&e, "object[0]", "not available in 3-D");
+}
+
+#[test]
+fn three_d_keys_on_a_2d_scene_are_refused() {
+    let two_d = |extra: &str| {
+        format!(
+            "name = \"bad2d\"\n[domain]\npolarization = \"tmz\"\nsize = [1.0, 1.0]\ndx = 0.1\n\
+             [time]\nsteps = 2\n{extra}"
+        )
+    };
+    let e = error_of(&two_d("").replace("[1.0, 1.0]", "[1.0, 1.0, 1.0]"));
+    assert_names(&e, "domain.size", "expected 2 lengths");
+    let e = error_of(&two_d("[boundary]\nz = \"pec\""));
+    assert_names(&e, "boundary.z", "no z axis");
+    let e = error_of(&two_d(
+        "[[probe]]\ncomponent = \"Ex\"\nposition = [0.5, 0.5, 0.5]",
+    ));
+    assert_names(&e, "probe[0].component", "not part of polarization `tmz`");
+    let e = error_of(&two_d("[output]\nslice = { axis = \"z\", position = 0.5 }"));
+    assert_names(&e, "output.slice.axis", "not an axis");
+}
+
+#[test]
+fn a_slice_outside_the_box_is_refused() {
+    let e = error_of(&scene_3d(
+        "",
+        "[output]\nslice = { axis = \"z\", position = 1.5 }",
+    ));
+    assert_names(&e, "output.slice.position", "outside the domain");
+    let e = error_of(&scene_3d(
+        "",
+        "[output]\nslice = { axis = \"w\", position = 0.5 }",
+    ));
+    assert_names(&e, "output.slice.axis", "not an axis");
+}
+
+#[test]
+fn a_3d_size_above_the_memory_limit_is_refused_before_allocating() {
+    // 294³ cells at 0.0034 m (153 M unknowns) against a 2 GB limit.
+    sph_op::memory::set_memory_limit(2_000_000_000);
+    let text = scene_3d("", "").replace("dx = 0.1", "dx = 0.0034");
+    let e = error_of(&text);
+    sph_op::memory::set_memory_limit(0);
+    let msg = e.to_string();
+    assert!(msg.contains("domain.dx") && msg.contains("GB"), "{msg}");
+}
