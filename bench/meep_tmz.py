@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Time MEEP's 2-D TMz (Ez, Hx, Hy) FDTD stepping on an N x N cell, no PML.
+"""Time MEEP's 2-D TMz (Ez, Hx, Hy) FDTD stepping on an N x N cell, or (--dim 3) its 3-D
+stepping (all six components) on an N x N x N cell, no PML.
 
 Interpreter: MEEP comes from Debian's python3-meep, which is built for the system
 interpreter, so run this with /usr/bin/python3 (Debian 12: Python 3.11.2, meep 1.25.0),
@@ -22,9 +23,10 @@ call costs about a microsecond, negligible next to an N^2 update) or, with
 Output: one JSON line with the median of the R blocks and
 cell_steps_per_s = N^2 * K / median_s ("cell_steps_per_s_best" uses the fastest block:
 the better estimate when other jobs share the machine; "load_avg_1min" says whether they
-did). Each Yee cell holds three unknowns (Ez, Hx, Hy),
-so the comparable sph-op figure is unknown_steps_per_s / 3 (also printed here as
-unknown_steps_per_s = 3 N^2 K / median_s).
+did). Each 2-D Yee cell holds three unknowns (Ez, Hx, Hy), a 3-D one six, so the
+comparable sph-op figure is its unknown_steps_per_s / 3 (or / 6; also printed here as
+unknown_steps_per_s = 3 N^2 K / median_s, or 6 N^3 K / median_s). With --dim 3,
+cell_steps_per_s counts N^3 cells per step.
 
 MPI: run under `mpirun -np P` (Debian's python3-meep-mpi-default with openmpi-bin) to
 step on P ranks; MEEP splits the cell into P chunks. Each block's wall time is the
@@ -78,6 +80,7 @@ def openmp_status():
 def main():
     ap = argparse.ArgumentParser(description="Time MEEP 2-D TMz stepping on an N x N cell (no PML).")
     ap.add_argument("--n", type=int, required=True, help="pixels per side")
+    ap.add_argument("--dim", type=int, choices=(2, 3), default=2, help="2 (TMz) or 3 (default 2)")
     ap.add_argument("--steps", type=int, required=True, help="time steps per timed block (K)")
     ap.add_argument("--repeat", type=int, default=3, help="timed blocks (R, default 3)")
     ap.add_argument("--warmup", type=int, default=20, help="untimed steps first (default 20)")
@@ -97,11 +100,11 @@ def main():
     fcen = res / 20.0
     src = mp.Source(mp.GaussianSource(frequency=fcen, fwidth=fcen), component=mp.Ez, center=mp.Vector3())
     sim = mp.Simulation(
-        cell_size=mp.Vector3(size, size, 0),
+        cell_size=mp.Vector3(size, size, size if args.dim == 3 else 0),
         resolution=res,
         sources=[src],
         boundary_layers=[],
-        dimensions=2,
+        dimensions=args.dim,
     )
     t_init = time.perf_counter()
     sim.init_sim()
@@ -132,7 +135,8 @@ def main():
         if done != args.steps:
             raise SystemExit(f"MEEP took {done} steps in a block, expected {args.steps}")
     med = statistics.median(walls)
-    cells = args.n * args.n
+    cells = args.n ** args.dim
+    components = 6 if args.dim == 3 else 3
     meep_omp, omp_runtimes, meep_libs = openmp_status()
     peak_rss = mp.sum_to_all(float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) * 1024.0)
     init_s = mp.max_to_all(init_s)
@@ -140,6 +144,7 @@ def main():
         return
     out = {
         "n": args.n,
+        "dim": args.dim,
         "steps": args.steps,
         "repeat": args.repeat,
         "median_s": med,
@@ -147,7 +152,7 @@ def main():
         "all_s": walls,
         "cell_steps_per_s": cells * args.steps / med,
         "cell_steps_per_s_best": cells * args.steps / min(walls),
-        "unknown_steps_per_s": 3 * cells * args.steps / med,
+        "unknown_steps_per_s": components * cells * args.steps / med,
         "ns_per_cell_step": med / (cells * args.steps) * 1e9,
         "meep_version": mp.__version__,
         "threads": 1 if meep_omp is False else "libmeep uses OpenMP: OMP_NUM_THREADS or all cores",

@@ -129,6 +129,20 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             storage: "csr".into(),
         });
     }
+    // 3-D Yee cubes (six components), nearest neighbours: the 200³ (48 M unknowns)
+    // case is the scale target of the 3-D solver.
+    let cubes: &[usize] = if quick { &[40] } else { &[100, 200] };
+    for &n in cubes {
+        out.push(Case {
+            name: format!("3d-{n}-nearest"),
+            polarization: Polarization::ThreeD,
+            cells: vec![n, n, n],
+            kernel: cubic,
+            b_over_dx: nearest(cubic, Layout::Yee, 3)?,
+            width: "nearest".into(),
+            storage: "csr".into(),
+        });
+    }
     // Stencil storage on every case; f32 and the dictionary on the second 2-D size
     // (1000², or 400² with `quick`).
     let largest = sizes[sizes.len().min(2) - 1];

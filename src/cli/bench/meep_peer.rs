@@ -1,6 +1,6 @@
-//! MEEP as the peer on the nearest-neighbour TMz cases: `bench/meep_tmz.py` on one
-//! process and on two MPI ranks (`mpirun -np 2`), against the CSR and the stencil
-//! storage of sph-op measured in the same `sph-op bench` run.
+//! MEEP as the peer on the nearest-neighbour TMz and 3-D cases: `bench/meep_tmz.py`
+//! (`--dim 2` or `3`) on one process and on two MPI ranks (`mpirun -np 2`), against
+//! the CSR and the stencil storage of sph-op measured in the same `sph-op bench` run.
 //!
 //! The bench installs nothing: without an interpreter that imports meep, or without
 //! `mpirun`, the comparison says what is missing and how to get it.
@@ -28,6 +28,8 @@ struct MeepLine {
 /// MEEP on `ranks` processes against sph-op on the same grid.
 #[derive(Debug, Clone, Serialize)]
 pub struct MeepRun {
+    /// Dimension of the grid (2: TMz, 3: all six components).
+    pub dim: usize,
     /// Cells per side.
     pub n: usize,
     /// MPI ranks (1: plain process, no mpirun).
@@ -42,7 +44,8 @@ pub struct MeepRun {
     pub meep_peak_rss_bytes: Option<f64>,
     /// 1-minute load average when MEEP finished.
     pub load_avg_1min: f64,
-    /// sph-op CSR cell-steps per second ((n+1)² Ez particles per step).
+    /// sph-op CSR cell-steps per second ((n+1)² Ez particles per step in 2-D; in 3-D
+    /// the unknowns over 6, the particles of one component).
     pub csr_cell_steps_per_s: f64,
     /// sph-op stencil-storage cell-steps per second, when that case ran.
     pub stencil_cell_steps_per_s: Option<f64>,
@@ -81,9 +84,11 @@ fn meep_interpreter(a: &BenchArgs) -> Option<String> {
     })
 }
 
-/// An sph-op case of the bench run: (n, storage, s/step, peak RSS).
+/// An sph-op case of the bench run: (dim, n, cells, storage, s/step, peak RSS).
 struct OurCase {
+    dim: usize,
     n: usize,
+    cells: f64,
     storage: String,
     seconds_per_step: f64,
     peak_rss: Option<f64>,
@@ -94,11 +99,22 @@ fn our_cases(results: &[serde_json::Value]) -> Vec<OurCase> {
         .iter()
         .map(|v| &v["result"])
         .filter(|r| {
-            r["case"]["width"] == "nearest"
-                && r["case"]["cells"].as_array().map(|c| c.len()) == Some(2)
+            let dim = r["case"]["cells"].as_array().map_or(0, |c| c.len());
+            r["case"]["width"] == "nearest" && (dim == 2 || dim == 3)
         })
-        .map(|r| OurCase {
-            n: r["case"]["cells"][0].as_u64().unwrap_or(0) as usize,
+        .map(|r| {
+            let dim = r["case"]["cells"].as_array().map_or(0, |c| c.len());
+            let n = r["case"]["cells"][0].as_u64().unwrap_or(0) as usize;
+            (r, dim, n)
+        })
+        .map(|(r, dim, n)| OurCase {
+            dim,
+            n,
+            cells: if dim == 2 {
+                ((n + 1) * (n + 1)) as f64
+            } else {
+                r["unknowns"].as_f64().unwrap_or(f64::NAN) / 6.0
+            },
             storage: r["case"]["storage"].as_str().unwrap_or("?").to_string(),
             seconds_per_step: r["throughput"]["seconds_per_step"]
                 .as_f64()
@@ -113,6 +129,7 @@ fn run_script(
     py: &str,
     script: &Path,
     ranks: usize,
+    dim: usize,
     n: usize,
     steps: usize,
     repeats: usize,
@@ -129,6 +146,8 @@ fn run_script(
         c
     };
     cmd.arg(script).args([
+        "--dim",
+        &dim.to_string(),
         "--n",
         &n.to_string(),
         "--steps",
@@ -152,7 +171,7 @@ fn run_script(
     serde_json::from_str(line).map_err(|e| format!("bad MEEP output: {e}"))
 }
 
-/// MEEP on the same 2-D grids as the nearest-neighbour TMz CSR cases, on 1 and 2
+/// MEEP on the same grids as the nearest-neighbour TMz and 3-D CSR cases, on 1 and 2
 /// ranks.
 pub(super) fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> MeepComparison {
     let script = super::script_path("meep_tmz.py");
@@ -173,26 +192,34 @@ pub(super) fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> MeepCom
     };
     let ours = our_cases(results);
     for csr in ours.iter().filter(|c| c.storage == "csr") {
-        let stencil = ours.iter().find(|c| c.n == csr.n && c.storage == "stencil");
-        let cells = ((csr.n + 1) * (csr.n + 1)) as f64;
+        let stencil = ours
+            .iter()
+            .find(|c| c.dim == csr.dim && c.n == csr.n && c.storage == "stencil");
+        let cells = csr.cells;
+        let label = if csr.dim == 2 {
+            format!("TMz {}²", csr.n)
+        } else {
+            format!("3-D {}³", csr.n)
+        };
         // About 0.5 s per block at 300 M cell-steps/s, at least 10 steps.
         let steps = ((1.5e8 / cells) as usize).clamp(10, 1000);
         for ranks in [1, 2] {
             if !a.json {
-                eprintln!("bench: MEEP TMz {}² on {ranks} rank(s) ...", csr.n);
+                eprintln!("bench: MEEP {label} on {ranks} rank(s) ...");
             }
-            match run_script(&py, &script, ranks, csr.n, steps, a.repeats) {
+            match run_script(&py, &script, ranks, csr.dim, csr.n, steps, a.repeats) {
                 Ok(raw) => {
                     let m: MeepLine = match serde_json::from_value(raw.clone()) {
                         Ok(m) => m,
                         Err(e) => {
-                            out.skipped.push(format!("{}² {ranks} ranks: {e}", csr.n));
+                            out.skipped.push(format!("{label} {ranks} ranks: {e}"));
                             continue;
                         }
                     };
                     let ours_csr = cells / csr.seconds_per_step;
                     let ours_st = stencil.map(|s| cells / s.seconds_per_step);
                     out.runs.push(MeepRun {
+                        dim: csr.dim,
                         n: csr.n,
                         ranks,
                         meep_cell_steps_per_s: m.cell_steps_per_s,
@@ -208,7 +235,7 @@ pub(super) fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> MeepCom
                         raw,
                     });
                 }
-                Err(e) => out.skipped.push(format!("{}² {ranks} ranks: {e}", csr.n)),
+                Err(e) => out.skipped.push(format!("{label} {ranks} ranks: {e}")),
             }
         }
     }

@@ -106,9 +106,13 @@ pub(super) fn print_table(r: &serde_json::Value) {
     }
     for m in r["meep"]["runs"].as_array().into_iter().flatten() {
         let mb = |v: &serde_json::Value| f(v) / 1e6;
+        let grid = if m["dim"] == 3 {
+            format!("3-D {}³", m["n"])
+        } else {
+            format!("TMz {}²", m["n"])
+        };
         println!(
-            "MEEP TMz {}² on {} rank(s): {:.1} M cell-steps/s (best block {:.1}, load {:.1}); sph-op csr {:.1} ({:.2}x), stencil {:.1} ({:.2}x); peak memory MEEP {:.0} MB, sph-op stencil {:.0} MB",
-            m["n"],
+            "MEEP {grid} on {} rank(s): {:.1} M cell-steps/s (best block {:.1}, load {:.1}); sph-op csr {:.1} ({:.2}x), stencil {:.1} ({:.2}x); peak memory MEEP {:.0} MB, sph-op stencil {:.0} MB",
             m["ranks"],
             mb(&m["meep_cell_steps_per_s"]),
             mb(&m["meep_cell_steps_per_s_best"]),
