@@ -276,3 +276,55 @@ fn a_3d_size_above_the_memory_limit_is_refused_before_allocating() {
     let msg = e.to_string();
     assert!(msg.contains("domain.dx") && msg.contains("GB"), "{msg}");
 }
+
+/// The Ricker peak frequency of the dipole scenes: λ = 2 m.
+const F_DIPOLE: f64 = 149_896_229.0;
+
+/// rel. L2 of E against the exact Hertzian dipole (r ≥ λ/2) of a Ricker current
+/// element on Ez at the centre of a 6 m cube (3 λ) at 17 ns, when the pulse peak is
+/// 1.35 m out and its leading tail has not reached the walls, with `ppw` particles per
+/// wavelength at the peak frequency. The element sits on an Ez particle
+/// (z = 3 + Δx/2).
+fn dipole_error(ppw: f64) -> f64 {
+    let dx = C0 / F_DIPOLE / ppw;
+    let scene = format!(
+        r#"
+name = "dipole"
+[domain]
+polarization = "3d"
+size = [6.0, 6.0, 6.0]
+dx = {dx}
+[kernel]
+b = "auto"
+[time]
+duration = 17e-9
+[[source]]
+component = "Ez"
+type = "current"
+position = [3.0, 3.0, {z}]
+profile = {{ kind = "ricker", frequency = {F_DIPOLE} }}
+[reference]
+kind = "dipole"
+min_radius = 1.0
+"#,
+        z = 3.0 + dx / 2.0
+    );
+    let scene = parse_scene(&scene, "<dipole>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("dipole builds");
+    let steps = sim.steps;
+    for _ in 0..steps {
+        sim.stepper.step().expect("stable");
+    }
+    let (err, name) = sim.error_now().expect("particles to compare");
+    assert_eq!(name, "E");
+    err.rel_l2
+}
+
+#[test]
+fn hertzian_dipole_converges_at_second_order() {
+    let (coarse, fine) = (dipole_error(8.0), dipole_error(16.0));
+    let order = (coarse / fine).log2();
+    println!("dipole rel. L2 of E: 8 ppw {coarse:.4e}, 16 ppw {fine:.4e}, order {order:.2}");
+    assert!(order >= 1.8, "order {order}");
+    assert!(fine < 0.1, "16 ppw error {fine}");
+}

@@ -454,6 +454,11 @@ pub enum ReferenceKind {
     /// frequency, over the annulus r ∈ [a, a + λ0] and the inside r < a
     /// ([`crate::reference::MieCylinder`]).
     MieCylinder,
+    /// The exact field of a Hertzian dipole (3-D): the first source, of type
+    /// `current`, as a point current element along its component's axis — electric
+    /// on an E component, magnetic on an H component
+    /// ([`crate::reference::HertzianDipole`]). Compared on all of E by default.
+    Dipole,
 }
 
 /// `[reference]`.
@@ -462,7 +467,9 @@ pub enum ReferenceKind {
 pub struct ReferenceSpec {
     /// Which solution.
     pub kind: ReferenceKind,
-    /// Compared component (default: Ex in 1-D, Ez in TMz, Hz in TEz).
+    /// Compared component (default: Ex in 1-D, Ez in TMz and 3-D, Hz in TEz; `E` for
+    /// a dipole), or `E` / `H` for the whole vector field: the error is then one rel.
+    /// L2 over the particles of every E (H) component.
     #[serde(default)]
     pub component: Option<String>,
     /// Particles closer than this to the source are left out of the error (m,

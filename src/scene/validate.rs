@@ -394,7 +394,9 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     }
     if let Some(r) = &scene.reference {
         if let Some(c) = &r.component {
-            component_of(c, pol, "reference.component")?;
+            if c != "E" && c != "H" {
+                component_of(c, pol, "reference.component")?;
+            }
         }
         if !(r.min_radius.is_finite() && r.min_radius >= 0.0) {
             return Err(Error::scene("reference.min_radius", "must be ≥ 0"));
@@ -440,6 +442,10 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
             ReferenceKind::RegionFormula => need(
                 first.is_some_and(|s| s.kind == SourceKind::Region),
                 "region_formula needs a first source of type \"region\"",
+            )?,
+            ReferenceKind::Dipole => need(
+                dim == 3 && first.is_some_and(|s| s.kind == SourceKind::Current),
+                "dipole needs a 3-D scene whose first source is of type \"current\"",
             )?,
             ReferenceKind::MieCylinder => need(
                 dim == 2

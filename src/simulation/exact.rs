@@ -4,7 +4,7 @@ use super::drives::nearest_entry;
 use crate::error::{Error, Result};
 use crate::maxwell::CurlOperators;
 use crate::particles::{Arrangement, Component, Polarization};
-use crate::reference::{HardSource1d, LineCurrent2d, MagneticLineCurrent2d};
+use crate::reference::{DipoleKind, HardSource1d, HertzianDipole, LineCurrent2d, MagneticLineCurrent2d};
 use crate::scene::{component_of, ReferenceKind, Scene, SpatialLaw};
 use crate::source::TimeProfile;
 use crate::units::{C0, ETA0};
@@ -29,6 +29,8 @@ pub enum ExactSolution {
     LineCurrent(LineCurrent2d<TimeProfile>),
     /// Magnetic line current (TEz).
     MagneticLineCurrent(MagneticLineCurrent2d<TimeProfile>),
+    /// Electric or magnetic Hertzian dipole (3-D).
+    Dipole(Box<HertzianDipole<TimeProfile>>),
     /// `A(r) s(t − r/c)` around `center`.
     RegionFormula {
         /// Centre.
@@ -48,12 +50,13 @@ pub enum ExactSolution {
 
 impl ExactSolution {
     /// The reference of `scene` (None if it names none), anchored at the particle the
-    /// source acts on.
+    /// source acts on, with the components it is compared on (one, or every E or H
+    /// component for `reference.component = "E"` / `"H"`).
     pub fn from_scene(
         scene: &Scene,
         arr: &Arrangement,
         ops: &CurlOperators,
-    ) -> Result<Option<(ExactSolution, Component)>> {
+    ) -> Result<Option<(ExactSolution, Vec<Component>)>> {
         let Some(r) = &scene.reference else {
             return Ok(None);
         };
@@ -64,13 +67,16 @@ impl ExactSolution {
             ));
         }
         let pol = scene.domain.polarization;
-        let component = match &r.component {
-            Some(c) => component_of(c, pol, "reference.component")?,
-            None => match pol {
-                Polarization::OneD => Component::Ex,
-                Polarization::TMz | Polarization::ThreeD => Component::Ez,
-                Polarization::TEz => Component::Hz,
-            },
+        let default = match (r.kind, pol) {
+            (ReferenceKind::Dipole, _) => "E",
+            (_, Polarization::OneD) => "Ex",
+            (_, Polarization::TMz | Polarization::ThreeD) => "Ez",
+            (_, Polarization::TEz) => "Hz",
+        };
+        let components = match r.component.as_deref().unwrap_or(default) {
+            "E" => pol.e_components().to_vec(),
+            "H" => pol.h_components().to_vec(),
+            c => vec![component_of(c, pol, "reference.component")?],
         };
         let anchor = |k: usize| -> Result<Vec<f64>> {
             let s = &scene.sources[k];
@@ -114,6 +120,31 @@ impl ExactSolution {
                     }
                 }
             }
+            ReferenceKind::Dipole => {
+                let p = anchor(0)?;
+                let s = &scene.sources[0];
+                let src = component_of(&s.component, pol, "source[0].component")?;
+                let kind = if src.is_electric() {
+                    DipoleKind::Electric
+                } else {
+                    DipoleKind::Magnetic
+                };
+                let axis = match src {
+                    Component::Ex | Component::Hx => 0,
+                    Component::Ey | Component::Hy => 1,
+                    Component::Ez | Component::Hz => 2,
+                };
+                let dipole = HertzianDipole::new(
+                    kind,
+                    [p[0], p[1], p[2]],
+                    axis,
+                    s.profile.clone(),
+                    crate::units::EPS0,
+                    crate::units::MU0,
+                )
+                .map_err(|e| Error::scene("reference.kind", e.to_string()))?;
+                ExactSolution::Dipole(Box::new(dipole))
+            }
             ReferenceKind::RegionFormula => {
                 let s = &scene.sources[0];
                 ExactSolution::RegionFormula {
@@ -126,7 +157,7 @@ impl ExactSolution {
                 }
             }
         };
-        Ok(Some((exact, component)))
+        Ok(Some((exact, components)))
     }
 
     /// Source point the radii of the error mask are measured from.
@@ -136,6 +167,7 @@ impl ExactSolution {
             ExactSolution::Pulse1d { center, .. } => vec![*center],
             ExactSolution::LineCurrent(l) => vec![l.x0, l.y0],
             ExactSolution::MagneticLineCurrent(l) => vec![l.x0, l.y0],
+            ExactSolution::Dipole(d) => d.position().to_vec(),
             ExactSolution::RegionFormula { center, .. } => center.clone(),
         }
     }
@@ -174,6 +206,18 @@ impl ExactSolution {
                 Ey => l.ey(p[0], p[1], t),
                 _ => f64::NAN,
             },
+            ExactSolution::Dipole(d) => {
+                let x = [p[0], p[1], p[2]];
+                let (field, axis) = match c {
+                    Ex => (d.e(x, t), 0),
+                    Ey => (d.e(x, t), 1),
+                    Ez => (d.e(x, t), 2),
+                    Hx => (d.h(x, t), 0),
+                    Hy => (d.h(x, t), 1),
+                    Hz => (d.h(x, t), 2),
+                };
+                field[axis]
+            }
             ExactSolution::RegionFormula {
                 center,
                 law,

@@ -70,53 +70,69 @@ pub struct Simulation {
     pub incident: Option<IncidentWave>,
     /// Running DFTs of the `[[dft]]` tables.
     pub dft: DftAccumulator,
-    pub(super) exact: Option<(ExactSolution, Component)>,
+    pub(super) exact: Option<(ExactSolution, Vec<Component>)>,
     pub(super) drives_end: f64,
     pub(super) build_seconds: f64,
 }
 
 impl Simulation {
-    /// Error of the current fields against the scene's reference, over particles of
-    /// the reference component inside the `[reference]` radii.
-    pub fn error_now(&self) -> Option<(ErrorReport, Component)> {
-        let (exact, c) = self.exact.as_ref()?;
+    /// Error of the current fields against the scene's reference, over the particles
+    /// of the reference components inside the `[reference]` radii (one rel. L2 over
+    /// all of them when the reference is a vector field), with the name of what was
+    /// compared (`Ez`, or `E` for every E component).
+    pub fn error_now(&self) -> Option<(ErrorReport, String)> {
+        let (exact, comps) = self.exact.as_ref()?;
         let r = self.scene.reference.as_ref()?;
         let ops = self.stepper.operators();
-        let blk = ops.block(*c)?;
-        let set = &self.arrangement.sets[blk.set];
-        let t = if c.is_electric() {
-            self.stepper.time_e()
-        } else {
-            self.stepper.time_h()
-        };
-        let field = if c.is_electric() {
-            self.stepper.e()
-        } else {
-            self.stepper.h()
-        };
         let center = exact.center();
-        let dim = set.dim();
         let rmax = r.max_radius.unwrap_or(f64::INFINITY);
-        let pairs: Vec<(f64, f64)> = (0..set.len())
-            .into_par_iter()
-            .filter_map(|i| {
-                let p = set.position(i);
-                let rad = (0..dim)
-                    .map(|a| (p[a] - center[a]).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                if rad < r.min_radius || rad > rmax {
-                    return None;
-                }
-                Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
-            })
-            .collect();
-        if pairs.is_empty() {
+        let mut num = Vec::new();
+        let mut ex = Vec::new();
+        for c in comps {
+            let blk = ops.block(*c)?;
+            let set = &self.arrangement.sets[blk.set];
+            let (t, field) = if c.is_electric() {
+                (self.stepper.time_e(), self.stepper.e())
+            } else {
+                (self.stepper.time_h(), self.stepper.h())
+            };
+            let dim = set.dim();
+            let pairs: Vec<(f64, f64)> = (0..set.len())
+                .into_par_iter()
+                .filter_map(|i| {
+                    let p = set.position(i);
+                    let rad = (0..dim)
+                        .map(|a| (p[a] - center[a]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    if rad < r.min_radius || rad > rmax {
+                        return None;
+                    }
+                    Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
+                })
+                .collect();
+            for (a, b) in pairs {
+                num.push(a);
+                ex.push(b);
+            }
+        }
+        if num.is_empty() {
             // No particle to compare: no score rather than a perfect one.
             return None;
         }
-        let (num, ex): (Vec<f64>, Vec<f64>) = pairs.into_iter().unzip();
-        Some((ErrorReport::new(&num, &ex), *c))
+        let pol = self.scene.domain.polarization;
+        let name = if comps.len() > 1 && comps[..] == *pol.e_components() {
+            "E".to_string()
+        } else if comps.len() > 1 && comps[..] == *pol.h_components() {
+            "H".to_string()
+        } else {
+            comps
+                .iter()
+                .map(|c| c.name())
+                .collect::<Vec<_>>()
+                .join("+")
+        };
+        Some((ErrorReport::new(&num, &ex), name))
     }
 
     /// Components written in snapshots.
@@ -420,7 +436,7 @@ impl Simulation {
             build_s: self.build_seconds,
             step_s,
             energy_drift,
-            error_component: error.as_ref().map(|(_, c)| c.name().to_string()),
+            error_component: error.as_ref().map(|(_, c)| c.clone()),
             error: error.map(|(e, _)| e),
             probe_phase,
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
@@ -448,10 +464,10 @@ impl Simulation {
 
     /// Whether the summary reports a phase error for `p` (so its samples are kept).
     fn wants_phase(&self, p: &Probe) -> bool {
-        let Some((_, c)) = &self.exact else {
+        let Some((_, cs)) = &self.exact else {
             return false;
         };
-        p.component == *c
+        cs.contains(&p.component)
             && self
                 .scene
                 .sources
@@ -462,7 +478,7 @@ impl Simulation {
 
     /// Phase errors of the probes that record the reference component.
     fn probe_phases(&self, records: &[ProbeRecord]) -> Vec<ProbePhase> {
-        let Some((exact, c)) = &self.exact else {
+        let Some((exact, cs)) = &self.exact else {
             return Vec::new();
         };
         let Some(f) = self
@@ -476,11 +492,11 @@ impl Simulation {
         self.probes
             .iter()
             .zip(records)
-            .filter(|(p, r)| p.component == *c && r.t.len() >= 3)
+            .filter(|(p, r)| cs.contains(&p.component) && r.t.len() >= 3)
             .filter_map(|(p, r)| {
                 let ex: Vec<f64> =
                     r.t.iter()
-                        .map(|&t| exact.value(*c, &p.position, t))
+                        .map(|&t| exact.value(p.component, &p.position, t))
                         .collect();
                 crate::metrics::phase_error(&r.t, &r.v, &ex, f)
                     .ok()

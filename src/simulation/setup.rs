@@ -129,7 +129,9 @@ impl Simulation {
         }
         let exact = ExactSolution::from_scene(&scene, &arrangement, &operators)?;
         if let Some((ex, c)) = &exact {
-            check_reference_window(&scene, &arrangement, &operators, ex, *c)?;
+            for &c in c {
+                check_reference_window(&scene, &arrangement, &operators, ex, c)?;
+            }
         }
         let dft = DftAccumulator::new(&scene, &operators, incident.clone())?;
         let loss = materials.as_ref().map(|m| {
