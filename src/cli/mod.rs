@@ -6,6 +6,7 @@ mod check;
 mod dispersion;
 mod export;
 mod plot;
+mod resonances;
 mod scan;
 mod step;
 mod stress;
@@ -51,6 +52,9 @@ enum Command {
     Dispersion(dispersion::DispersionArgs),
     /// A PNG of one snapshot of a run folder (2-D, or 3-D with `output.slice`).
     Plot(plot::PlotArgs),
+    /// Resonant frequencies, decay rates and Q of a probe record (`probes.csv`) by the
+    /// matrix pencil method.
+    Resonances(resonances::ResonancesArgs),
 }
 
 /// Runs the parsed command.
@@ -69,5 +73,6 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Dispersion(a) => dispersion::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Resonances(a) => resonances::run(a),
     }
 }

@@ -4,7 +4,9 @@ use super::drives::nearest_entry;
 use crate::error::{Error, Result};
 use crate::maxwell::CurlOperators;
 use crate::particles::{Arrangement, Component, Polarization};
-use crate::reference::{DipoleKind, HardSource1d, HertzianDipole, LineCurrent2d, MagneticLineCurrent2d};
+use crate::reference::{
+    DipoleKind, HardSource1d, HertzianDipole, LineCurrent2d, MagneticLineCurrent2d,
+};
 use crate::scene::{component_of, ReferenceKind, Scene, SpatialLaw};
 use crate::source::TimeProfile;
 use crate::units::{C0, ETA0};

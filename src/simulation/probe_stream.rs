@@ -6,6 +6,16 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+/// `s` as one CSV field: quoted, with quotes doubled, when it holds `,`, `"` or a line
+/// break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 /// The open probe file.
 pub struct ProbeStream {
     w: BufWriter<File>,
@@ -15,7 +25,8 @@ pub struct ProbeStream {
 
 impl ProbeStream {
     /// Creates `path` (which must not exist) with the header
-    /// `step,t_NAME,NAME,...`.
+    /// `step,t_NAME,NAME,...`; a name holding a comma, a quote or a line break (the
+    /// default names `Ez@[x, y]` do) is quoted as RFC 4180 says, `"Ez@[1.0, 2.0]"`.
     pub fn create(path: &Path, names: &[String]) -> Result<ProbeStream> {
         let file = std::fs::OpenOptions::new()
             .write(true)
@@ -29,7 +40,11 @@ impl ProbeStream {
         };
         let mut head = String::from("step");
         for n in names {
-            head.push_str(&format!(",t_{n},{n}"));
+            head.push_str(&format!(
+                ",{},{}",
+                csv_field(&format!("t_{n}")),
+                csv_field(n)
+            ));
         }
         head.push('\n');
         s.w.write_all(head.as_bytes())

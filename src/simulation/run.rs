@@ -126,11 +126,7 @@ impl Simulation {
         } else if comps.len() > 1 && comps[..] == *pol.h_components() {
             "H".to_string()
         } else {
-            comps
-                .iter()
-                .map(|c| c.name())
-                .collect::<Vec<_>>()
-                .join("+")
+            comps.iter().map(|c| c.name()).collect::<Vec<_>>().join("+")
         };
         Some((ErrorReport::new(&num, &ex), name))
     }
