@@ -328,3 +328,151 @@ fn hertzian_dipole_converges_at_second_order() {
     assert!(order >= 1.8, "order {order}");
     assert!(fine < 0.1, "16 ppw error {fine}");
 }
+
+fn sph_op() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_sph-op"))
+}
+
+/// `sph-op step` on a 3-D scene with `output.slice`, then `sph-op plot` and
+/// `sph-op resonances` on its folder; bad arguments give one error line and exit 2.
+#[test]
+fn slice_plot_and_resonances_from_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("sph_op_three_d_cli_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("s.toml");
+    std::fs::write(
+        &scene,
+        r#"
+name = "s"
+[domain]
+polarization = "3d"
+size = [1.0, 1.0, 1.0]
+dx = 0.05
+[time]
+steps = 120
+[[source]]
+component = "Ez"
+type = "current"
+position = [0.5, 0.5, 0.525]
+profile = { kind = "ricker", frequency = 6e8 }
+[[probe]]
+component = "Ez"
+position = [0.7, 0.6, 0.525]
+[output]
+components = ["Ez"]
+slice = { axis = "z", position = 0.5 }
+"#,
+    )
+    .unwrap();
+    let out = dir.join("run");
+    let st = sph_op()
+        .args(["step", "-q"])
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    // The slice holds the one Ez layer nearest to z = 0.5 (Ez sits at (k + ½) Δx):
+    // 21 × 21 particles, all at z = 0.475.
+    let (shape, xyz) = sph_op::io::read_npy_f64(&out.join("coords_Ez.npy")).unwrap();
+    assert_eq!(shape, vec![441, 3]);
+    assert!(xyz.chunks(3).all(|p| (p[2] - 0.475).abs() < 1e-12));
+    let (s, _) = sph_op::io::read_npy_f64(&out.join("snapshots/Ez_000120.npy")).unwrap();
+    assert_eq!(s, vec![441]);
+    let png = dir.join("ez.png");
+    let o = sph_op()
+        .arg("plot")
+        .arg(&out)
+        .args(["--component", "Ez", "-o"])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(&png).unwrap().starts_with(b"\x89PNG"));
+    let o = sph_op()
+        .arg("plot")
+        .arg(&out)
+        .args(["--component", "Hx"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--component") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    // The probe header quotes its comma-holding default name; resonances reads it.
+    let probes = std::fs::read_to_string(out.join("probes.csv")).unwrap();
+    assert!(probes.starts_with("step,\"t_Ez@[0.7, 0.6, 0.525]\",\"Ez@[0.7, 0.6, 0.525]\""));
+    let o = sph_op()
+        .arg("resonances")
+        .arg(out.join("probes.csv"))
+        .args(["--probe", "Ez@[0.7, 0.6, 0.525]", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["samples"], 120);
+    let o = sph_op()
+        .arg("resonances")
+        .arg(out.join("probes.csv"))
+        .args(["--probe", "Hz@nowhere"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--probe"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The largest |E − E_exact| over the ball r ∈ [λ/2, 2.4 m] of an 8 m cube at 10 ppw
+/// at 31 ns, with `boundary` faces: the outgoing pulse (peak 5.6 m out) has left the
+/// ball, which a pulse reflected at the faces (4 m out) re-enters at about that time.
+/// With 8 layers the PML is the outer 1.6 m, so the ball lies in the free interior.
+fn dipole_after_the_faces(boundary: &str) -> f64 {
+    let dx = C0 / F_DIPOLE / 10.0;
+    let scene = format!(
+        r#"
+name = "dipole_faces"
+[domain]
+polarization = "3d"
+size = [8.0, 8.0, 8.0]
+dx = {dx}
+{boundary}
+[time]
+duration = 31e-9
+[[source]]
+component = "Ez"
+type = "current"
+position = [4.0, 4.0, {z}]
+profile = {{ kind = "ricker", frequency = {F_DIPOLE} }}
+[reference]
+kind = "dipole"
+min_radius = 1.0
+max_radius = 2.4
+"#,
+        z = 4.0 + dx / 2.0
+    );
+    let scene = parse_scene(&scene, "<dipole>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("dipole builds");
+    for _ in 0..sim.steps {
+        sim.stepper.step().expect("stable");
+    }
+    sim.error_now().expect("particles to compare").0.max_abs
+}
+
+/// The CPML absorbs in 3-D: after the pulse has left the ball, the field the faces
+/// return is 30× smaller with 8 PML layers than with bare (truncated) faces.
+#[test]
+fn three_d_pml_absorbs_what_bare_faces_reflect() {
+    let bare = dipole_after_the_faces("");
+    let pml = dipole_after_the_faces(
+        "[boundary]\nx = \"pml\"\ny = \"pml\"\nz = \"pml\"\n[boundary.pml]\nlayers = 8",
+    );
+    println!(
+        "dipole after the faces, max |E − E_exact| in 1 ≤ r ≤ 2.4 m at 31 ns: bare faces \
+         {bare:.3e} V/m, 8-layer PML {pml:.3e} V/m"
+    );
+    assert!(pml * 30.0 < bare, "bare {bare:e}, pml {pml:e}");
+}
