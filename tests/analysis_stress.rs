@@ -95,6 +95,9 @@ fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
         (Polarization::OneD, Layout::Staggered, vec![60], 0.92),
         (Polarization::TMz, Layout::Yee, vec![12, 12], 1.2),
         (Polarization::TMz, Layout::Collocated, vec![12, 12], 0.6),
+        // 3-D Yee: nearest neighbours (the first (9) root) and the second root.
+        (Polarization::ThreeD, Layout::Yee, vec![5, 5, 5], 0.270183),
+        (Polarization::ThreeD, Layout::Yee, vec![4, 4, 4], 0.918673),
     ] {
         let m = lattice_model(pol, layout, &cells, b);
         let (ew, hw) = m.energy_weights();
@@ -107,7 +110,13 @@ fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
         assert_certified(est.dt_max, exact, &format!("{layout:?} b = {b}"));
         assert!(spec.amplification(0.999 * exact) < 1.0 + 1e-9);
         assert!(spec.amplification(1.001 * exact) > 1.01);
-        // The general (Schur) path gives the same spectrum.
+        // The general (Schur) path gives the same spectrum. Not checked in 3-D: on
+        // these sets it returns no spectrum (its K has the gradient fields as a null
+        // space of dimension ~ the particle count); skew-adjoint 3-D pairs take the
+        // symmetric path checked above.
+        if pol == Polarization::ThreeD {
+            continue;
+        }
         let mut ops = m.operators.clone();
         // A uniform rescaling of C_HE keeps the spectrum real but puts the defect
         // (1e-8) above the skew tolerance, so the Schur path is taken.
