@@ -476,3 +476,39 @@ fn three_d_pml_absorbs_what_bare_faces_reflect() {
     );
     assert!(pml * 30.0 < bare, "bare {bare:e}, pml {pml:e}");
 }
+
+/// The global skew-compatible correction on a jittered 3-D set: both directions exact
+/// for constants and linear fields on the constrained rows and columns, the pair
+/// skew-adjoint, the energy conserved after the source.
+#[test]
+fn global_correction_works_in_3d() {
+    let text = r#"
+name = "gc3d"
+[domain]
+polarization = "3d"
+size = [1.0, 1.0, 1.0]
+dx = 0.1
+jitter = 0.1
+[kernel]
+b = 1.2
+correction = "global"
+[time]
+steps = 200
+[[source]]
+component = "Ez"
+type = "current"
+position = [0.5, 0.5, 0.55]
+profile = { kind = "ricker", frequency = 6e8 }
+"#;
+    let scene = parse_scene(text, "<gc3d>", Path::new(".")).expect("scene parses");
+    let mut sim = Simulation::new(scene).expect("builds");
+    let g = sim.global_correction.clone().expect("correction report");
+    println!("3-D global correction: {g:?}");
+    assert_eq!(g.blocks, 6, "six term pairs");
+    assert!(g.constrained_rows > 0 && g.constrained_columns > 0);
+    assert!(g.row_residual < 1e-10 && g.column_residual < 1e-10, "{g:?}");
+    assert!(sim.stability.skew_defect < 1e-12);
+    let summary = sim.run(&Default::default()).expect("runs");
+    let drift = summary.energy_drift.expect("source-free steps");
+    assert!(drift.abs() < 1e-12, "energy drift {drift:e}");
+}
