@@ -240,3 +240,55 @@ fn stencil_runs_cover_most_lattice_rows() {
         assert!(store.matrix_bytes(m) < 0.5 * sph_op::stepper::csr_matrix_bytes(m));
     }
 }
+
+#[test]
+fn stencil_storage_drops_the_csr_it_replaces_and_gives_it_back_bitwise() {
+    let build = |values: &str, active: bool| {
+        let text = SCENE
+            .replace("ACTIVE", if active { "true" } else { "false" })
+            .replace("VALUES", values);
+        Simulation::new(parse_scene(&text, "<test>", Path::new(".")).unwrap()).unwrap()
+    };
+    let csr = build("csr", false);
+    let (ce, ch) = csr.stepper.operator_bytes_held();
+    let [se, sh] = csr.stepper.operator_shapes();
+    // Plain CSR holds its arrays: 12 B per nonzero and 8 B per row pointer.
+    assert_eq!(ce as f64, sph_op::stepper::csr_bytes(se.0, se.2));
+    assert_eq!(ch as f64, sph_op::stepper::csr_bytes(sh.0, sh.2));
+    for active in [false, true] {
+        let mut st = build("stencil", active);
+        let (e, h) = st.stepper.operator_bytes_held();
+        // The scene's memory estimate covers the CSR and the stepping storage built
+        // beside it.
+        let est = sph_op::scene::estimate(
+            &st.scene,
+            st.scene.kernel_kind().unwrap(),
+            st.b_over_dx,
+            None,
+        );
+        assert!(est.bytes >= (ce + ch + e + h) as f64, "{est:?}");
+        // Runs hold 4 B per row plus a dictionary and the edge rows: well under the
+        // CSR, which is no longer held.
+        assert!(
+            4 * e < ce && 4 * h < ch,
+            "active {active}: {e} {h} of {ce} {ch}"
+        );
+        assert_eq!(st.stepper.nnz(), csr.stepper.nnz());
+        st.stepper.step().unwrap();
+        // Rebuilt on request, bitwise, and counted from then on.
+        let (a, b) = (st.stepper.operators(), csr.stepper.operators());
+        for (x, y) in [(&a.c_eh, &b.c_eh), (&a.c_he, &b.c_he)] {
+            assert_eq!(x.indptr().raw_storage(), y.indptr().raw_storage());
+            assert_eq!(x.indices(), y.indices());
+            let bits = |m: &sph_op::operator::SparseMatrix| {
+                m.data().iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+            };
+            assert_eq!(bits(x), bits(y));
+        }
+        assert_eq!(st.stepper.operator_bytes_held(), (e + ce, h + ch));
+        // Switching the storage reuses the rebuilt matrices and holds the CSR again.
+        st.stepper
+            .set_operator_storage(sph_op::stepper::OperatorStorage::Csr);
+        assert_eq!(st.stepper.operator_bytes_held(), (ce, ch));
+    }
+}

@@ -1,7 +1,7 @@
 //! The benchmark cases: lattice scenes of given size and kernel width, assembled and
 //! stepped with random fields.
 
-use super::{peak_rss_bytes, step_throughput, traffic_bytes_per_step, Throughput};
+use super::{peak_rss_bytes, reset_peak_rss, step_throughput, traffic_bytes_per_step, Throughput};
 use crate::error::Result;
 use crate::kernel::KernelKind;
 use crate::maxwell::{assemble_curl, CurlOperators, Medium};
@@ -71,8 +71,17 @@ pub struct CaseResult {
     pub pairs_per_s: f64,
     /// Stepping speed.
     pub throughput: Throughput,
-    /// Peak resident memory of the process (bytes), when run alone in a process.
+    /// Peak resident memory of the process (bytes), when run alone in a process:
+    /// the whole case, assembly included.
     pub peak_rss: Option<u64>,
+    /// Peak resident memory of the stepping phase (bytes): from the end of the build
+    /// (operators assembled, stepping storage chosen, CSR dropped where stencil
+    /// storage holds the rows) through the timed steps, where the platform lets the
+    /// peak be reset.
+    pub stepping_peak_rss: Option<u64>,
+    /// Bytes the stepper's operator storage holds (both operators, see
+    /// [`Stepper::operator_bytes_held`]).
+    pub operator_bytes_held: u64,
     /// Ideal bytes: operators (12 B/nnz + 8 B per row pointer), E and H, particles.
     pub ideal_bytes: u64,
 }
@@ -197,6 +206,7 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
             .sum::<u64>();
     let mut st = Stepper::new(ops, ew, hw);
     st.set_operator_storage(case.storage_mode());
+    let held = st.operator_bytes_held();
     let bytes = traffic_f64 - st.value_bytes_saved();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     st.e_mut()
@@ -207,7 +217,16 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
         .for_each(|v| *v = rng.gen_range(-1.0..1.0) * 2.6e-3);
     // Rough cost at 8 GB/s decides the steps per repeat.
     let steps = ((seconds * 8e9 / bytes) as usize).clamp(3, 2000);
+    let build_peak = peak_rss_bytes();
+    let reset = reset_peak_rss();
     let throughput = step_throughput(&mut st, steps, repeats)?;
+    let stepping_peak = if reset { peak_rss_bytes() } else { None };
+    // The whole-case peak: the larger of the build's and the stepping's.
+    let peak_rss = match (build_peak, stepping_peak) {
+        (Some(b), Some(s)) => Some(b.max(s)),
+        (b, None) if !reset => peak_rss_bytes().or(b),
+        (b, _) => b,
+    };
     Ok(CaseResult {
         case: case.clone(),
         particles: arr.particle_count(),
@@ -218,7 +237,9 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
         assembly_s,
         pairs_per_s: report.stats.pairs as f64 / assembly_s,
         throughput,
-        peak_rss: peak_rss_bytes(),
+        peak_rss,
+        stepping_peak_rss: stepping_peak,
+        operator_bytes_held: (held.0 + held.1) as u64,
         ideal_bytes: ideal,
     })
 }

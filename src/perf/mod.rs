@@ -7,6 +7,8 @@ mod throughput;
 mod triad;
 
 pub use cases::{run_case, safe_dt, standard_cases, Case, CaseResult};
-pub use memory::peak_rss_bytes;
-pub use throughput::{median, step_throughput, traffic_bytes_per_step, Throughput};
+pub use memory::{peak_rss_bytes, reset_peak_rss};
+pub use throughput::{
+    median, step_throughput, traffic_bytes_of, traffic_bytes_per_step, Throughput,
+};
 pub use triad::{triad_bandwidth, TriadResult};

@@ -26,13 +26,16 @@ pub fn median(v: &mut [f64]) -> f64 {
 /// counted, so the model is a lower bound and the GB/s it gives a conservative
 /// figure.
 pub fn traffic_bytes_per_step(ops: &CurlOperators) -> f64 {
-    [&ops.c_eh, &ops.c_he]
+    let shape = |m: &crate::operator::SparseMatrix| (m.rows(), m.cols(), m.nnz());
+    traffic_bytes_of(&[shape(&ops.c_eh), shape(&ops.c_he)])
+}
+
+/// [`traffic_bytes_per_step`] of operators with these `(rows, cols, nnz)`.
+pub fn traffic_bytes_of(shapes: &[(usize, usize, usize)]) -> f64 {
+    shapes
         .iter()
-        .map(|m| {
-            12.0 * m.nnz() as f64
-                + 8.0 * (m.rows() + 1) as f64
-                + 16.0 * m.rows() as f64
-                + 8.0 * m.cols() as f64
+        .map(|&(rows, cols, nnz)| {
+            12.0 * nnz as f64 + 8.0 * (rows + 1) as f64 + 16.0 * rows as f64 + 8.0 * cols as f64
         })
         .sum()
 }
@@ -58,10 +61,9 @@ pub fn step_throughput(
     steps: usize,
     repeats: usize,
 ) -> crate::Result<Throughput> {
-    let ops = st.operators();
-    let unknowns = (ops.e_len() + ops.h_len()) as f64;
-    let nnz = ops.nnz() as f64;
-    let bytes = traffic_bytes_per_step(ops) - st.value_bytes_saved();
+    let unknowns = (st.e().len() + st.h().len()) as f64;
+    let nnz = st.nnz() as f64;
+    let bytes = traffic_bytes_of(&st.operator_shapes()) - st.value_bytes_saved();
     // One untimed step warms caches and page tables.
     st.step()?;
     let mut times = Vec::new();

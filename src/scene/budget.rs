@@ -4,8 +4,10 @@
 //! per row from the kernel's support and b, nonzeros from the number of curl terms.
 //! The bytes are those of the operators (12 B per nonzero), the stepping vectors and
 //! the particles, times the measured peak-to-ideal ratio of assembly (≤ 1.6, README
-//! Performance; 2.5 for the variants that build a second copy of an operator). The
-//! estimate is compared with [`crate::memory::memory_limit`].
+//! Performance; 2.5 for the variants that build a second copy of an operator), or,
+//! if larger, the operators plus the stepping storage built beside them after the
+//! assembly ([`stepping_storage_bytes`]). The estimate is compared with
+//! [`crate::memory::memory_limit`].
 
 use super::Scene;
 use crate::error::Result;
@@ -26,6 +28,24 @@ pub struct SceneEstimate {
     pub nonzeros: f64,
     /// Bytes at the peak.
     pub bytes: f64,
+}
+
+/// Upper bound of what building the stepping storage of operators with `rows` rows
+/// (both operators) and `nonzeros` nonzeros allocates beside their CSR arrays, for
+/// the most demanding storage (stencil runs, `stepper::StencilOperator`; the f32
+/// copy and the value dictionary need less):
+/// - 4 B per row for the value-row starts, 4 B per row for the pieces (16 B each, at
+///   most one run of ≥ 8 rows and one CSR piece per 8 rows);
+/// - 9 B per nonzero for the stored values (8 B: every run row distinct at worst)
+///   and offset patterns (1 B: one pattern per run of ≥ 8 rows);
+/// - the build's maps of distinct value rows and patterns: 9 B per nonzero of key
+///   copies and at most `rows / 8 + 16` entries of each map at 112 B (a 32 B slot,
+///   buckets up to 2.3× the entries, old and new table while it grows), 28 B per row.
+///
+/// The CSR remainder is compacted in place (no second copy), and after the build the
+/// CSR arrays covered by runs are freed.
+pub fn stepping_storage_bytes(rows: f64, nonzeros: f64) -> f64 {
+    36.0 * rows + 18.0 * nonzeros + 2.0 * 16.0 * 112.0
 }
 
 /// Volume of the unit ball in d = 1, 2, 3.
@@ -76,12 +96,14 @@ pub fn estimate(
     } else {
         1.6
     };
-    // 12 B per nonzero and 8 B per row pointer; fields, energy weights, active-set
-    // flags and the Lanczos vectors (≈ 12 f64 per unknown); coordinates and volumes
-    // (4 f64 per particle and set, twice while jitter or volumes are computed).
-    let bytes = factor * (12.0 * nonzeros + 8.0 * terms * per_component)
-        + 96.0 * unknowns
-        + 64.0 * per_component * sets;
+    // 12 B per nonzero and 8 B per row pointer, at the assembly's peak or beside the
+    // stepping storage as it is built, whichever is larger; fields, energy weights,
+    // active-set flags and the Lanczos vectors (≈ 12 f64 per unknown); coordinates
+    // and volumes (4 f64 per particle and set, twice while jitter or volumes are
+    // computed).
+    let csr = 12.0 * nonzeros + 8.0 * terms * per_component;
+    let operators = (factor * csr).max(csr + stepping_storage_bytes(unknowns, nonzeros));
+    let bytes = operators + 96.0 * unknowns + 64.0 * per_component * sets;
     SceneEstimate {
         particles_per_component: per_component,
         unknowns,

@@ -46,8 +46,9 @@ impl ActiveRows {
         }
     }
 
-    /// Sorts new rows in and recomputes the chunks (only when rows were added).
-    fn settle(&mut self, a: &SparseMatrix) {
+    /// Sorts new rows in and recomputes the chunks (only when rows were added);
+    /// `row_len(i)` is the number of stored entries of row `i` of the operator.
+    fn settle(&mut self, row_len: &dyn Fn(usize) -> usize) {
         if self.all || !self.dirty {
             return;
         }
@@ -59,13 +60,7 @@ impl ActiveRows {
             return;
         }
         self.rows.sort_unstable();
-        let ptr = a.indptr();
-        let ptr = ptr.raw_storage();
-        let nnz: usize = self
-            .rows
-            .iter()
-            .map(|&r| ptr[r as usize + 1] - ptr[r as usize])
-            .sum();
+        let nnz: usize = self.rows.iter().map(|&r| row_len(r as usize)).sum();
         let parts = (nnz / (1 << 16)).clamp(1, 64).min(self.rows.len().max(1));
         self.cuts.clear();
         for p in 0..=parts {
@@ -91,6 +86,13 @@ pub struct ActiveSet {
     e_readers: Pattern,
     /// For each H entry j, the rows of C_EH that read it.
     h_readers: Pattern,
+}
+
+/// Stored entries of row `i` of `a`.
+fn row_len(a: &SparseMatrix, i: usize) -> usize {
+    let ptr = a.indptr();
+    let ptr = ptr.raw_storage();
+    ptr[i + 1] - ptr[i]
 }
 
 /// A CSR sparsity pattern without values (4 bytes per entry).
@@ -139,8 +141,8 @@ impl ActiveSet {
         };
         s.note_e((0..e.len()).map(|i| i as u32), e);
         s.note_h((0..h.len()).map(|i| i as u32), h);
-        s.e.settle(c_eh);
-        s.h.settle(c_he);
+        s.e.settle(&|i| row_len(c_eh, i));
+        s.h.settle(&|i| row_len(c_he, i));
         s
     }
 
@@ -210,14 +212,15 @@ impl ActiveSet {
         self.note_h(driven.iter().copied(), h);
     }
 
-    /// Brings the E row list up to date before an E product.
-    pub fn settle_e(&mut self, c_eh: &SparseMatrix) {
-        self.e.settle(c_eh);
+    /// Brings the E row list up to date before an E product; `row_len(i)` is the
+    /// number of stored entries of row `i` of C_EH.
+    pub fn settle_e(&mut self, row_len: &dyn Fn(usize) -> usize) {
+        self.e.settle(row_len);
     }
 
-    /// Brings the H row list up to date before an H product.
-    pub fn settle_h(&mut self, c_he: &SparseMatrix) {
-        self.h.settle(c_he);
+    /// Brings the H row list up to date before an H product (`row_len` of C_HE).
+    pub fn settle_h(&mut self, row_len: &dyn Fn(usize) -> usize) {
+        self.h.settle(row_len);
     }
 
     /// Total active rows (E + H), counting a fully active side in full.

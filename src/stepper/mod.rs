@@ -14,4 +14,4 @@ pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
 pub use stability::{lambda_bounds, skew_defect, stable_dt, LambdaBounds, StabilityEstimate};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use stencil::{StencilOperator, LANES, MIN_RUN};
-pub use value_store::{csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};
+pub use value_store::{csr_bytes, csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};

@@ -202,11 +202,17 @@ fn check_shapes<S: ValueSource + ?Sized>(a: &SparseMatrix, values: &S, x: &[f64]
 }
 
 /// A leaf of [`listed`]: `(rows, first row of the y slice, y slice) → Σ updated y`.
-type ListedRows<'a> = dyn Fn(&[u32], usize, &mut [f64]) -> f64 + Sync + 'a;
+pub(super) type ListedRows<'a> = dyn Fn(&[u32], usize, &mut [f64]) -> f64 + Sync + 'a;
 
 /// Splits the listed rows at the middle cut and `y` at the first row of the right
 /// half, recursively; leaves process their rows with `y` offset by `first`.
-fn listed(rows: &[u32], cuts: &[usize], first: usize, y: &mut [f64], f: &ListedRows<'_>) -> f64 {
+pub(super) fn listed(
+    rows: &[u32],
+    cuts: &[usize],
+    first: usize,
+    y: &mut [f64],
+    f: &ListedRows<'_>,
+) -> f64 {
     let parts = cuts.len() - 1;
     if parts == 1 {
         return f(&rows[cuts[0]..cuts[1]], first, y);
@@ -264,7 +270,7 @@ pub(super) fn rows_add<S: ValueSource + ?Sized>(
 /// `Σ_k val[k] · x[idx[k]]`, summed in index order (the same order as a plain loop,
 /// so results do not depend on this kernel).
 #[inline(always)]
-fn row_dot<V: StoredValue>(idx: &[u32], val: &[V], x: &[f64]) -> f64 {
+pub(super) fn row_dot<V: StoredValue>(idx: &[u32], val: &[V], x: &[f64]) -> f64 {
     let mut acc = 0.0;
     for (&j, &v) in idx.iter().zip(val) {
         let v = v.widen();

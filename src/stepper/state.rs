@@ -3,11 +3,14 @@
 use super::active_set::ActiveSet;
 use super::loss::LossRows;
 use super::SpmvKernel;
-use super::{csr_matrix_bytes, OperatorStorage, ValueStore};
+use super::{csr_bytes, OperatorStorage, ValueStore};
 use crate::boundary::PmlStage;
 use crate::error::{Error, Result};
-use crate::maxwell::CurlOperators;
-use std::sync::Arc;
+use crate::maxwell::{ComponentBlock, CurlOperators};
+use crate::operator::SparseMatrix;
+use crate::particles::Component;
+use std::borrow::Cow;
+use std::sync::{Arc, OnceLock};
 
 /// A time signal s(t).
 pub type DriveSignal = Arc<dyn Fn(f64) -> f64 + Send + Sync>;
@@ -90,6 +93,17 @@ impl Drive {
     }
 }
 
+/// Hands the allocator's free heap pages back to the system (glibc keeps the freed
+/// small and mid-sized blocks of the assembly and the build, tens of MB on a 1000²
+/// lattice, resident otherwise); elsewhere a no-op.
+fn release_free_heap() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: malloc_trim has no preconditions; it only returns unused pages.
+    unsafe {
+        libc::malloc_trim(0);
+    }
+}
+
 /// Leapfrog stepper over assembled [`CurlOperators`].
 ///
 /// State after `n` steps: `E^{n−½}` (time (n−½)·dt) and `H^n` (time n·dt). One
@@ -106,9 +120,20 @@ impl Drive {
 ///
 /// No file is touched per step, and nothing is allocated per step except, with an
 /// active set, the growth of its row lists.
+///
+/// An operator stored as stencil runs ([`OperatorStorage::Stencil`], or chosen by
+/// `Auto`) holds all it steps from, so the stepper drops its CSR matrix;
+/// [`Stepper::operators`] rebuilds it (bitwise) on first use and keeps it from then
+/// on, while [`Stepper::block`], [`Stepper::nnz`] and the other accessors do not.
 #[derive(Debug)]
 pub struct Stepper {
+    /// The operators; a matrix whose storage holds its own rows is replaced by an
+    /// empty 0 × 0 matrix.
     ops: CurlOperators,
+    /// `(rows, cols, nnz)` of C_EH and C_HE.
+    shapes: [(usize, usize, usize); 2],
+    /// The full operators, rebuilt by [`Stepper::operators`] when a matrix was dropped.
+    full: OnceLock<CurlOperators>,
     ke: SpmvKernel,
     kh: SpmvKernel,
     e: Vec<f64>,
@@ -135,7 +160,10 @@ impl Stepper {
         assert_eq!(h_weights.len(), ops.h_len(), "stepper: H weights");
         let ke = SpmvKernel::new(&ops.c_eh);
         let kh = SpmvKernel::new(&ops.c_he);
+        let shape = |m: &SparseMatrix| (m.rows(), m.cols(), m.nnz());
         Stepper {
+            shapes: [shape(&ops.c_eh), shape(&ops.c_he)],
+            full: OnceLock::new(),
             e: vec![0.0; ops.e_len()],
             h: vec![0.0; ops.h_len()],
             e_prev: Vec::new(),
@@ -195,21 +223,95 @@ impl Stepper {
     /// [`ActiveSet`]); call after setting initial fields. The fields stay the
     /// same as with full stepping.
     pub fn enable_active_set(&mut self) {
-        self.active = Some(ActiveSet::new(
-            &self.ops.c_eh,
-            &self.ops.c_he,
-            &self.e,
-            &self.h,
-        ));
+        // The tracker needs the patterns once; a dropped matrix is rebuilt for it and
+        // freed again.
+        let active = {
+            let (c_eh, c_he) = (self.csr_of(0), self.csr_of(1));
+            ActiveSet::new(&c_eh, &c_he, &self.e, &self.h)
+        };
+        self.active = Some(active);
+    }
+
+    /// The CSR matrix of C_EH (`k = 0`) or C_HE (`k = 1`): the held one, or rebuilt
+    /// from the storage that holds its rows.
+    fn csr_of(&self, k: usize) -> Cow<'_, SparseMatrix> {
+        let (held, store) = match k {
+            0 => (&self.ops.c_eh, &self.values.0),
+            _ => (&self.ops.c_he, &self.values.1),
+        };
+        match (store, self.full.get()) {
+            (ValueStore::Stencil(_), Some(full)) => {
+                Cow::Borrowed(if k == 0 { &full.c_eh } else { &full.c_he })
+            }
+            (ValueStore::Stencil(op), None) => Cow::Owned(op.to_csr()),
+            _ => Cow::Borrowed(held),
+        }
     }
 
     /// Stores the operators for stepping as `mode` says (see [`OperatorStorage`]);
-    /// every mode but `F32` gives bitwise the same fields as plain CSR.
+    /// every mode but `F32` gives bitwise the same fields as plain CSR. An operator
+    /// that ends up in stencil storage no longer has its CSR matrix held.
     pub fn set_operator_storage(&mut self, mode: OperatorStorage) {
-        self.values = (
-            ValueStore::for_mode(mode, &self.ops.c_eh),
-            ValueStore::for_mode(mode, &self.ops.c_he),
-        );
+        // Back to plain CSR first (from the rebuilt operators if there are some).
+        let mut full = self.full.take();
+        for k in 0..2 {
+            let store = std::mem::replace(self.store_mut(k), ValueStore::F64);
+            if let ValueStore::Stencil(op) = store {
+                let m = match &mut full {
+                    Some(f) => std::mem::replace(
+                        if k == 0 { &mut f.c_eh } else { &mut f.c_he },
+                        SparseMatrix::zero((0, 0)),
+                    ),
+                    None => op.to_csr(),
+                };
+                drop(op);
+                *self.csr_mut(k) = m;
+            }
+        }
+        drop(full);
+        let mut dropped = false;
+        for k in 0..2 {
+            let a = std::mem::replace(self.csr_mut(k), SparseMatrix::zero((0, 0)));
+            let (store, back) = ValueStore::for_mode(mode, a);
+            match back {
+                Some(a) => *self.csr_mut(k) = a,
+                None => dropped = true,
+            }
+            *self.store_mut(k) = store;
+        }
+        if dropped {
+            release_free_heap();
+        }
+    }
+
+    fn csr_mut(&mut self, k: usize) -> &mut SparseMatrix {
+        match k {
+            0 => &mut self.ops.c_eh,
+            _ => &mut self.ops.c_he,
+        }
+    }
+
+    fn store_mut(&mut self, k: usize) -> &mut ValueStore {
+        match k {
+            0 => &mut self.values.0,
+            _ => &mut self.values.1,
+        }
+    }
+
+    /// Bytes the stepper holds for the operators of `(C_EH, C_HE)`: the CSR arrays
+    /// where the storage steps from them, the storage's own arrays (see
+    /// [`ValueStore::held_bytes`]), and the matrices [`Stepper::operators`] rebuilt,
+    /// if it was called with a matrix dropped.
+    pub fn operator_bytes_held(&self) -> (usize, usize) {
+        let rebuilt = |k: usize| {
+            self.full.get().map_or(0, |f| {
+                ValueStore::F64.held_bytes(if k == 0 { &f.c_eh } else { &f.c_he })
+            })
+        };
+        (
+            self.values.0.held_bytes(&self.ops.c_eh) + rebuilt(0),
+            self.values.1.held_bytes(&self.ops.c_he) + rebuilt(1),
+        )
     }
 
     /// Steps with a dictionary of distinct value rows where one pays (see
@@ -231,10 +333,11 @@ impl Stepper {
 
     /// Bytes per step the operator storage saves against CSR with f64 values.
     pub fn value_bytes_saved(&self) -> f64 {
-        let saved = |s: &ValueStore, m: &crate::operator::SparseMatrix| {
-            csr_matrix_bytes(m) - s.matrix_bytes(m)
+        let saved = |s: &ValueStore, m: &SparseMatrix, (rows, _, nnz): (usize, usize, usize)| {
+            csr_bytes(rows, nnz) - s.matrix_bytes(m)
         };
-        saved(&self.values.0, &self.ops.c_eh) + saved(&self.values.1, &self.ops.c_he)
+        saved(&self.values.0, &self.ops.c_eh, self.shapes[0])
+            + saved(&self.values.1, &self.ops.c_he, self.shapes[1])
     }
 
     /// Rows updated in the last step, `(E rows, H rows)` (all rows without an active
@@ -261,9 +364,47 @@ impl Stepper {
         self.dt_max = Some(dt_max);
     }
 
-    /// The operators.
+    /// The operators. Where a matrix was dropped (stencil storage) they are rebuilt
+    /// from the storage on the first call, bitwise, and kept from then on: code that
+    /// needs only the blocks or the counts uses [`Stepper::block`],
+    /// [`Stepper::e_blocks`], [`Stepper::h_blocks`] and [`Stepper::nnz`].
     pub fn operators(&self) -> &CurlOperators {
+        if !(self.values.0.needs_csr() && self.values.1.needs_csr()) {
+            return self.full.get_or_init(|| CurlOperators {
+                polarization: self.ops.polarization,
+                e_blocks: self.ops.e_blocks.clone(),
+                h_blocks: self.ops.h_blocks.clone(),
+                c_eh: self.csr_of(0).into_owned(),
+                c_he: self.csr_of(1).into_owned(),
+                dt: self.ops.dt,
+            });
+        }
         &self.ops
+    }
+
+    /// E components in the E vector.
+    pub fn e_blocks(&self) -> &[ComponentBlock] {
+        &self.ops.e_blocks
+    }
+
+    /// H components in the H vector.
+    pub fn h_blocks(&self) -> &[ComponentBlock] {
+        &self.ops.h_blocks
+    }
+
+    /// The block of component `c`, if carried.
+    pub fn block(&self, c: Component) -> Option<ComponentBlock> {
+        self.ops.block(c)
+    }
+
+    /// `(rows, cols, nnz)` of C_EH and C_HE.
+    pub fn operator_shapes(&self) -> [(usize, usize, usize); 2] {
+        self.shapes
+    }
+
+    /// Nonzeros of both operators.
+    pub fn nnz(&self) -> usize {
+        self.shapes[0].2 + self.shapes[1].2
     }
 
     /// Time step.
@@ -338,7 +479,8 @@ impl Stepper {
             self.e_prev.extend_from_slice(&self.e);
         }
         if let Some(act) = &mut self.active {
-            act.settle_e(&self.ops.c_eh);
+            let (store, a) = (&self.values.0, &self.ops.c_eh);
+            act.settle_e(&|i| store.row_len(a, i));
         }
         let listed = match &self.active {
             Some(act) if !act.e.all => Some((&act.e.rows[..], &act.e.cuts[..])),
@@ -390,7 +532,8 @@ impl Stepper {
             None
         };
         if let Some(act) = &mut self.active {
-            act.settle_h(&self.ops.c_he);
+            let (store, a) = (&self.values.1, &self.ops.c_he);
+            act.settle_h(&|i| store.row_len(a, i));
         }
         let listed = match &self.active {
             Some(act) if !act.h.all => Some((&act.h.rows[..], &act.h.cuts[..])),

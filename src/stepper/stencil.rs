@@ -14,18 +14,22 @@
 //! y_i ← y_i + Σ_k v_{i,k} · x_{i + o_k}     (k in the CSR row's column order)
 //! ```
 //!
-//! Rows that are not in a run of at least [`MIN_RUN`] rows stay in the CSR matrix
-//! (the remainder). The run kernel evaluates [`LANES`] consecutive rows at once: for
+//! Rows that are not in a run of at least [`MIN_RUN`] rows stay CSR: the operator
+//! keeps its own copy of those rows (the remainder, indexed by remainder row, so the
+//! run rows cost no row pointer), and the full matrix is not needed after the build
+//! ([`StencilOperator::build_from`] consumes it; [`StencilOperator::to_csr`] gives it
+//! back, bitwise). The run kernel evaluates [`LANES`] consecutive rows at once: for
 //! each pattern entry k it reads `x[i + o_k .. i + o_k + LANES]`, contiguous memory,
 //! and updates one accumulator per row, a fixed-width loop the compiler vectorises.
 //! Every row's sum is formed in the CSR kernel's order (start at 0, add `v_k · x_j` in
 //! column order, then add the sum to `y_i`), with no fused multiply–add, so the fields
 //! are bitwise equal to those of plain CSR stepping.
 
-use super::spmv::{rows_add, split};
+use super::spmv::{listed, row_dot, rows_add, split};
 use super::SpmvKernel;
 use crate::operator::SparseMatrix;
 use std::collections::HashMap;
+use std::mem::size_of;
 
 /// Shortest run of rows stored by stencil; shorter ones stay CSR.
 pub const MIN_RUN: usize = 8;
@@ -33,16 +37,23 @@ pub const MIN_RUN: usize = 8;
 /// Rows evaluated together by the run kernel (one accumulator per row).
 pub const LANES: usize = 8;
 
+/// The build's map of distinct value rows keeps at most `max(rows / 8, MIN_VALUE_KEYS)`
+/// keys: past that, new value rows are stored as they come, undeduplicated, so the
+/// map's size is bounded by the rows (the memory estimate, `scene::budget`, counts
+/// on it).
+const MIN_VALUE_KEYS: usize = 16;
+
 /// Marks a piece of CSR rows.
 const CSR_PIECE: u32 = u32::MAX;
 
 /// Consecutive rows `start .. start + len`, all with the stencil `stencil` or, if it
-/// is [`CSR_PIECE`], in the CSR remainder.
+/// is [`CSR_PIECE`], in the CSR remainder, where row `start` is remainder row `first`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Piece {
     start: u32,
     len: u32,
     stencil: u32,
+    first: u32,
 }
 
 impl Piece {
@@ -58,7 +69,9 @@ impl Piece {
 /// entries `stencil_start[s] .. stencil_start[s + 1]` of `offsets`; row `i` of a run
 /// of pattern `s` has the values `values[value_start[i] ..][..len(s)]`; for every
 /// such row, `i + offsets[k]` is a valid column (a column of row `i` of the matrix the
-/// operator was built from).
+/// operator was built from). The CSR pieces' rows, in order, are the rows of the
+/// remainder `rem_ptr`, `rem_idx`, `rem_val` (once [`StencilOperator::build_from`]
+/// has attached it; `rem_ptr` is `[0]` before).
 #[derive(Debug, Clone)]
 pub struct StencilOperator {
     rows: usize,
@@ -72,6 +85,9 @@ pub struct StencilOperator {
     value_rows: usize,
     run_rows: usize,
     run_nnz: usize,
+    rem_ptr: Vec<usize>,
+    rem_idx: Vec<u32>,
+    rem_val: Vec<f64>,
 }
 
 /// Whether row `j` has the same relative offsets as row `i`.
@@ -85,11 +101,78 @@ fn same_offsets(ptr: &[usize], idx: &[u32], i: usize, j: usize) -> bool {
 }
 
 impl StencilOperator {
-    /// Splits the rows of `a` into offset-pattern runs and CSR pieces.
+    /// The stencil operator of `a`, keeping a copy of the rows outside runs (the CSR
+    /// remainder): `a` itself is not needed afterwards.
     ///
     /// # Panics
     /// If `a` has more than `u32::MAX` rows.
     pub fn build(a: &SparseMatrix) -> Self {
+        let mut op = Self::runs_of(a);
+        op.attach_remainder(a.indptr().raw_storage(), a.indices(), a.data());
+        op
+    }
+
+    /// The stencil operator of `a` if `accept` takes its runs (see
+    /// [`StencilOperator::matrix_bytes`]), else `a` back untouched. On acceptance `a`
+    /// is consumed: its column indices and values are compacted in place into the
+    /// remainder, so the build never holds two copies of the CSR arrays.
+    ///
+    /// # Panics
+    /// If `a` has more than `u32::MAX` rows.
+    pub fn build_from(
+        a: SparseMatrix,
+        accept: impl FnOnce(&StencilOperator) -> bool,
+    ) -> std::result::Result<Self, SparseMatrix> {
+        let mut op = Self::runs_of(&a);
+        if !accept(&op) {
+            return Err(a);
+        }
+        let (ptr, mut idx, mut val) = a.into_raw_storage();
+        // Move the entries of the CSR pieces to the front (they only move down).
+        let mut kept = 0;
+        for p in op.pieces.iter().filter(|p| p.stencil == CSR_PIECE) {
+            let (s, e) = (ptr[p.start as usize], ptr[p.end()]);
+            idx.copy_within(s..e, kept);
+            val.copy_within(s..e, kept);
+            kept += e - s;
+        }
+        idx.truncate(kept);
+        val.truncate(kept);
+        idx.shrink_to_fit();
+        val.shrink_to_fit();
+        op.rem_ptr = Vec::with_capacity(op.rows - op.run_rows + 1);
+        op.rem_ptr.push(0);
+        for p in op.pieces.iter().filter(|p| p.stencil == CSR_PIECE) {
+            for r in p.start as usize..p.end() {
+                let last = *op.rem_ptr.last().expect("rem_ptr starts with 0");
+                op.rem_ptr.push(last + ptr[r + 1] - ptr[r]);
+            }
+        }
+        op.rem_idx = idx;
+        op.rem_val = val;
+        Ok(op)
+    }
+
+    /// Copies the rows of the CSR pieces of the matrix `(ptr, idx, val)` into the
+    /// remainder.
+    fn attach_remainder(&mut self, ptr: &[usize], idx: &[u32], val: &[f64]) {
+        let csr_nnz = self.nnz - self.run_nnz;
+        let mut rem_ptr = Vec::with_capacity(self.rows - self.run_rows + 1);
+        rem_ptr.push(0);
+        let (mut rem_idx, mut rem_val) = (Vec::with_capacity(csr_nnz), Vec::with_capacity(csr_nnz));
+        for p in self.pieces.iter().filter(|p| p.stencil == CSR_PIECE) {
+            let (s, e) = (ptr[p.start as usize], ptr[p.end()]);
+            rem_idx.extend_from_slice(&idx[s..e]);
+            rem_val.extend_from_slice(&val[s..e]);
+            for r in p.start as usize..p.end() {
+                rem_ptr.push(rem_ptr[rem_ptr.len() - 1] + ptr[r + 1] - ptr[r]);
+            }
+        }
+        (self.rem_ptr, self.rem_idx, self.rem_val) = (rem_ptr, rem_idx, rem_val);
+    }
+
+    /// The runs and pieces of `a`, without the remainder.
+    fn runs_of(a: &SparseMatrix) -> Self {
         let rows = a.rows();
         assert!(rows < u32::MAX as usize, "stencil operator: too many rows");
         let ptr = a.indptr();
@@ -109,7 +192,11 @@ impl StencilOperator {
             value_rows: 0,
             run_rows: 0,
             run_nnz: 0,
+            rem_ptr: vec![0],
+            rem_idx: Vec::new(),
+            rem_val: Vec::new(),
         };
+        let mut csr_rows = 0u32;
         let mut i = 0;
         while i < rows {
             let mut j = i + 1;
@@ -131,17 +218,24 @@ impl StencilOperator {
                 for r in i..j {
                     let row = &val[ptr[r]..ptr[r + 1]];
                     let key: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
-                    let at = op.values.len() as u32;
-                    let start = *value_rows.entry(key).or_insert_with(|| {
-                        op.values.extend_from_slice(row);
-                        at
-                    });
-                    op.value_start[r] = start;
+                    op.value_start[r] = match value_rows.get(&key) {
+                        Some(&start) => start,
+                        None => {
+                            let at = op.values.len() as u32;
+                            op.values.extend_from_slice(row);
+                            op.value_rows += 1;
+                            if value_rows.len() < MIN_VALUE_KEYS.max(rows / 8) {
+                                value_rows.insert(key, at);
+                            }
+                            at
+                        }
+                    };
                 }
                 op.pieces.push(Piece {
                     start: i as u32,
                     len: len as u32,
                     stencil: id,
+                    first: 0,
                 });
                 op.run_rows += len;
                 op.run_nnz += len * (e - s);
@@ -152,13 +246,92 @@ impl StencilOperator {
                         start: i as u32,
                         len: len as u32,
                         stencil: CSR_PIECE,
+                        first: csr_rows,
                     }),
                 }
+                csr_rows += len as u32;
             }
             i = j;
         }
-        op.value_rows = value_rows.len();
+        op.pieces.shrink_to_fit();
+        op.stencil_start.shrink_to_fit();
+        op.offsets.shrink_to_fit();
+        op.values.shrink_to_fit();
         op
+    }
+
+    /// Rows of the operator.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Columns of the operator.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Nonzeros of the matrix the operator was built from.
+    pub fn nnz(&self) -> usize {
+        self.nnz
+    }
+
+    /// Bytes the operator holds: every array at its allocated capacity (pieces,
+    /// patterns, dictionary values, per-row value starts and the CSR remainder).
+    pub fn held_bytes(&self) -> usize {
+        self.pieces.capacity() * size_of::<Piece>()
+            + self.stencil_start.capacity() * size_of::<usize>()
+            + self.offsets.capacity() * size_of::<isize>()
+            + self.values.capacity() * size_of::<f64>()
+            + self.value_start.capacity() * size_of::<u32>()
+            + self.rem_ptr.capacity() * size_of::<usize>()
+            + self.rem_idx.capacity() * size_of::<u32>()
+            + self.rem_val.capacity() * size_of::<f64>()
+    }
+
+    /// Index of the piece that holds row `i`.
+    fn piece_of(&self, i: usize) -> usize {
+        self.pieces.partition_point(|p| p.end() <= i)
+    }
+
+    /// Number of stored entries of row `i`.
+    pub fn row_len(&self, i: usize) -> usize {
+        let p = self.pieces[self.piece_of(i)];
+        if p.stencil == CSR_PIECE {
+            let r = p.first as usize + i - p.start as usize;
+            self.rem_ptr[r + 1] - self.rem_ptr[r]
+        } else {
+            let k = p.stencil as usize;
+            self.stencil_start[k + 1] - self.stencil_start[k]
+        }
+    }
+
+    /// The matrix the operator was built from, bitwise (same columns in the same
+    /// order, same values).
+    pub fn to_csr(&self) -> SparseMatrix {
+        let mut ptr = Vec::with_capacity(self.rows + 1);
+        let mut idx = Vec::with_capacity(self.nnz);
+        let mut val = Vec::with_capacity(self.nnz);
+        ptr.push(0);
+        for p in &self.pieces {
+            for i in p.start as usize..p.end() {
+                if p.stencil == CSR_PIECE {
+                    let r = p.first as usize + i - p.start as usize;
+                    let (s, e) = (self.rem_ptr[r], self.rem_ptr[r + 1]);
+                    idx.extend_from_slice(&self.rem_idx[s..e]);
+                    val.extend_from_slice(&self.rem_val[s..e]);
+                } else {
+                    let k = p.stencil as usize;
+                    let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
+                    let v = self.value_start[i] as usize;
+                    idx.extend(offs.iter().map(|&o| (i as isize + o) as u32));
+                    val.extend_from_slice(&self.values[v..v + offs.len()]);
+                }
+                ptr.push(idx.len());
+            }
+        }
+        SparseMatrix::try_new((self.rows, self.cols), ptr, idx, val)
+            .map_err(|e| e.3)
+            .expect("stencil operator: rebuilt CSR structure")
     }
 
     /// Number of distinct offset patterns.
@@ -166,7 +339,8 @@ impl StencilOperator {
         self.stencil_start.len() - 1
     }
 
-    /// Number of bitwise-distinct value rows of the runs.
+    /// Number of value rows stored for the runs: the bitwise-distinct ones while
+    /// there are fewer than an eighth of the rows, then every new one.
     pub fn value_rows(&self) -> usize {
         self.value_rows
     }
@@ -197,29 +371,16 @@ impl StencilOperator {
             + 8.0 * (self.offsets.len() + self.values.len()) as f64
     }
 
-    /// `y ← y + A·x` with `A` the matrix the operator was built from (its CSR rows
-    /// serve the remainder), in parallel over the row partition of `kernel`; returns
-    /// the sum of the updated entries (the non-finite guard, see
-    /// [`SpmvKernel::apply_add`]).
+    /// `y ← y + A·x` with `A` the matrix the operator was built from, in parallel
+    /// over the row partition of `kernel` (made for `A`); returns the sum of the
+    /// updated entries (the non-finite guard, see [`SpmvKernel::apply_add`]).
     ///
     /// # Panics
-    /// If the shapes do not match those of the matrix the operator was built from.
-    pub fn apply_add(
-        &self,
-        kernel: &SpmvKernel,
-        a: &SparseMatrix,
-        x: &[f64],
-        y: &mut [f64],
-    ) -> f64 {
-        assert!(
-            a.rows() == self.rows && a.cols() == self.cols && a.nnz() == self.nnz,
-            "stencil operator: matrix shape"
-        );
+    /// If the lengths of `x` and `y` do not match the operator's shape.
+    pub fn apply_add(&self, kernel: &SpmvKernel, x: &[f64], y: &mut [f64]) -> f64 {
         assert_eq!(x.len(), self.cols, "spmv: x length");
         assert_eq!(y.len(), self.rows, "spmv: y length");
-        let ptr = a.indptr();
-        let ptr = ptr.raw_storage();
-        let (idx, val) = (a.indices(), a.data());
+        let (ptr, idx, val) = (&self.rem_ptr[..], &self.rem_idx[..], &self.rem_val[..]);
         split(kernel.partition().bounds(), y, &|first, ys| {
             let end = first + ys.len();
             let mut p = self.pieces.partition_point(|p| p.end() <= first);
@@ -230,13 +391,60 @@ impl StencilOperator {
                 let e = piece.end().min(end);
                 let part = &mut ys[s - first..e - first];
                 sum += if piece.stencil == CSR_PIECE {
-                    rows_add(ptr, idx, val, x, s, part)
+                    let r = piece.first as usize + s - piece.start as usize;
+                    rows_add(&ptr[r..], idx, val, x, 0, part)
                 } else {
                     let k = piece.stencil as usize;
                     let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
                     run_add(offs, &self.values, &self.value_start[s..e], x, s, part)
                 };
                 p += 1;
+            }
+            sum
+        })
+    }
+}
+
+impl StencilOperator {
+    /// `y_i ← y_i + (A·x)_i` for the listed rows only (ascending, distinct), in
+    /// parallel over the chunks `rows[cuts[k]..cuts[k+1]]`, each row summed in the CSR
+    /// order (bitwise the CSR kernel's listed product); returns the sum of the updated
+    /// entries.
+    ///
+    /// # Panics
+    /// If the lengths of `x` and `y` do not match the operator's shape.
+    pub fn apply_add_listed(&self, x: &[f64], y: &mut [f64], rows: &[u32], cuts: &[usize]) -> f64 {
+        assert_eq!(x.len(), self.cols, "spmv: x length");
+        assert_eq!(y.len(), self.rows, "spmv: y length");
+        if rows.is_empty() {
+            return 0.0;
+        }
+        listed(rows, cuts, 0, y, &|list, first, ys| {
+            let mut sum = 0.0;
+            let mut p = self.piece_of(list[0] as usize);
+            for &r in list {
+                let i = r as usize;
+                while self.pieces[p].end() <= i {
+                    p += 1;
+                }
+                let piece = self.pieces[p];
+                let acc = if piece.stencil == CSR_PIECE {
+                    let l = piece.first as usize + i - piece.start as usize;
+                    let (s, e) = (self.rem_ptr[l], self.rem_ptr[l + 1]);
+                    row_dot(&self.rem_idx[s..e], &self.rem_val[s..e], x)
+                } else {
+                    let k = piece.stencil as usize;
+                    let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
+                    let v = &self.values[self.value_start[i] as usize..][..offs.len()];
+                    let mut acc = 0.0;
+                    for (&o, &vk) in offs.iter().zip(v) {
+                        acc += vk * x[(i as isize + o) as usize];
+                    }
+                    acc
+                };
+                let yi = &mut ys[i - first];
+                *yi += acc;
+                sum += *yi;
             }
             sum
         })
@@ -325,9 +533,73 @@ mod tests {
         let mut y_csr: Vec<f64> = (0..101).map(|i| i as f64 * 1e-3).collect();
         let mut y_st = y_csr.clone();
         let s_csr = kernel.apply_add(&a, &x, &mut y_csr);
-        let s_st = op.apply_add(&kernel, &a, &x, &mut y_st);
+        let s_st = op.apply_add(&kernel, &x, &mut y_st);
         assert_eq!(y_csr, y_st);
         assert!((s_csr - s_st).abs() <= 1e-12 * s_csr.abs().max(1.0));
+    }
+
+    /// A difference operator with irregular rows between runs (a CSR remainder).
+    fn mixed(n: usize) -> SparseMatrix {
+        let mut t = TriMatI::<f64, u32>::new((n, n + 3));
+        for i in 0..n {
+            t.add_triplet(i, i, -1.0 / 3.0);
+            t.add_triplet(i, i + 1, 1.0 / 3.0);
+            if i % 37 < 3 {
+                t.add_triplet(i, i + 3, 0.125 * i as f64);
+            }
+        }
+        t.to_csr()
+    }
+
+    #[test]
+    fn the_matrix_comes_back_bitwise_and_listed_rows_match_csr() {
+        let a = mixed(300);
+        let op = StencilOperator::build(&a);
+        assert!(
+            op.runs() > 1 && op.run_rows() < a.rows(),
+            "{} runs",
+            op.runs()
+        );
+        let back = op.to_csr();
+        assert_eq!(back.indptr().raw_storage(), a.indptr().raw_storage());
+        assert_eq!(back.indices(), a.indices());
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        assert_eq!(bits(back.data()), bits(a.data()));
+        for i in 0..a.rows() {
+            assert_eq!(op.row_len(i), a.outer_view(i).unwrap().nnz(), "row {i}");
+        }
+        let x: Vec<f64> = (0..a.cols()).map(|i| (i as f64 * 0.71).cos()).collect();
+        let rows: Vec<u32> = (0..300).filter(|i| i % 5 != 1).collect();
+        let cuts = [0, 40, 41, rows.len()];
+        let kernel = SpmvKernel::new(&a);
+        let mut y_csr = vec![0.5; 300];
+        let mut y_st = y_csr.clone();
+        kernel.apply_add_listed(&a, a.data(), &x, &mut y_csr, &rows, &cuts);
+        op.apply_add_listed(&x, &mut y_st, &rows, &cuts);
+        assert_eq!(bits(&y_csr), bits(&y_st));
+    }
+
+    #[test]
+    fn built_from_the_matrix_the_operator_holds_less_and_steps_the_same() {
+        let a = mixed(4000);
+        let csr_bytes = 12 * a.nnz() + 8 * (a.rows() + 1);
+        let copy = StencilOperator::build(&a);
+        let kernel = SpmvKernel::new(&a);
+        let x: Vec<f64> = (0..a.cols()).map(|i| (i as f64 * 0.13).sin()).collect();
+        let mut y_csr = vec![0.0; a.rows()];
+        kernel.apply_add(&a, &x, &mut y_csr);
+        let op = StencilOperator::build_from(a, |_| true).expect("accepted");
+        assert!(
+            op.held_bytes() * 2 < csr_bytes,
+            "{} of {csr_bytes}",
+            op.held_bytes()
+        );
+        assert_eq!(op.held_bytes(), copy.held_bytes());
+        let mut y_st = vec![0.0; op.rows()];
+        op.apply_add(&kernel, &x, &mut y_st);
+        assert_eq!(y_csr, y_st);
+        let refused = StencilOperator::build_from(op.to_csr(), |_| false).expect_err("refused");
+        assert_eq!(refused.nnz(), op.nnz());
     }
 
     #[test]
@@ -339,5 +611,7 @@ mod tests {
             op.matrix_bytes(),
             12.0 * a.nnz() as f64 + 8.0 * a.rows() as f64 + 12.0
         );
+        // The remainder is the whole matrix.
+        assert_eq!(op.to_csr(), a);
     }
 }

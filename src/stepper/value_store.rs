@@ -1,6 +1,8 @@
 //! How the stepping kernel stores an operator: plain CSR (f64 values), an f32 copy
 //! of the values, a dictionary of distinct value rows, or stencil runs with a CSR
-//! remainder ([`StencilOperator`]).
+//! remainder ([`StencilOperator`]). The first three step from the CSR matrix the
+//! caller holds; the stencil storage holds everything it steps from, so the caller
+//! drops the CSR matrix.
 //!
 //! On a uniform lattice most rows carry the same value sequence: the default scene's
 //! C_EH has 160 801 rows but only 576 bitwise-distinct value rows, C_HE 320 800 rows
@@ -13,6 +15,7 @@ use super::spmv::ValueSource;
 use super::{SpmvKernel, StencilOperator};
 use crate::operator::SparseMatrix;
 use std::collections::HashMap;
+use std::mem::{size_of, size_of_val};
 
 /// Distinct value rows of a matrix.
 ///
@@ -65,6 +68,12 @@ impl ValueDictionary {
         self.start.len()
     }
 
+    /// Bytes the dictionary holds (its arrays at their allocated capacity).
+    pub fn held_bytes(&self) -> usize {
+        (self.entry.capacity() + self.start.capacity()) * size_of::<u32>()
+            + self.values.capacity() * size_of::<f64>()
+    }
+
     /// Values of row `i` of length `len`.
     #[inline(always)]
     pub fn row(&self, i: usize, len: usize) -> &[f64] {
@@ -102,16 +111,25 @@ pub enum OperatorStorage {
 }
 
 impl ValueStore {
-    /// The storage of `a` for `mode`.
-    pub fn for_mode(mode: OperatorStorage, a: &SparseMatrix) -> Self {
+    /// The storage of `a` for `mode`, with `a` back unless the storage holds all it
+    /// steps from (stencil: then `a` was consumed, see
+    /// [`StencilOperator::build_from`]).
+    pub fn for_mode(mode: OperatorStorage, a: SparseMatrix) -> (Self, Option<SparseMatrix>) {
         match mode {
             OperatorStorage::Auto => ValueStore::auto(a),
-            OperatorStorage::Csr => ValueStore::F64,
-            OperatorStorage::Stencil => ValueStore::Stencil(StencilOperator::build(a)),
-            OperatorStorage::F32 => ValueStore::F32(a.data().iter().map(|&v| v as f32).collect()),
-            OperatorStorage::Dictionary => {
-                ValueDictionary::build(a).map_or(ValueStore::F64, ValueStore::Dictionary)
-            }
+            OperatorStorage::Csr => (ValueStore::F64, Some(a)),
+            OperatorStorage::Stencil => match StencilOperator::build_from(a, |_| true) {
+                Ok(op) => (ValueStore::Stencil(op), None),
+                Err(a) => (ValueStore::F64, Some(a)),
+            },
+            OperatorStorage::F32 => (
+                ValueStore::F32(a.data().iter().map(|&v| v as f32).collect()),
+                Some(a),
+            ),
+            OperatorStorage::Dictionary => (
+                ValueDictionary::build(&a).map_or(ValueStore::F64, ValueStore::Dictionary),
+                Some(a),
+            ),
         }
     }
 
@@ -141,18 +159,46 @@ pub enum ValueStore {
 
 impl ValueStore {
     /// Stencil runs when they cut the matrix bytes of a product by at least a quarter
-    /// against CSR, else plain CSR.
-    pub fn auto(a: &SparseMatrix) -> Self {
-        let op = StencilOperator::build(a);
-        if op.matrix_bytes() <= 0.75 * csr_matrix_bytes(a) {
-            ValueStore::Stencil(op)
-        } else {
-            ValueStore::F64
+    /// against CSR (then `a` is consumed), else plain CSR (`a` back).
+    pub fn auto(a: SparseMatrix) -> (Self, Option<SparseMatrix>) {
+        let csr = csr_matrix_bytes(&a);
+        match StencilOperator::build_from(a, |op| op.matrix_bytes() <= 0.75 * csr) {
+            Ok(op) => (ValueStore::Stencil(op), None),
+            Err(a) => (ValueStore::F64, Some(a)),
+        }
+    }
+
+    /// Whether the storage steps from the caller's CSR matrix (all but stencil).
+    pub fn needs_csr(&self) -> bool {
+        !matches!(self, ValueStore::Stencil(_))
+    }
+
+    /// Bytes held for stepping: the CSR arrays of `a` where the storage steps from
+    /// them, plus the storage's own arrays (f32 copy, dictionary, or the whole
+    /// stencil operator, which does not read `a`).
+    pub fn held_bytes(&self, a: &SparseMatrix) -> usize {
+        match self {
+            ValueStore::F64 => csr_held_bytes(a),
+            ValueStore::F32(v) => csr_held_bytes(a) + v.capacity() * size_of::<f32>(),
+            ValueStore::Dictionary(d) => csr_held_bytes(a) + d.held_bytes(),
+            ValueStore::Stencil(op) => op.held_bytes(),
+        }
+    }
+
+    /// Stored entries of row `i` (`a` is read except by the stencil storage).
+    pub fn row_len(&self, a: &SparseMatrix, i: usize) -> usize {
+        match self {
+            ValueStore::Stencil(op) => op.row_len(i),
+            _ => {
+                let ptr = a.indptr();
+                let ptr = ptr.raw_storage();
+                ptr[i + 1] - ptr[i]
+            }
         }
     }
 
     /// Matrix bytes one product over all rows reads (values, indices, row pointers
-    /// or their replacement).
+    /// or their replacement); `a` is the CSR matrix (not read by the stencil storage).
     pub fn matrix_bytes(&self, a: &SparseMatrix) -> f64 {
         match self {
             ValueStore::F64 => csr_matrix_bytes(a),
@@ -162,8 +208,9 @@ impl ValueStore {
         }
     }
 
-    /// `y ← y + A x` over all rows, or over `listed = (rows, cuts)` only (stencil
-    /// storage serves listed rows from the CSR values: the same products).
+    /// `y ← y + A x` over all rows, or over `listed = (rows, cuts)` only; `a` is the
+    /// CSR matrix the storage steps from (the stencil storage does not read it: it
+    /// serves listed rows from its runs and remainder, the same products).
     pub fn apply(
         &self,
         kernel: &SpmvKernel,
@@ -173,11 +220,10 @@ impl ValueStore {
         listed: Option<(&[u32], &[usize])>,
     ) -> f64 {
         match (self, listed) {
-            (ValueStore::F64 | ValueStore::Stencil(_), Some((r, c))) => {
-                kernel.apply_add_listed(a, a.data(), x, y, r, c)
-            }
+            (ValueStore::F64, Some((r, c))) => kernel.apply_add_listed(a, a.data(), x, y, r, c),
+            (ValueStore::Stencil(op), Some((r, c))) => op.apply_add_listed(x, y, r, c),
             (ValueStore::F64, None) => kernel.apply_add(a, x, y),
-            (ValueStore::Stencil(op), None) => op.apply_add(kernel, a, x, y),
+            (ValueStore::Stencil(op), None) => op.apply_add(kernel, x, y),
             (ValueStore::F32(v), None) => kernel.apply_add_values(a, &v[..], x, y),
             (ValueStore::F32(v), Some((r, c))) => kernel.apply_add_listed(a, &v[..], x, y, r, c),
             (ValueStore::Dictionary(d), None) => kernel.apply_add_values(a, d, x, y),
@@ -188,5 +234,16 @@ impl ValueStore {
 
 /// CSR matrix bytes of one product: 12 B per nonzero, 8 B per row pointer.
 pub fn csr_matrix_bytes(a: &SparseMatrix) -> f64 {
-    12.0 * a.nnz() as f64 + 8.0 * (a.rows() + 1) as f64
+    csr_bytes(a.rows(), a.nnz())
+}
+
+/// CSR bytes of a `rows`-row matrix with `nnz` nonzeros: 12 B per nonzero (f64 value
+/// and u32 column), 8 B per row pointer.
+pub fn csr_bytes(rows: usize, nnz: usize) -> f64 {
+    12.0 * nnz as f64 + 8.0 * (rows + 1) as f64
+}
+
+/// Bytes of the CSR arrays of `a` (row pointers, column indices, values).
+fn csr_held_bytes(a: &SparseMatrix) -> usize {
+    size_of_val(a.indptr().raw_storage()) + size_of_val(a.indices()) + size_of_val(a.data())
 }

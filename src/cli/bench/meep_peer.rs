@@ -46,8 +46,12 @@ pub struct MeepRun {
     pub csr_cell_steps_per_s: f64,
     /// sph-op stencil-storage cell-steps per second, when that case ran.
     pub stencil_cell_steps_per_s: Option<f64>,
-    /// Peak resident memory of the sph-op stencil case's process (bytes).
+    /// Peak resident memory of the sph-op stencil case's process (bytes), assembly
+    /// included.
     pub stencil_peak_rss_bytes: Option<f64>,
+    /// Peak resident memory of the sph-op stencil case while stepping (bytes): from
+    /// the end of the build through the timed steps.
+    pub stencil_stepping_peak_rss_bytes: Option<f64>,
     /// `csr / meep`.
     pub csr_ratio: f64,
     /// `stencil / meep`.
@@ -81,12 +85,14 @@ fn meep_interpreter(a: &BenchArgs) -> Option<String> {
     })
 }
 
-/// An sph-op case of the bench run: (n, storage, s/step, peak RSS).
+/// An sph-op case of the bench run: (n, storage, s/step, peak RSS of the process and
+/// of its stepping phase).
 struct OurCase {
     n: usize,
     storage: String,
     seconds_per_step: f64,
     peak_rss: Option<f64>,
+    stepping_peak_rss: Option<f64>,
 }
 
 fn our_cases(results: &[serde_json::Value]) -> Vec<OurCase> {
@@ -104,6 +110,7 @@ fn our_cases(results: &[serde_json::Value]) -> Vec<OurCase> {
                 .as_f64()
                 .unwrap_or(f64::NAN),
             peak_rss: r["peak_rss"].as_f64(),
+            stepping_peak_rss: r["stepping_peak_rss"].as_f64(),
         })
         .collect()
 }
@@ -203,6 +210,7 @@ pub(super) fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> MeepCom
                         csr_cell_steps_per_s: ours_csr,
                         stencil_cell_steps_per_s: ours_st,
                         stencil_peak_rss_bytes: stencil.and_then(|s| s.peak_rss),
+                        stencil_stepping_peak_rss_bytes: stencil.and_then(|s| s.stepping_peak_rss),
                         csr_ratio: ours_csr / m.cell_steps_per_s,
                         stencil_ratio: ours_st.map(|s| s / m.cell_steps_per_s),
                         raw,

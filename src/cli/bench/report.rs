@@ -107,7 +107,7 @@ pub(super) fn print_table(r: &serde_json::Value) {
     for m in r["meep"]["runs"].as_array().into_iter().flatten() {
         let mb = |v: &serde_json::Value| f(v) / 1e6;
         println!(
-            "MEEP TMz {}² on {} rank(s): {:.1} M cell-steps/s (best block {:.1}, load {:.1}); sph-op csr {:.1} ({:.2}x), stencil {:.1} ({:.2}x); peak memory MEEP {:.0} MB, sph-op stencil {:.0} MB",
+            "MEEP TMz {}² on {} rank(s): {:.1} M cell-steps/s (best block {:.1}, load {:.1}); sph-op csr {:.1} ({:.2}x), stencil {:.1} ({:.2}x); peak memory MEEP {:.0} MB, sph-op stencil {:.0} MB ({:.2}x; stepping phase {:.0} MB, {:.2}x)",
             m["n"],
             m["ranks"],
             mb(&m["meep_cell_steps_per_s"]),
@@ -119,6 +119,9 @@ pub(super) fn print_table(r: &serde_json::Value) {
             f(&m["stencil_ratio"]),
             mb(&m["meep_peak_rss_bytes"]),
             mb(&m["stencil_peak_rss_bytes"]),
+            f(&m["stencil_peak_rss_bytes"]) / f(&m["meep_peak_rss_bytes"]),
+            mb(&m["stencil_stepping_peak_rss_bytes"]),
+            f(&m["stencil_stepping_peak_rss_bytes"]) / f(&m["meep_peak_rss_bytes"]),
         );
     }
     for s in r["meep"]["skipped"].as_array().into_iter().flatten() {
