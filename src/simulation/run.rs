@@ -83,13 +83,12 @@ impl Simulation {
     pub fn error_now(&self) -> Option<(ErrorReport, String)> {
         let (exact, comps) = self.exact.as_ref()?;
         let r = self.scene.reference.as_ref()?;
-        let ops = self.stepper.operators();
         let center = exact.center();
         let rmax = r.max_radius.unwrap_or(f64::INFINITY);
         let mut num = Vec::new();
         let mut ex = Vec::new();
         for c in comps {
-            let blk = ops.block(*c)?;
+            let blk = self.stepper.block(*c)?;
             let set = &self.arrangement.sets[blk.set];
             let (t, field) = if c.is_electric() {
                 (self.stepper.time_e(), self.stepper.e())
@@ -156,7 +155,7 @@ impl Simulation {
     fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
         let slice = self.scene.output.slice.as_ref()?;
         let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
-        let blk = self.stepper.operators().block(c)?;
+        let blk = self.stepper.block(c)?;
         let coords = self.arrangement.sets[blk.set].axis(axis);
         let half = 0.5 * self.arrangement.dx;
         let (lo, hi) = (slice.position - half, slice.position + half);
@@ -174,10 +173,9 @@ impl Simulation {
         comps: &[Component],
         slices: &[Option<Vec<usize>>],
     ) -> Result<PathBuf> {
-        let ops = self.stepper.operators();
         let mut last = dir.to_path_buf();
         for (&c, slice) in comps.iter().zip(slices) {
-            let blk = ops.block(c).expect("component");
+            let blk = self.stepper.block(c).expect("component");
             let f = if c.is_electric() {
                 self.stepper.e()
             } else {
@@ -226,7 +224,7 @@ impl Simulation {
         if let Some(f) = &folder {
             let dir = f.path();
             for (&c, slice) in comps.iter().zip(&slices) {
-                let blk = self.stepper.operators().block(c).expect("component");
+                let blk = self.stepper.block(c).expect("component");
                 let name = format!("coords_{}", c.name());
                 let set = &self.arrangement.sets[blk.set];
                 match slice {
@@ -405,7 +403,7 @@ impl Simulation {
             (Some(a), Some(b)) if a != 0.0 => Some((b - a) / a),
             _ => None,
         };
-        let ops = self.stepper.operators();
+        let [eh, he] = self.stepper.operator_shapes();
         if folder.is_some() {
             files.push("summary.json".into());
         }
@@ -417,8 +415,8 @@ impl Simulation {
             dt_max: self.stability.dt_max,
             courant: dt / self.stability.dt_max,
             particles: self.arrangement.particle_count(),
-            unknowns: ops.e_len() + ops.h_len(),
-            nnz: ops.nnz(),
+            unknowns: eh.0 + he.0,
+            nnz: eh.2 + he.2,
             kernel: self.kernel_name.clone(),
             b_over_dx: self.b_over_dx,
             layout: self
@@ -437,13 +435,18 @@ impl Simulation {
             probe_phase,
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
             global_correction: self.global_correction.clone(),
-            scattering_error: mie_error(
-                &self.scene,
-                &self.arrangement,
-                self.stepper.operators(),
-                &self.dft,
-                self.incident.as_ref(),
-            )?,
+            // Only a Mie reference reads the operators (which stencil storage would
+            // rebuild).
+            scattering_error: match self.scene.reference.as_ref().map(|r| r.kind) {
+                Some(crate::scene::ReferenceKind::MieCylinder) => mie_error(
+                    &self.scene,
+                    &self.arrangement,
+                    self.stepper.operators(),
+                    &self.dft,
+                    self.incident.as_ref(),
+                )?,
+                _ => None,
+            },
             pml: self.pml.clone(),
             boundary_residuals: self.boundary_residuals.clone(),
             lossy_rows: self.stepper.lossy_rows().into(),

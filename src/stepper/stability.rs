@@ -18,7 +18,7 @@
 //! and complex eigenvalues (which make leapfrog grow for every dt) are not detected by
 //! this estimate.
 
-use super::SpmvKernel;
+use super::{SpmvKernel, StencilOperator};
 use crate::maxwell::CurlOperators;
 use crate::operator::SparseMatrix;
 use rand::{Rng, SeedableRng};
@@ -224,16 +224,29 @@ impl<'a> Side<'a> {
         self.p.cols()
     }
 
-    /// `v ↦ K v = −Q (P v)` with the parallel step kernel.
+    /// `v ↦ K v = −Q (P v)` with the parallel step kernel, on the stencil storage of
+    /// P and Q where it cuts their bytes by a quarter (lattices; the products are
+    /// bitwise those of CSR, so dt_max does not depend on the choice).
     fn product(&self) -> impl FnMut(&[f64], &mut [f64]) + 'a {
         let (p, q) = (self.p, self.q);
         let (kp, kq) = (SpmvKernel::new(p), SpmvKernel::new(q));
+        let stencil = |m: &SparseMatrix| {
+            let csr = super::csr_matrix_bytes(m);
+            StencilOperator::build_if(m, |op| op.matrix_bytes() <= 0.75 * csr)
+        };
+        let (sp, sq) = (stencil(p), stencil(q));
         let mut tmp = vec![0.0; p.rows()];
         move |v: &[f64], out: &mut [f64]| {
             tmp.par_iter_mut().for_each(|x| *x = 0.0);
-            kp.apply_add(p, v, &mut tmp);
+            match &sp {
+                Some(op) => op.apply_add(&kp, v, &mut tmp),
+                None => kp.apply_add(p, v, &mut tmp),
+            };
             out.par_iter_mut().for_each(|x| *x = 0.0);
-            kq.apply_add(q, &tmp, out);
+            match &sq {
+                Some(op) => op.apply_add(&kq, &tmp, out),
+                None => kq.apply_add(q, &tmp, out),
+            };
             out.par_iter_mut().for_each(|x| *x = -*x);
         }
     }

@@ -112,6 +112,24 @@ impl StencilOperator {
         op
     }
 
+    /// [`StencilOperator::build`] if `accept` takes its runs (see
+    /// [`StencilOperator::matrix_bytes`]), else `None` — without copying the rows
+    /// outside runs first, so a matrix with few runs costs no second copy.
+    ///
+    /// # Panics
+    /// If `a` has more than `u32::MAX` rows.
+    pub fn build_if(
+        a: &SparseMatrix,
+        accept: impl FnOnce(&StencilOperator) -> bool,
+    ) -> Option<Self> {
+        let mut op = Self::runs_of(a);
+        if !accept(&op) {
+            return None;
+        }
+        op.attach_remainder(a.indptr().raw_storage(), a.indices(), a.data());
+        Some(op)
+    }
+
     /// The stencil operator of `a` if `accept` takes its runs (see
     /// [`StencilOperator::matrix_bytes`]), else `a` back untouched. On acceptance `a`
     /// is consumed: its column indices and values are compacted in place into the
