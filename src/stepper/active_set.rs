@@ -6,13 +6,20 @@
 //! light cone (plus the kernel support per step). The tracker keeps, for E and for H,
 //! which entries have ever been non-zero and which rows read at least one of them,
 //! using the transposed patterns to go from a new non-zero entry to the rows that
-//! read it. Rows only ever join the set; once half of the rows of a vector are active
-//! its tracking stops and it is updated in full.
+//! read it. Rows only ever join the set; once a sixteenth of the rows of a vector are
+//! active its tracking stops and it is updated in full ([`FULL_FRACTION`]).
 //!
 //! The fields are the same as with full stepping (up to the sign of zero: a skipped
 //! row keeps a `−0.0` that a full product would turn into `+0.0`).
 
 use crate::operator::SparseMatrix;
+
+/// Active fraction of a vector's rows from which it is updated in full: a listed
+/// product with its tracking costs about 8–16× a full product per row on the stencil
+/// storage (measured on the default TMz scene and the 3-D dipole: with the switch at
+/// one half, the active set made their stepping 6.6× and 2.6× slower than full
+/// stepping), so it pays only while the wave covers a small part of the domain.
+pub const FULL_FRACTION: usize = 16;
 
 /// Active rows of one operator (rows of `C_EH` for E, of `C_HE` for H).
 #[derive(Debug, Clone)]
@@ -53,7 +60,7 @@ impl ActiveRows {
             return;
         }
         self.dirty = false;
-        if self.rows.len() * 2 >= self.flag.len() {
+        if self.rows.len() * FULL_FRACTION >= self.flag.len() {
             self.all = true;
             self.rows = Vec::new();
             self.flag = Vec::new();
