@@ -62,9 +62,9 @@ fn default_name() -> String {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DomainSpec {
-    /// `"1d"` (Ex, Hy along z), `"tmz"` (Ez, Hx, Hy) or `"tez"` (Hz, Ex, Ey).
+    /// `"1d"` (Ex, Hy along z), `"tmz"` (Ez, Hx, Hy), `"tez"` (Hz, Ex, Ey) or `"3d"` (all six).
     pub polarization: Polarization,
-    /// Particle arrangement; default `staggered` in 1-D, `yee` in 2-D.
+    /// Particle arrangement; default `staggered` in 1-D, `yee` in 2-D and 3-D.
     #[serde(default)]
     pub layout: Option<Layout>,
     /// Extent per axis (m); the lattice has `round(size/dx)` cells per axis.
@@ -283,8 +283,9 @@ pub enum SourceKind {
     /// The field at the nearest particle is imposed, `f = s(t)`, while the profile is
     /// active; the particle is released afterwards.
     Hard,
-    /// A line (2-D) or sheet (1-D) current I(t) at the nearest particle:
-    /// E gets `−(dt/ε)·I/V` (H components: a magnetic current, `−(dt/μ)·M/V`).
+    /// A line (2-D), sheet (1-D) or point (3-D: a Hertzian dipole of current moment
+    /// I(t) in A·m) current at the nearest particle: E gets `−(dt/ε)·I/V` (H
+    /// components: a magnetic current, `−(dt/μ)·M/V`).
     Current,
     /// A prescribed field `A(r)·s(t − r/c)` over a disc/interval around `center`,
     /// imposed during the first `steps` steps (the paper's 2-D source).
