@@ -423,6 +423,27 @@ slice = { axis = "z", position = 0.5 }
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--probe"));
+    for (flag, value) in [("--max-order", "100000"), ("--every", "0")] {
+        let o = sph_op()
+            .arg("resonances")
+            .arg(out.join("probes.csv"))
+            .args([flag, value])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(flag));
+    }
+    let o = sph_op()
+        .arg("plot")
+        .arg(&out)
+        .args(["--size", "100000"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "an image size out of range is refused"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

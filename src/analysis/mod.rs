@@ -24,7 +24,7 @@ pub use pareto::{
     pareto_front, pareto_plot, parse_sweep_csv, predicted_work, run_point, sweep_csv, ParetoFigure,
     SweepConfig, SweepPoint, BUILD_STEP_EQUIVALENTS, SWEEP_CSV_HEADER,
 };
-pub use resonances::{resonances, Resonance};
+pub use resonances::{resonances, Resonance, MAX_ORDER, MAX_SAMPLES};
 pub use spectrum::{LeapfrogSpectrum, SpectrumSummary, REAL_TOLERANCE};
 pub use stress::{
     run_stress, run_stress_case, stress_accuracy, stress_arrangement, stress_cases, stress_csv,

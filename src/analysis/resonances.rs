@@ -21,6 +21,13 @@ use crate::error::{Error, Result};
 use nalgebra::{Complex, DMatrix, DVector};
 use serde::Serialize;
 
+/// Most samples [`resonances`] takes: the Hankel matrix is `(2N/3) × (N/3)` (28 MB
+/// at 4000) and its SVD costs O(N³).
+pub const MAX_SAMPLES: usize = 4000;
+
+/// Most complex exponentials [`resonances`] fits.
+pub const MAX_ORDER: usize = 400;
+
 /// One mode of a sampled signal.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Resonance {
@@ -38,14 +45,21 @@ pub struct Resonance {
 /// real modes); `rel_tol` (e.g. 1e-9) sets the signal subspace.
 ///
 /// # Errors
-/// Fewer than 12 samples, a non-finite sample, a non-positive `dt`, or an SVD that
-/// leaves no signal (an all-zero record).
+/// Fewer than 12 or more than [`MAX_SAMPLES`] samples, `max_order` above
+/// [`MAX_ORDER`], a non-finite sample, a non-positive `dt`, or an SVD that leaves no
+/// signal (an all-zero record).
 pub fn resonances(y: &[f64], dt: f64, max_order: usize, rel_tol: f64) -> Result<Vec<Resonance>> {
     let n = y.len();
-    if n < 12 {
+    if !(12..=MAX_SAMPLES).contains(&n) {
         return Err(Error::arg(
             "samples",
-            format!("{n} samples: the matrix pencil needs at least 12"),
+            format!("{n} samples: the matrix pencil takes 12 to {MAX_SAMPLES}"),
+        ));
+    }
+    if max_order > MAX_ORDER {
+        return Err(Error::arg(
+            "max_order",
+            format!("{max_order} is above {MAX_ORDER}"),
         ));
     }
     if !(dt.is_finite() && dt > 0.0) {
@@ -139,5 +153,7 @@ mod tests {
         y[3] = f64::NAN;
         assert!(resonances(&y, 1.0, 4, 1e-9).is_err());
         assert!(resonances(&[1.0; 30], 0.0, 4, 1e-9).is_err());
+        assert!(resonances(&vec![1.0; MAX_SAMPLES + 1], 1.0, 4, 1e-9).is_err());
+        assert!(resonances(&[1.0; 30], 1.0, MAX_ORDER + 1, 1e-9).is_err());
     }
 }

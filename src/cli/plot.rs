@@ -20,8 +20,8 @@ pub struct PlotArgs {
     /// PNG to write (default: `<run>/<component>_<step>.png`).
     #[arg(short, long)]
     out: Option<PathBuf>,
-    /// Image width and height in pixels.
-    #[arg(long, default_value_t = 900)]
+    /// Image width and height in pixels (200 to 8000).
+    #[arg(long, default_value_t = 900, value_parser = clap::value_parser!(u32).range(200..=8000))]
     size: u32,
 }
 

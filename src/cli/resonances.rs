@@ -2,7 +2,7 @@
 //! pencil method, as Harminv does for MEEP.
 
 use clap::Args;
-use sph_op::analysis::resonances;
+use sph_op::analysis::{resonances, MAX_ORDER, MAX_SAMPLES};
 use sph_op::{Error, Result};
 use std::path::PathBuf;
 
@@ -56,6 +56,12 @@ fn csv_fields(line: &str) -> Vec<String> {
 pub fn run(a: ResonancesArgs) -> Result<()> {
     if a.every == 0 {
         return Err(Error::arg("--every", "must be at least 1"));
+    }
+    if !(1..=MAX_ORDER).contains(&a.max_order) {
+        return Err(Error::arg(
+            "--max-order",
+            format!("must be in 1..={MAX_ORDER}, got {}", a.max_order),
+        ));
     }
     if !(a.after.is_finite() && a.after >= 0.0) {
         return Err(Error::arg(
@@ -127,6 +133,17 @@ pub fn run(a: ResonancesArgs) -> Result<()> {
     }
     let t: Vec<f64> = t.into_iter().step_by(a.every).collect();
     let y: Vec<f64> = y.into_iter().step_by(a.every).collect();
+    if t.len() > MAX_SAMPLES {
+        let k = (t.len() * a.every).div_ceil(MAX_SAMPLES);
+        return Err(Error::arg(
+            "--every",
+            format!(
+                "{} samples after --after: the matrix pencil takes at most {MAX_SAMPLES}; \
+                 keep every {k}-th sample (--every {k}) or start later (--after)",
+                t.len()
+            ),
+        ));
+    }
     if t.len() < 12 {
         return Err(Error::arg(
             "--after",
