@@ -301,7 +301,11 @@ fn bad_flags_exit_2_with_a_one_line_error_naming_the_flag() {
         (&["--to", "0"], &["--to"]),
         (&["--kernel", "foo"], &["--kernel", "foo"]),
         (&["--layout", "foo"], &["--layout", "foo"]),
-        (&["--dim", "3"], &["--dim"]),
+        (&["--dim", "4"], &["--dim"]),
+        (
+            &["--dim", "3", "--layout", "collocated"],
+            &["--layout", "collocated"],
+        ),
         (&["--dim", "0"], &["--dim"]),
         (&["--dim", "1", "--layout", "yee"], &["--layout", "yee"]),
         (&["--dim", "2", "--layout", "staggered"], &["--layout"]),

@@ -280,44 +280,57 @@ fn a_3d_size_above_the_memory_limit_is_refused_before_allocating() {
 /// The Ricker peak frequency of the dipole scenes: λ = 2 m.
 const F_DIPOLE: f64 = 149_896_229.0;
 
-/// rel. L2 of E against the exact Hertzian dipole (r ≥ λ/2) of a Ricker current
-/// element on Ez at the centre of a 6 m cube (3 λ) at 17 ns, when the pulse peak is
-/// 1.35 m out and its leading tail has not reached the walls, with `ppw` particles per
-/// wavelength at the peak frequency. The element sits on an Ez particle
-/// (z = 3 + Δx/2).
-fn dipole_error(ppw: f64) -> f64 {
+/// A Ricker current element on Ez (on the Ez particle next to the centre of a cube of
+/// side `side`, z = side/2 + Δx/2) at `ppw` particles per wavelength of the peak,
+/// stepped for `duration` seconds with the `extra` TOML tables (a `[boundary]`, say),
+/// then compared with the exact Hertzian dipole on all of E over
+/// `min_radius = λ/2 ≤ r ≤ max_radius`: the error report.
+fn dipole_run(
+    side: f64,
+    ppw: f64,
+    duration: f64,
+    max_radius: Option<f64>,
+    extra: &str,
+) -> sph_op::metrics::ErrorReport {
     let dx = C0 / F_DIPOLE / ppw;
+    let c = side / 2.0;
     let scene = format!(
         r#"
 name = "dipole"
 [domain]
 polarization = "3d"
-size = [6.0, 6.0, 6.0]
+size = [{side}, {side}, {side}]
 dx = {dx}
-[kernel]
-b = "auto"
+{extra}
 [time]
-duration = 17e-9
+duration = {duration:e}
 [[source]]
 component = "Ez"
 type = "current"
-position = [3.0, 3.0, {z}]
+position = [{c}, {c}, {z}]
 profile = {{ kind = "ricker", frequency = {F_DIPOLE} }}
 [reference]
 kind = "dipole"
 min_radius = 1.0
+{max}
 "#,
-        z = 3.0 + dx / 2.0
+        z = c + dx / 2.0,
+        max = max_radius.map_or(String::new(), |r| format!("max_radius = {r}"))
     );
     let scene = parse_scene(&scene, "<dipole>", Path::new(".")).expect("scene parses");
     let mut sim = Simulation::new(scene).expect("dipole builds");
-    let steps = sim.steps;
-    for _ in 0..steps {
+    for _ in 0..sim.steps {
         sim.stepper.step().expect("stable");
     }
     let (err, name) = sim.error_now().expect("particles to compare");
     assert_eq!(name, "E");
-    err.rel_l2
+    err
+}
+
+/// rel. L2 of E (r ≥ λ/2) in a 6 m cube (3 λ) at 17 ns, when the pulse peak is 1.35 m
+/// out and its leading tail has not reached the walls, at `ppw`.
+fn dipole_error(ppw: f64) -> f64 {
+    dipole_run(6.0, ppw, 17e-9, None, "").rel_l2
 }
 
 #[test]
@@ -452,35 +465,7 @@ slice = { axis = "z", position = 0.5 }
 /// ball, which a pulse reflected at the faces (4 m out) re-enters at about that time.
 /// With 8 layers the PML is the outer 1.6 m, so the ball lies in the free interior.
 fn dipole_after_the_faces(boundary: &str) -> f64 {
-    let dx = C0 / F_DIPOLE / 10.0;
-    let scene = format!(
-        r#"
-name = "dipole_faces"
-[domain]
-polarization = "3d"
-size = [8.0, 8.0, 8.0]
-dx = {dx}
-{boundary}
-[time]
-duration = 31e-9
-[[source]]
-component = "Ez"
-type = "current"
-position = [4.0, 4.0, {z}]
-profile = {{ kind = "ricker", frequency = {F_DIPOLE} }}
-[reference]
-kind = "dipole"
-min_radius = 1.0
-max_radius = 2.4
-"#,
-        z = 4.0 + dx / 2.0
-    );
-    let scene = parse_scene(&scene, "<dipole>", Path::new(".")).expect("scene parses");
-    let mut sim = Simulation::new(scene).expect("dipole builds");
-    for _ in 0..sim.steps {
-        sim.stepper.step().expect("stable");
-    }
-    sim.error_now().expect("particles to compare").0.max_abs
+    dipole_run(8.0, 10.0, 31e-9, Some(2.4), boundary).max_abs
 }
 
 /// The CPML absorbs in 3-D: after the pulse has left the ball, the field the faces
