@@ -73,19 +73,21 @@ width = 0.5
 /// blow-up above dt_max) does not depend on the size.
 const SQUARE_CELLS: usize = 140;
 
-/// A `SQUARE_CELLS`² TMz square (Yee layout, Δx = 0.05 m) excited by a Ricker line
-/// current at the centre (λ = 1 m at the peak frequency: 20 particles per
-/// wavelength). Returns the simulation stepped until the current has stopped, so
-/// that the field is source-free (and its energy conserved) from there on.
-fn square_sim(b: &str, courant: f64) -> Simulation {
+/// A Yee lattice of `cells` cells per axis in `dim` dimensions (Δx = 0.05 m; TMz in
+/// 2-D, all six components in 3-D) excited by a Ricker current on Ez at the centre
+/// (λ = 1 m at the peak frequency: 20 particles per wavelength). Returns the
+/// simulation stepped until the current has stopped, so that the field is source-free
+/// (and its energy conserved) from there on.
+fn driven_sim(dim: usize, cells: usize, b: &str, courant: f64) -> Simulation {
     let dx = 0.05;
-    let side = SQUARE_CELLS as f64 * dx;
+    let side = cells as f64 * dx;
     let f = C0 / 1.0;
+    let list = |v: f64| vec![format!("{v}"); dim].join(", ");
     let mut sim = simulation(&format!(
         r#"
 [domain]
-polarization = "tmz"
-size = [{side}, {side}]
+polarization = "{pol}"
+size = [{size}]
 dx = {dx}
 [kernel]
 b = {b}
@@ -96,10 +98,12 @@ allow_unstable = {unstable}
 [[source]]
 component = "Ez"
 type = "current"
-position = [{c}, {c}]
+position = [{centre}]
 profile = {{ kind = "ricker", frequency = {f:e} }}
 "#,
-        c = side / 2.0,
+        pol = if dim == 3 { "3d" } else { "tmz" },
+        size = list(side),
+        centre = list(side / 2.0),
         unstable = courant >= 1.0
     ));
     let until = sph_op::source::TimeProfile::Ricker {
@@ -113,6 +117,11 @@ profile = {{ kind = "ricker", frequency = {f:e} }}
         sim.stepper.step().expect("source phase");
     }
     sim
+}
+
+/// The `SQUARE_CELLS`² TMz square of [`driven_sim`].
+fn square_sim(b: &str, courant: f64) -> Simulation {
+    driven_sim(2, SQUARE_CELLS, b, courant)
 }
 
 /// `|E|²_{M_E} + |H|²_{M_H}` of the stepper's current state.
@@ -247,47 +256,12 @@ fn two_d_square_is_bounded_at_0_99_and_blows_up_at_1_02() {
     assert_nonfinite_with_ratio(&e, "1.0200");
 }
 
-/// A 3-D Yee cube of `CUBE_CELLS`³ cells (Δx = 0.05 m, six components) driven by a
-/// Ricker current element on Ez at the centre (λ = 1 m at the peak frequency), stepped
-/// until the current has stopped.
+/// Cells per side of the 3-D Yee cube (six components, about 28 k unknowns).
 const CUBE_CELLS: usize = 16;
 
+/// The `CUBE_CELLS`³ Yee cube of [`driven_sim`].
 fn cube_sim(courant: f64) -> Simulation {
-    let dx = 0.05;
-    let side = CUBE_CELLS as f64 * dx;
-    let f = C0 / 1.0;
-    let mut sim = simulation(&format!(
-        r#"
-[domain]
-polarization = "3d"
-size = [{side}, {side}, {side}]
-dx = {dx}
-[kernel]
-b = "auto"
-[time]
-steps = 1
-courant = {courant}
-allow_unstable = {unstable}
-[[source]]
-component = "Ez"
-type = "current"
-position = [{c}, {c}, {c}]
-profile = {{ kind = "ricker", frequency = {f:e} }}
-"#,
-        c = side / 2.0,
-        unstable = courant >= 1.0
-    ));
-    let until = sph_op::source::TimeProfile::Ricker {
-        frequency: f,
-        delay: None,
-        amplitude: 1.0,
-    }
-    .active_until();
-    let source_steps = (until / sim.stepper.dt()).ceil() as usize + 2;
-    for _ in 0..source_steps {
-        sim.stepper.step().expect("source phase");
-    }
-    sim
+    driven_sim(3, CUBE_CELLS, "\"auto\"", courant)
 }
 
 /// 3-D: the discrete energy of the source-free leapfrog is conserved to round-off

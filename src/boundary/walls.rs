@@ -35,12 +35,8 @@ pub fn tangential_to(c: Component, dim: usize, axis: usize) -> bool {
     if dim == 1 {
         return true;
     }
-    let along = match c {
-        Component::Ex | Component::Hx => Some(0),
-        Component::Ey | Component::Hy => Some(1),
-        Component::Ez | Component::Hz => (dim == 3).then_some(2),
-    };
-    along != Some(axis)
+    // A 2-D scene has no z face, so its z components are tangential to every face.
+    c.axis() != axis
 }
 
 /// The E and H vector entries that PEC and PMC faces hold at zero.

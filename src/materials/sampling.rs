@@ -13,11 +13,7 @@ fn in_plane_axis(pol: Polarization, c: Component) -> Option<usize> {
     if pol == Polarization::OneD {
         return None;
     }
-    match c {
-        Component::Ex | Component::Hx => Some(0),
-        Component::Ey | Component::Hy => Some(1),
-        Component::Ez | Component::Hz => None,
-    }
+    Some(c.axis()).filter(|&a| a < 2)
 }
 
 /// Per particle of a set: the cell statistics and the owner of the position.

@@ -20,6 +20,15 @@ impl Component {
         matches!(self, Component::Ex | Component::Ey | Component::Ez)
     }
 
+    /// The Cartesian axis the component points along: 0 (x), 1 (y) or 2 (z).
+    pub fn axis(self) -> usize {
+        match self {
+            Component::Ex | Component::Hx => 0,
+            Component::Ey | Component::Hy => 1,
+            Component::Ez | Component::Hz => 2,
+        }
+    }
+
     /// Name as written in files and on the command line (`Ez`).
     pub fn name(self) -> &'static str {
         match self {

@@ -131,15 +131,10 @@ impl ExactSolution {
                 } else {
                     DipoleKind::Magnetic
                 };
-                let axis = match src {
-                    Component::Ex | Component::Hx => 0,
-                    Component::Ey | Component::Hy => 1,
-                    Component::Ez | Component::Hz => 2,
-                };
                 let dipole = HertzianDipole::new(
                     kind,
                     [p[0], p[1], p[2]],
-                    axis,
+                    src.axis(),
                     s.profile.clone(),
                     crate::units::EPS0,
                     crate::units::MU0,
@@ -210,15 +205,12 @@ impl ExactSolution {
             },
             ExactSolution::Dipole(d) => {
                 let x = [p[0], p[1], p[2]];
-                let (field, axis) = match c {
-                    Ex => (d.e(x, t), 0),
-                    Ey => (d.e(x, t), 1),
-                    Ez => (d.e(x, t), 2),
-                    Hx => (d.h(x, t), 0),
-                    Hy => (d.h(x, t), 1),
-                    Hz => (d.h(x, t), 2),
+                let field = if c.is_electric() {
+                    d.e(x, t)
+                } else {
+                    d.h(x, t)
                 };
-                field[axis]
+                field[c.axis()]
             }
             ExactSolution::RegionFormula {
                 center,
