@@ -33,20 +33,7 @@ import sys
 
 import numpy as np
 
-NEGLIGIBLE = 1e-12
-
-
-def ricker_cutoff():
-    """a_c with (2a² + 4a³) e^{−a²} = 1e-12, by bisection on [3, 40] (as sph-op's
-    src/source/profile_support.rs `ricker_cutoff`), ≈ 5.87."""
-    lo, hi = 3.0, 40.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if (2 * mid * mid + 4 * mid**3) * math.exp(-mid * mid) > NEGLIGIBLE:
-            lo = mid
-        else:
-            hi = mid
-    return hi
+from ricker_cutoff import ricker_cutoff  # noqa: E402  (bench/ is the script's folder)
 
 
 class Ricker:
