@@ -55,6 +55,9 @@ fn kernel_title(k: KernelKind) -> &'static str {
     match k {
         KernelKind::Cubic => "cubic B-spline",
         KernelKind::Gaussian { .. } => "Gaussian σ = 4",
+        KernelKind::WendlandC2 => "Wendland C2",
+        KernelKind::WendlandC4 => "Wendland C4",
+        KernelKind::Quintic => "quintic B-spline",
     }
 }
 

@@ -195,6 +195,45 @@ fn auto_without_a_root_is_reported_not_run() {
 }
 
 #[test]
+fn a_case_that_cannot_be_built_keeps_one_row_per_courant_fraction() {
+    // The global correction with Wendland C2 at b = 0.8 Δx on 20 % jitter has rows with
+    // too few neighbours for its conditions: the assembly fails. Its rows must still
+    // come one per Courant fraction, in order, so the table's columns stay aligned
+    // with the case after it (which is built and stable).
+    let config = StressConfig {
+        kernels: vec![KernelKind::WendlandC2],
+        b: vec![BSpec::Ratio(0.8), BSpec::Ratio(1.6)],
+        geometries: vec![Geometry::new(Polarization::OneD, Layout::Staggered)],
+        jitter: vec![0.2],
+        variants: vec![OperatorVariant::parse("global", "--variants").unwrap()],
+        courant: vec![0.99, 1.01],
+        steps: 200,
+        cells_1d: 100,
+        ..StressConfig::default()
+    };
+    let rows = run_stress(&config, &|_, _| {}).expect("stress");
+    assert_eq!(rows.len(), 2 * 2);
+    assert!(!rows[0].note.is_empty() && !rows[1].note.is_empty());
+    assert!(
+        rows[0].note.contains("kernel.correction"),
+        "{}",
+        rows[0].note
+    );
+    assert_eq!(
+        (
+            rows[0].courant,
+            rows[1].courant,
+            rows[2].courant,
+            rows[3].courant
+        ),
+        (0.99, 1.01, 0.99, 1.01)
+    );
+    assert!(rows[2].note.is_empty(), "{}", rows[2].note);
+    assert_eq!(rows[2].verdict, "ok");
+    assert_eq!(rows[3].verdict, "exponential");
+}
+
+#[test]
 fn names_round_trip() {
     for text in [
         "plain",
@@ -202,6 +241,8 @@ fn names_round_trip() {
         "drop=1e-3",
         "sph+linear+skew",
         "linear+skew_mean",
+        "voronoi+global",
+        "global3",
     ] {
         let v = OperatorVariant::parse(text, "v").unwrap();
         assert_eq!(OperatorVariant::parse(&v.name(), "v").unwrap(), v);
@@ -210,6 +251,9 @@ fn names_round_trip() {
     assert_eq!(v.volumes, VolumeRule::Sph);
     assert_eq!(v.correction, Correction::Linear);
     assert_eq!(v.pairing, Pairing::SkewMean);
+    let v = OperatorVariant::parse("voronoi+global", "v").unwrap();
+    assert_eq!(v.volumes, VolumeRule::Voronoi);
+    assert_eq!(v.correction, Correction::Global);
     assert!(OperatorVariant::parse("sph+bogus", "v").is_err());
     assert!(OperatorVariant::parse("drop=2", "v").is_err());
     assert_eq!(BSpec::parse("auto", "b").unwrap(), BSpec::Root(1));

@@ -626,6 +626,13 @@ fn readme_consistency_table_roots_are_what_the_scan_finds() {
         (2, GAUSSIAN, Layout::Collocated, 0.385958),
         (2, CUBIC, Layout::Yee, 0.288165),
         (2, GAUSSIAN, Layout::Yee, 0.229660),
+        // The README's kernel list: first roots of the Wendland and quintic kernels.
+        (1, KernelKind::WendlandC2, Layout::Staggered, 0.348484),
+        (2, KernelKind::WendlandC2, Layout::Yee, 0.306886),
+        (1, KernelKind::WendlandC4, Layout::Staggered, 0.405532),
+        (2, KernelKind::WendlandC4, Layout::Yee, 0.351434),
+        (1, KernelKind::Quintic, Layout::Staggered, 0.270524),
+        (2, KernelKind::Quintic, Layout::Yee, 0.233659),
     ] {
         let roots = window(dim, kernel, layout, readme_root).roots.grad1;
         assert!(

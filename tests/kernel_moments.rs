@@ -13,13 +13,21 @@
 //! moments differ from the ideal ones by a known analytic amount, which is checked
 //! exactly (to quadrature accuracy) rather than hidden in a loose tolerance.
 
-use sph_op::kernel::{CubicSpline, Gaussian, KernelKind, SmoothingKernel};
+use sph_op::kernel::{
+    CubicSpline, Gaussian, KernelKind, QuinticSpline, SmoothingKernel, WendlandC2, WendlandC4,
+};
 use std::f64::consts::PI;
 
 const DIMS: [usize; 3] = [1, 2, 3];
 
 fn kernels() -> Vec<Box<dyn SmoothingKernel>> {
-    vec![Box::new(CubicSpline), Box::new(Gaussian { sigma: 4.0 })]
+    vec![
+        Box::new(CubicSpline),
+        Box::new(Gaussian { sigma: 4.0 }),
+        Box::new(WendlandC2),
+        Box::new(WendlandC4),
+        Box::new(QuinticSpline),
+    ]
 }
 
 /// Surface measure of the unit sphere in d dimensions: 2, 2π, 4π.
@@ -87,7 +95,7 @@ fn gaussian_tail_mass(sigma: f64, d: usize) -> f64 {
 /// Expected zeroth moment of a kernel: 1 for the cubic, 1 − tail for the Gaussian.
 fn expected_mass(k: &dyn SmoothingKernel, d: usize) -> f64 {
     match k.name() {
-        "cubic" => 1.0,
+        "cubic" | "wendland-c2" | "wendland-c4" | "quintic" => 1.0,
         "gaussian" => 1.0 - gaussian_tail_mass(k.support(), d),
         other => panic!("unexpected kernel {other}"),
     }
@@ -264,8 +272,14 @@ fn gradient_is_zero_at_the_origin() {
                 // And it vanishes linearly: |∇W(ε e)| ≤ C ε.
                 let eps = 1e-9 * b;
                 let g = k.gradient([eps, 0.0, 0.0], b, d);
+                // |K''(0)| from K' near 0 (the slope of the linear vanishing).
+                let curvature = (k.shape_derivative(1e-4) / 1e-4).abs();
                 let scale = k.unit_normalisation(d) / b.powi(d as i32 + 1);
-                assert!(g[0].abs() <= 3.0 * scale * eps / b, "{}: {g:?}", k.name());
+                assert!(
+                    g[0].abs() <= 1.01 * curvature * scale * eps / b,
+                    "{}: {g:?}",
+                    k.name()
+                );
                 assert!(g[0] < 0.0, "{}: W decreases away from the centre", k.name());
             }
         }
@@ -460,4 +474,84 @@ fn kernel_kind_parse_rejects_bad_sigma_naming_the_flag() {
     }
     // The cubic ignores sigma.
     assert!(KernelKind::parse("cubic", f64::NAN, "--sigma").is_ok());
+}
+
+#[test]
+fn wendland_and_quintic_parse_and_keep_their_names() {
+    for (name, kind, support) in [
+        ("wendland-c2", KernelKind::WendlandC2, 2.0),
+        ("wendland_c2", KernelKind::WendlandC2, 2.0),
+        ("wendland-c4", KernelKind::WendlandC4, 2.0),
+        ("quintic", KernelKind::Quintic, 3.0),
+    ] {
+        let parsed = KernelKind::parse(name, f64::NAN, "kernel.name").unwrap();
+        assert_eq!(parsed, kind, "{name}");
+        let k = parsed.kernel();
+        assert_eq!(k.name(), parsed.name());
+        assert_eq!(k.support(), support, "{name}");
+        // The canonical name parses back to the same kind (operator files store it).
+        assert_eq!(KernelKind::parse(k.name(), 4.0, "kernel").unwrap(), kind);
+    }
+    let msg = KernelKind::parse("wendland", 4.0, "kernel.name")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("wendland-c2") && msg.contains("quintic"),
+        "{msg}"
+    );
+}
+
+/// Jump of the n-th derivative of K across R = `at`: one-sided differences of K' of
+/// order n − 1 (step 1e-4) on each side. A continuous derivative gives a value of order
+/// n·h·|K^(n+1)| (below 1 for these kernels); a jump gives the jump itself.
+fn derivative_jump(k: &dyn SmoothingKernel, at: f64, n: usize) -> f64 {
+    let h = 1e-4;
+    let side = |sign: f64| {
+        let pts: Vec<f64> = (0..n)
+            .map(|m| k.shape_derivative(at + sign * (m as f64 + 0.5) * h))
+            .collect();
+        let mut d = pts;
+        for _ in 1..n {
+            d = d.windows(2).map(|w| sign * (w[1] - w[0]) / h).collect();
+        }
+        d[0]
+    };
+    (side(1.0) - side(-1.0)).abs()
+}
+
+#[test]
+fn smoothness_at_the_knots_is_as_documented() {
+    // Quintic spline: C⁴ at R = 1, 2, 3 (derivatives 1–4 continuous, the 5th jumps).
+    // Wendland C2 at its support R = 2: (1 − q)⁴ vanishes to third order, so K', K'', K'''
+    // are continuous there; Wendland C4: (1 − q)⁶, continuous to the fifth.
+    let q = QuinticSpline;
+    for knot in [1.0, 2.0, 3.0] {
+        for n in 1..=4 {
+            let jump = derivative_jump(&q, knot, n);
+            assert!(jump < 1.0, "quintic K^({n}) jumps by {jump} at {knot}");
+        }
+        // The fifth derivative jumps by 5!·15, 5!·6 and 5! at R = 1, 2, 3.
+        let fifth = derivative_jump(&q, knot, 5);
+        assert!(
+            fifth > 50.0,
+            "quintic K^(5) should jump at {knot}, got {fifth}"
+        );
+    }
+    for (k, smooth) in [
+        (&WendlandC2 as &dyn SmoothingKernel, 3usize),
+        (&WendlandC4, 5),
+    ] {
+        for n in 1..=smooth {
+            let jump = derivative_jump(k, 2.0, n);
+            assert!(
+                jump < 1.0,
+                "{} K^({n}) jumps by {jump} at the support",
+                k.name()
+            );
+        }
+    }
+    // Values at the centre: K(0) = 1 for both Wendland kernels, 66 for the quintic.
+    assert_eq!(WendlandC2.shape(0.0), 1.0);
+    assert_eq!(WendlandC4.shape(0.0), 1.0);
+    assert_eq!(QuinticSpline.shape(0.0), 66.0);
 }

@@ -161,7 +161,7 @@ fn the_header_is_bincode_and_describes_the_model() {
             sph_op::kernel::KernelKind::Gaussian { sigma } => {
                 assert_eq!(h.sigma.to_bits(), sigma.to_bits())
             }
-            sph_op::kernel::KernelKind::Cubic => assert_eq!(h.sigma, 0.0),
+            _ => assert_eq!(h.sigma, 0.0),
         }
         assert_eq!(h.b.to_bits(), m.b().to_bits());
         assert_eq!(h.b_over_dx.to_bits(), m.b_over_dx.to_bits());

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::maxwell::Medium;
 use crate::operator::sph_volumes;
-use crate::particles::{jitter, Arrangement, VolumeRule};
+use crate::particles::{jitter, voronoi_volumes, Arrangement, VolumeRule};
 use crate::simulation::{Model, RunOptions, Simulation};
 use crate::stepper::Stepper;
 use crate::units::C0;
@@ -198,8 +198,13 @@ pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Ar
     let k = case.kernel.kernel();
     for (n, set) in arr.sets.iter_mut().enumerate() {
         *set = jitter(set, case.jitter, 1.0, config.seed.wrapping_add(n as u64));
-        if case.variant.volumes == VolumeRule::Sph {
-            *set = sph_volumes(set, k.as_ref(), VOLUME_B);
+        match case.variant.volumes {
+            VolumeRule::Sph => *set = sph_volumes(set, k.as_ref(), VOLUME_B),
+            VolumeRule::Voronoi if dim == 1 => *set = voronoi_volumes(set),
+            VolumeRule::Voronoi => {
+                return Err(Error::arg("--variants", "voronoi volumes are 1-D only"))
+            }
+            VolumeRule::Nominal => {}
         }
     }
     Ok(arr)
@@ -233,6 +238,18 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
         rel_l2: f64::NAN,
         note,
     };
+    // A case that cannot be built gets one row per Courant fraction, like the others, so
+    // tables and CSV files keep one column per fraction.
+    let failed = |b_over_dx: f64, note: String| -> Vec<StressRow> {
+        config
+            .courant
+            .iter()
+            .map(|&q| StressRow {
+                courant: q,
+                ..row(b_over_dx, note.clone())
+            })
+            .collect()
+    };
     let b_over_dx = match case
         .b
         .resolve(case.kernel, case.geometry.layout, case.geometry.dim())
@@ -243,19 +260,12 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
                 Error::InvalidArgument { reason, .. } => reason,
                 other => other.to_string(),
             };
-            return config
-                .courant
-                .iter()
-                .map(|&q| StressRow {
-                    courant: q,
-                    ..row(f64::NAN, note.clone())
-                })
-                .collect();
+            return failed(f64::NAN, note);
         }
     };
     let arr = match stress_arrangement(case, config) {
         Ok(a) => a,
-        Err(e) => return vec![row(b_over_dx, e.to_string())],
+        Err(e) => return failed(b_over_dx, e.to_string()),
     };
     let medium = Medium::vacuum();
     let v = case.variant;
@@ -268,7 +278,7 @@ pub fn run_stress_case(case: &StressCase, config: &StressConfig) -> Vec<StressRo
         Instant::now(),
     ) {
         Ok(m) => m,
-        Err(e) => return vec![row(b_over_dx, e.to_string())],
+        Err(e) => return failed(b_over_dx, e.to_string()),
     };
     let (ew, hw) = model.energy_weights();
     let ops = &model.operators;

@@ -8,7 +8,7 @@ use crate::scene::Scene;
 use serde::Serialize;
 
 /// The construction options of an operator pair, written as `+`-joined tokens:
-/// `plain` (nothing), `sph` (SPH volumes), `drop=1e-3` (row-relative drop tolerance),
+/// `plain` (nothing), `sph` (SPH volumes), `voronoi` (Voronoi volumes, 1-D), `drop=1e-3` (row-relative drop tolerance),
 /// `linear` (row-wise correction), `global` / `global2` / `global3` (the global
 /// correction of degree 1, 2, 3), `skew` / `skew_mean` (pairing), e.g.
 /// `sph+linear+skew_mean`.
@@ -49,6 +49,7 @@ impl OperatorVariant {
             match tok {
                 "plain" | "" => {}
                 "sph" => v.volumes = VolumeRule::Sph,
+                "voronoi" => v.volumes = VolumeRule::Voronoi,
                 "linear" => v.correction = Correction::Linear,
                 "global" | "global1" => {
                     v.correction = Correction::Global;
@@ -80,8 +81,8 @@ impl OperatorVariant {
                     return Err(Error::arg(
                         flag,
                         format!(
-                            "unknown variant token `{other}` (expected plain, sph, drop=TOL, \
-                             linear, global, global2, global3, skew or skew_mean, joined by +)"
+                            "unknown variant token `{other}` (expected plain, sph, voronoi, \
+                             drop=TOL, linear, global, global2, global3, skew or skew_mean, joined by +)"
                         ),
                     ))
                 }
@@ -93,8 +94,10 @@ impl OperatorVariant {
     /// The canonical name (`plain` when nothing is set).
     pub fn name(&self) -> String {
         let mut parts: Vec<String> = Vec::new();
-        if self.volumes == VolumeRule::Sph {
-            parts.push("sph".into());
+        match self.volumes {
+            VolumeRule::Sph => parts.push("sph".into()),
+            VolumeRule::Voronoi => parts.push("voronoi".into()),
+            VolumeRule::Nominal => {}
         }
         if self.drop_tolerance > 0.0 {
             parts.push(format!("drop={:e}", self.drop_tolerance));

@@ -15,14 +15,14 @@ pub struct DispersionArgs {
     #[arg(long, default_value = "1d-staggered")]
     geometry: String,
     /// Kernels, comma-separated.
-    #[arg(long, default_value = "cubic,gaussian")]
-    kernels: String,
+    #[arg(long, value_delimiter = ',', default_value = "cubic,gaussian")]
+    kernels: Vec<String>,
     /// Truncation radius of the Gaussian in units of b.
     #[arg(long, default_value_t = 4.0)]
     sigma: f64,
     /// Smoothing lengths b/Δx: numbers, `auto`, `rootN`.
-    #[arg(long, default_value = "auto,root2,0.6,0.92,1.2")]
-    b: String,
+    #[arg(long, value_delimiter = ',', default_value = "auto,root2,0.6,0.92,1.2")]
+    b: Vec<String>,
     /// dt as a fraction of the lattice dt_max (leapfrog curves).
     #[arg(long, default_value_t = 0.9)]
     courant: f64,
@@ -85,17 +85,12 @@ pub fn run(a: DispersionArgs) -> Result<()> {
     }
     let theta = a.direction.to_radians();
     let mut kernels = Vec::new();
-    for k in a
-        .kernels
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-    {
+    for k in a.kernels.iter().map(|s| s.trim()) {
         KernelKind::parse(k, sph_op::kernel::MAX_SIGMA, "--kernels")?;
         kernels.push(KernelKind::parse(k, a.sigma, "--sigma")?);
     }
     let mut bs = Vec::new();
-    for b in a.b.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+    for b in a.b.iter().map(|s| s.trim()) {
         bs.push(BSpec::parse(b, "--b")?);
     }
     let n = 200;

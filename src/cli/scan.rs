@@ -13,7 +13,7 @@ pub struct ScanArgs {
     /// Spatial dimension: 1, 2 or 3.
     #[arg(long, default_value_t = 1)]
     dim: usize,
-    /// Kernel: cubic or gaussian.
+    /// Kernel: cubic, gaussian, wendland-c2, wendland-c4 or quintic.
     #[arg(long, default_value = "cubic")]
     kernel: String,
     /// Truncation radius of the Gaussian in units of b.

@@ -12,33 +12,35 @@ use std::path::PathBuf;
 
 #[derive(Debug, Args)]
 pub struct StressArgs {
-    /// Kernels, comma-separated (cubic, gaussian).
-    #[arg(long, default_value = "cubic,gaussian")]
-    kernels: String,
+    /// Kernels, comma-separated (cubic, gaussian, wendland-c2, wendland-c4, quintic).
+    #[arg(long, value_delimiter = ',', default_value = "cubic,gaussian")]
+    kernels: Vec<String>,
     /// Truncation radius of the Gaussian in units of b.
     #[arg(long, default_value_t = 4.0)]
     sigma: f64,
     /// Smoothing lengths b/Δx, comma-separated: numbers, `auto` (first root of the (9)
     /// residual) or `rootN` (its n-th root).
-    #[arg(long, default_value = "0.6,0.92,1.2,auto")]
-    b: String,
+    #[arg(long, value_delimiter = ',', default_value = "0.6,0.92,1.2,auto")]
+    b: Vec<String>,
     /// Geometries: 1d-staggered, 1d-same, tmz-yee, tmz-collocated, tmz-same.
     #[arg(
         long,
+        value_delimiter = ',',
         default_value = "1d-staggered,1d-same,tmz-yee,tmz-collocated,tmz-same"
     )]
-    geometries: String,
+    geometries: Vec<String>,
     /// Jitter as fractions of Δx, comma-separated.
-    #[arg(long, default_value = "0,0.1,0.2,0.3")]
-    jitter: String,
+    #[arg(long, value_delimiter = ',', default_value = "0,0.1,0.2,0.3")]
+    jitter: Vec<String>,
     /// Operator variants, comma-separated; each is `plain` or `+`-joined tokens of
-    /// `sph` (SPH volumes), `drop=TOL`, `linear` (row-wise correction), `skew` or
-    /// `skew_mean` (pairing), e.g. `sph+linear+skew`.
-    #[arg(long, default_value = "plain")]
-    variants: String,
+    /// `sph` (SPH volumes), `drop=TOL`, `linear` (row-wise correction), `global`
+    /// (`global2`, `global3`: the global skew-compatible correction of that degree),
+    /// `skew` or `skew_mean` (pairing), e.g. `sph+linear+skew`.
+    #[arg(long, value_delimiter = ',', default_value = "plain")]
+    variants: Vec<String>,
     /// dt as fractions of the estimated dt_max, comma-separated.
-    #[arg(long, default_value = "0.5,0.9,0.99,1.01")]
-    courant: String,
+    #[arg(long, value_delimiter = ',', default_value = "0.5,0.9,0.99,1.01")]
+    courant: Vec<String>,
     /// Steps of each measured energy run.
     #[arg(long, default_value_t = 4000)]
     steps: usize,
@@ -97,17 +99,9 @@ pub struct StressArgs {
     long_variant: String,
 }
 
-fn list<T>(text: &str, flag: &str, f: impl Fn(&str, &str) -> Result<T>) -> Result<Vec<T>> {
-    let v: Vec<T> = text
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| f(s, flag))
-        .collect::<Result<_>>()?;
-    if v.is_empty() {
-        return Err(Error::arg(flag, "needs at least one value"));
-    }
-    Ok(v)
+/// Parses each value of a comma-separated flag (split by clap) with `f`.
+fn list<T>(values: &[String], flag: &str, f: impl Fn(&str, &str) -> Result<T>) -> Result<Vec<T>> {
+    values.iter().map(|s| f(s.trim(), flag)).collect()
 }
 
 fn number(s: &str, flag: &str) -> Result<f64> {

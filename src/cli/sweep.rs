@@ -19,20 +19,20 @@ pub struct SweepArgs {
     #[arg(long)]
     scene: String,
     /// Kernels, comma-separated.
-    #[arg(long, default_value = "cubic,gaussian")]
-    kernels: String,
+    #[arg(long, value_delimiter = ',', default_value = "cubic,gaussian")]
+    kernels: Vec<String>,
     /// Truncation radius of the Gaussian in units of b.
     #[arg(long, default_value_t = 4.0)]
     sigma: f64,
     /// Smoothing lengths b/Δx: numbers, `auto`, `rootN`.
-    #[arg(long, default_value = "auto,0.6,0.92,1.2")]
-    b: String,
+    #[arg(long, value_delimiter = ',', default_value = "auto,0.6,0.92,1.2")]
+    b: Vec<String>,
     /// Particles per wavelength (integers for MEEP in 2-D).
-    #[arg(long, default_value = "10,14,20,28,40,56,80")]
-    ppw: String,
+    #[arg(long, value_delimiter = ',', default_value = "10,14,20,28,40,56,80")]
+    ppw: Vec<String>,
     /// dt as fractions of dt_max, comma-separated.
-    #[arg(long, default_value = "0.9")]
-    courant: String,
+    #[arg(long, value_delimiter = ',', default_value = "0.9")]
+    courant: Vec<String>,
     /// Timed runs per point (median reported).
     #[arg(long, default_value_t = 3)]
     repeats: usize,
@@ -81,17 +81,9 @@ pub struct SweepArgs {
     json: bool,
 }
 
-fn parse_list<T>(text: &str, flag: &str, f: impl Fn(&str) -> Result<T>) -> Result<Vec<T>> {
-    let v: Vec<T> = text
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(f)
-        .collect::<Result<_>>()?;
-    if v.is_empty() {
-        return Err(Error::arg(flag, "needs at least one value"));
-    }
-    Ok(v)
+/// Parses each value of a comma-separated flag (split by clap) with `f`.
+fn parse_list<T>(values: &[String], f: impl Fn(&str) -> Result<T>) -> Result<Vec<T>> {
+    values.iter().map(|s| f(s.trim())).collect()
 }
 
 fn positive(s: &str, flag: &str) -> Result<f64> {
@@ -105,12 +97,10 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let scene = ValidationScene::parse(&a.scene, "--scene")?;
     let config = SweepConfig {
         scene,
-        kernels: parse_list(&a.kernels, "--kernels", |s| {
-            KernelKind::parse(s, a.sigma, "--kernels")
-        })?,
-        b: parse_list(&a.b, "--b", |s| BSpec::parse(s, "--b"))?,
-        ppw: parse_list(&a.ppw, "--ppw", |s| positive(s, "--ppw"))?,
-        courant: parse_list(&a.courant, "--courant", |s| positive(s, "--courant"))?,
+        kernels: parse_list(&a.kernels, |s| KernelKind::parse(s, a.sigma, "--kernels"))?,
+        b: parse_list(&a.b, |s| BSpec::parse(s, "--b"))?,
+        ppw: parse_list(&a.ppw, |s| positive(s, "--ppw"))?,
+        courant: parse_list(&a.courant, |s| positive(s, "--courant"))?,
         repeats: a.repeats.max(1),
         max_work: a.max_work,
         active_set: !a.no_active_set,

@@ -1,6 +1,6 @@
 //! Kernel selection by name, as used by the CLI, scenes and operator files.
 
-use super::{CubicSpline, Gaussian, SmoothingKernel};
+use super::{CubicSpline, Gaussian, QuinticSpline, SmoothingKernel, WendlandC2, WendlandC4};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -16,23 +16,37 @@ pub enum KernelKind {
         #[serde(default = "default_sigma")]
         sigma: f64,
     },
+    /// Wendland C2, support 2b ([`WendlandC2`]).
+    #[serde(rename = "wendland-c2")]
+    WendlandC2,
+    /// Wendland C4, support 2b ([`WendlandC4`]).
+    #[serde(rename = "wendland-c4")]
+    WendlandC4,
+    /// Quintic B-spline, support 3b ([`QuinticSpline`]).
+    Quintic,
 }
+
+/// The names [`KernelKind::parse`] accepts, for error messages.
+pub const KERNEL_NAMES: &str = "`cubic`, `gaussian`, `wendland-c2`, `wendland-c4` or `quintic`";
 
 fn default_sigma() -> f64 {
     4.0
 }
 
 impl KernelKind {
-    /// Parses `cubic` or `gaussian` (σ = `sigma`). `flag` names the source of the text in
+    /// Parses a kernel name (σ = `sigma` for the Gaussian; see [`KERNEL_NAMES`]). `flag` names the source of the text in
     /// the error.
     pub fn parse(name: &str, sigma: f64, flag: &str) -> Result<Self> {
         let kind = match name {
             "cubic" | "cubic-spline" | "bspline" => KernelKind::Cubic,
             "gaussian" | "gauss" => KernelKind::Gaussian { sigma },
+            "wendland-c2" | "wendland_c2" => KernelKind::WendlandC2,
+            "wendland-c4" | "wendland_c4" => KernelKind::WendlandC4,
+            "quintic" | "quintic-spline" => KernelKind::Quintic,
             other => {
                 return Err(Error::arg(
                     flag,
-                    format!("unknown kernel `{other}` (expected `cubic` or `gaussian`)"),
+                    format!("unknown kernel `{other}` (expected {KERNEL_NAMES})"),
                 ))
             }
         };
@@ -53,6 +67,9 @@ impl KernelKind {
         match *self {
             KernelKind::Cubic => Box::new(CubicSpline),
             KernelKind::Gaussian { sigma } => Box::new(Gaussian { sigma }),
+            KernelKind::WendlandC2 => Box::new(WendlandC2),
+            KernelKind::WendlandC4 => Box::new(WendlandC4),
+            KernelKind::Quintic => Box::new(QuinticSpline),
         }
     }
 
@@ -61,6 +78,9 @@ impl KernelKind {
         match self {
             KernelKind::Cubic => "cubic",
             KernelKind::Gaussian { .. } => "gaussian",
+            KernelKind::WendlandC2 => "wendland-c2",
+            KernelKind::WendlandC4 => "wendland-c4",
+            KernelKind::Quintic => "quintic",
         }
     }
 }

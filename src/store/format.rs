@@ -28,9 +28,9 @@ pub struct MatrixInfo {
 pub struct OperatorHeader {
     /// Version of sph-op that wrote the file.
     pub crate_version: String,
-    /// `cubic` or `gaussian`.
+    /// The kernel's name ([`crate::kernel::KERNEL_NAMES`]).
     pub kernel: String,
-    /// Gaussian truncation radius (units of b); 0 for the cubic spline.
+    /// Gaussian truncation radius (units of b); 0 for the other kernels.
     pub sigma: f64,
     /// Smoothing length b (m).
     pub b: f64,

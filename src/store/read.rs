@@ -151,7 +151,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
         ));
     }
 
-    // The cubic spline ignores sigma; a Gaussian's must be valid as stored.
+    // Only the Gaussian reads sigma; a Gaussian's must be valid as stored.
     let kernel = KernelKind::parse(&header.kernel, header.sigma, "kernel")
         .map_err(|e| bad(format!("header: {e}")))?;
     let c_he = mats.pop().expect("two matrices");

@@ -24,7 +24,7 @@ pub fn header_of(model: &Model, scene: &str) -> OperatorHeader {
     let arr = &model.arrangement;
     let sigma = match model.kernel {
         crate::kernel::KernelKind::Gaussian { sigma } => sigma,
-        crate::kernel::KernelKind::Cubic => 0.0,
+        _ => 0.0,
     };
     OperatorHeader {
         crate_version: env!("CARGO_PKG_VERSION").into(),
