@@ -1,10 +1,11 @@
-//! scipy CSR `.npz` archives: round trips, scipy-written fixtures, bad archives, and
-//! `scipy.sparse.load_npz` itself.
+//! scipy CSR `.npz` archives as written: members read back with the `zip` and `npyz`
+//! crates (layout, dtypes, bitwise values, fixed bytes), and `scipy.sparse.load_npz`
+//! itself. sph-op has no `.npz` reader of its own.
 
-use sph_op::io::{read_npz_members, read_scipy_csr_npz, write_scipy_csr_npz, NpyData, NpyDtype};
+use sph_op::io::write_scipy_csr_npz;
 use sph_op::operator::SparseMatrix;
-use sph_op::Error;
-use std::path::{Path, PathBuf};
+use std::io::Read;
+use std::path::Path;
 use std::process::Command;
 
 #[path = "common/python_modules.rs"]
@@ -16,13 +17,6 @@ mod allocation_guard;
 
 #[global_allocator]
 static GUARD: allocation_guard::Guard = allocation_guard::Guard;
-
-fn data(folder: &str, name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(folder)
-        .join(name)
-}
 
 fn bits(v: &[f64]) -> Vec<u64> {
     v.iter().map(|x| x.to_bits()).collect()
@@ -72,17 +66,85 @@ fn fixture_matrix() -> SparseMatrix {
     )
 }
 
-fn expect_bad<T: std::fmt::Debug>(result: sph_op::Result<T>, file: &str, fragment: &str) {
-    match result {
-        Err(Error::BadFile { path, reason }) => {
-            assert!(path.contains(file), "{file}: error names '{path}'");
-            assert!(
-                reason.contains(fragment),
-                "{file}: reason '{reason}' lacks '{fragment}'"
-            );
+/// One `.npy` member as read by `npyz`: its dtype descriptor, shape and raw values.
+struct Member {
+    name: String,
+    descr: String,
+    shape: Vec<u64>,
+    body: Vec<u8>,
+}
+
+impl Member {
+    fn i64s(&self) -> Vec<i64> {
+        let npy = npyz::NpyFile::new(&self.body[..]).unwrap();
+        match self.descr.as_str() {
+            "<i4" => npy
+                .into_vec::<i32>()
+                .unwrap()
+                .into_iter()
+                .map(i64::from)
+                .collect(),
+            "<i8" => npy.into_vec::<i64>().unwrap(),
+            other => panic!("{}: index dtype {other}", self.name),
         }
-        other => panic!("{file}: expected a bad-file error with '{fragment}', got {other:?}"),
     }
+
+    fn f64s(&self) -> Vec<f64> {
+        assert_eq!(self.descr, "<f8", "{}", self.name);
+        npyz::NpyFile::new(&self.body[..])
+            .unwrap()
+            .into_vec::<f64>()
+            .unwrap()
+    }
+}
+
+/// Every member of an archive, in archive order, each checked to be stored.
+fn members(path: &Path) -> Vec<Member> {
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(path).unwrap()).unwrap();
+    (0..archive.len())
+        .map(|k| {
+            let mut f = archive.by_index(k).unwrap();
+            assert_eq!(f.compression(), zip::CompressionMethod::Stored);
+            let mut body = Vec::new();
+            f.read_to_end(&mut body).unwrap();
+            let npy = npyz::NpyFile::new(&body[..]).unwrap();
+            let name = f.name().to_string();
+            let descr = match npy.header().dtype() {
+                npyz::DType::Plain(t) => t.to_string(),
+                other => panic!("{name}: dtype {other:?}"),
+            };
+            let shape = npy.shape().to_vec();
+            Member {
+                name,
+                descr,
+                shape,
+                body,
+            }
+        })
+        .collect()
+}
+
+/// The matrix an archive holds, rebuilt from its members.
+fn read_back(path: &Path) -> SparseMatrix {
+    let ms = members(path);
+    let get = |k: &str| ms.iter().find(|m| m.name == k).unwrap();
+    let shape = get("shape.npy").i64s();
+    let indptr: Vec<usize> = get("indptr.npy")
+        .i64s()
+        .iter()
+        .map(|&p| p as usize)
+        .collect();
+    let indices: Vec<u32> = get("indices.npy")
+        .i64s()
+        .iter()
+        .map(|&j| j as u32)
+        .collect();
+    SparseMatrix::new(
+        (shape[0] as usize, shape[1] as usize),
+        indptr,
+        indices,
+        get("data.npy").f64s(),
+    )
 }
 
 fn test_matrices() -> Vec<(&'static str, SparseMatrix)> {
@@ -104,8 +166,7 @@ fn csr_round_trips_bitwise() {
     for (name, m) in test_matrices() {
         let path = dir.path().join(format!("{name}.npz"));
         write_scipy_csr_npz(&path, &m).unwrap();
-        let back = read_scipy_csr_npz(&path).unwrap();
-        assert_identical(&back, &m);
+        assert_identical(&read_back(&path), &m);
     }
 }
 
@@ -115,25 +176,31 @@ fn members_follow_the_scipy_layout() {
     let path = dir.path().join("op.npz");
     let m = fixture_matrix();
     write_scipy_csr_npz(&path, &m).unwrap();
-    let members = read_npz_members(&path).unwrap();
-    let names: Vec<&str> = members.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["indices", "indptr", "format", "shape", "data"]);
-    let get = |k: &str| &members.iter().find(|(n, _)| n == k).unwrap().1;
-    assert_eq!(get("indices").data, NpyData::I32(vec![0, 3, 1, 2]));
-    assert_eq!(get("indptr").data, NpyData::I32(vec![0, 2, 2, 4]));
-    assert_eq!(get("shape").data, NpyData::I64(vec![3, 4]));
-    assert_eq!(get("shape").shape, [2]);
-    assert_eq!(get("data").data, NpyData::F64(m.data().to_vec()));
-    let format = get("format");
-    assert!(format.shape.is_empty());
-    assert_eq!(format.dtype(), NpyDtype::Bytes(3));
+    let ms = members(&path);
+    let names: Vec<&str> = ms.iter().map(|m| m.name.as_str()).collect();
     assert_eq!(
-        format.data,
-        NpyData::Bytes {
-            item_size: 3,
-            bytes: b"csr".to_vec()
-        }
+        names,
+        [
+            "indices.npy",
+            "indptr.npy",
+            "format.npy",
+            "shape.npy",
+            "data.npy"
+        ]
     );
+    let get = |k: &str| ms.iter().find(|m| m.name == k).unwrap();
+    assert_eq!(get("indices.npy").descr, "<i4");
+    assert_eq!(get("indices.npy").i64s(), [0, 3, 1, 2]);
+    assert_eq!(get("indptr.npy").descr, "<i4");
+    assert_eq!(get("indptr.npy").i64s(), [0, 2, 2, 4]);
+    assert_eq!(get("shape.npy").descr, "<i8");
+    assert_eq!(get("shape.npy").shape, [2]);
+    assert_eq!(get("shape.npy").i64s(), [3, 4]);
+    assert_eq!(bits(&get("data.npy").f64s()), bits(m.data()));
+    let format = get("format.npy");
+    assert!(format.shape.is_empty());
+    assert_eq!(format.descr, "|S3");
+    assert!(format.body.ends_with(b"csr"));
     // Same content, same bytes (fixed timestamps).
     let again = dir.path().join("again.npz");
     write_scipy_csr_npz(&again, &m).unwrap();
@@ -155,11 +222,13 @@ fn more_than_2_pow_31_columns_use_i8_indices() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("wide.npz");
     write_scipy_csr_npz(&path, &m).unwrap();
-    let members = read_npz_members(&path).unwrap();
-    let get = |k: &str| &members.iter().find(|(n, _)| n == k).unwrap().1;
-    assert_eq!(get("indices").data, NpyData::I64(vec![5, cols as i64 - 1]));
-    assert_eq!(get("indptr").data, NpyData::I64(vec![0, 1, 2]));
-    assert_identical(&read_scipy_csr_npz(&path).unwrap(), &m);
+    let ms = members(&path);
+    let get = |k: &str| ms.iter().find(|m| m.name == k).unwrap();
+    assert_eq!(get("indices.npy").descr, "<i8");
+    assert_eq!(get("indices.npy").i64s(), [5, cols as i64 - 1]);
+    assert_eq!(get("indptr.npy").descr, "<i8");
+    assert_eq!(get("indptr.npy").i64s(), [0, 1, 2]);
+    assert_identical(&read_back(&path), &m);
 }
 
 #[test]
@@ -168,104 +237,7 @@ fn csc_input_is_written_as_csr() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("from_csc.npz");
     write_scipy_csr_npz(&path, &m.to_csc()).unwrap();
-    assert_identical(&read_scipy_csr_npz(&path).unwrap(), &m);
-}
-
-#[test]
-fn reads_scipy_and_numpy_written_archives() {
-    let m = fixture_matrix();
-    for name in ["scipy_csr_matrix.npz", "scipy_csr_array.npz"] {
-        assert_identical(&read_scipy_csr_npz(&data("npz", name)).unwrap(), &m);
-    }
-    let array = read_npz_members(&data("npz", "scipy_csr_array.npz")).unwrap();
-    assert!(array
-        .iter()
-        .any(|(n, a)| n == "_is_array" && a.data == NpyData::Bool(vec![true])));
-    let members = read_npz_members(&data("npz", "numpy_savez.npz")).unwrap();
-    assert_eq!(members.len(), 2);
-    assert_eq!(members[0].0, "a");
-    assert_eq!(members[0].1.data, NpyData::F64(vec![0.0, 1.0, 2.0]));
-    assert_eq!(members[1].0, "b");
-    assert_eq!(members[1].1.data, NpyData::I32(vec![1, 2]));
-    // Unsorted columns are sorted, duplicates summed (scipy's meaning).
-    let u = read_scipy_csr_npz(&data("npz", "unsorted_duplicates.npz")).unwrap();
-    assert_identical(
-        &u,
-        &SparseMatrix::new((2, 4), vec![0, 2, 3], vec![0, 3, 1], vec![2.0, 1.5, 4.0]),
-    );
-}
-
-#[test]
-fn bad_archives_are_rejected_with_a_reason() {
-    let cases = [
-        ("empty.npz", "empty file"),
-        ("not_zip.npz", "not a ZIP/.npz archive"),
-        ("truncated.npz", "truncated ZIP archive"),
-        ("compressed.npz", "only stored (uncompressed) members"),
-        ("bad_crc.npz", "CRC-32 mismatch"),
-        (
-            "huge_member.npz",
-            "members claim more bytes than the whole file",
-        ),
-        (
-            "overlapping_members.npz",
-            "members claim more bytes than the whole file",
-        ),
-        (
-            "huge_entry_count.npz",
-            "central directory claims 60000 members",
-        ),
-        ("member_not_npy.npz", "'notes.txt' is not a .npy array"),
-        ("csc_format.npz", "sparse format 'csc' is not supported"),
-        ("missing_indptr.npz", "no 'indptr' member"),
-        (
-            "index_out_of_range.npz",
-            "is column 7 but the matrix has 4 columns",
-        ),
-        ("indptr_decreasing.npz", "'indptr' decreases at row 1"),
-        (
-            "data_wrong_length.npz",
-            "'indices' has 2 entries but 'data' has 3",
-        ),
-    ];
-    for (name, fragment) in cases {
-        expect_bad(read_scipy_csr_npz(&data("bad_npz", name)), name, fragment);
-    }
-    // Archive-level problems are found by the member reader too.
-    for (name, fragment) in &cases[..9] {
-        expect_bad(read_npz_members(&data("bad_npz", name)), name, fragment);
-    }
-}
-
-#[test]
-fn truncating_or_corrupting_an_archive_is_an_error() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("op.npz");
-    write_scipy_csr_npz(&path, &fixture_matrix()).unwrap();
-    let bytes = std::fs::read(&path).unwrap();
-    let cut = dir.path().join("cut.npz");
-    for len in 0..bytes.len() {
-        std::fs::write(&cut, &bytes[..len]).unwrap();
-        assert!(
-            matches!(read_npz_members(&cut), Err(Error::BadFile { .. })),
-            "cut at {len}"
-        );
-    }
-    // Any single flipped byte is caught (CRC, structure or a CSR check) or harmless
-    // (e.g. inside a timestamp); it never panics.
-    for k in 0..bytes.len() {
-        let mut bad = bytes.clone();
-        bad[k] ^= 0x5a;
-        std::fs::write(&cut, &bad).unwrap();
-        let _ = read_scipy_csr_npz(&cut);
-    }
-}
-
-#[test]
-fn missing_file_is_an_io_error() {
-    let err = read_scipy_csr_npz(Path::new("/nonexistent/op.npz")).unwrap_err();
-    assert!(matches!(err, Error::Io { .. }));
-    assert!(err.to_string().contains("/nonexistent/op.npz"));
+    assert_identical(&read_back(&path), &m);
 }
 
 #[test]

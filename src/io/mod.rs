@@ -23,7 +23,7 @@ pub use npy::{
     read_npy, read_npy_f64, write_npy_f64, NpyArray, NpyData,
 };
 pub use npy_header::NpyDtype;
-pub use npz::{read_npz_members, read_scipy_csr_npz, write_scipy_csr_npz};
+pub use npz::write_scipy_csr_npz;
 pub use output_target::{check_not_input, check_output_file, is_inside, same_file};
 pub use particles_file::{read_particles, write_particles_csv};
 pub use petsc::{

@@ -1,5 +1,6 @@
 //! scipy's `.npz` layout of a CSR sparse matrix (`scipy.sparse.save_npz` /
-//! `scipy.sparse.load_npz`), and a reader of `.npz` archives of stored members.
+//! `scipy.sparse.load_npz`). Nothing in sph-op reads these archives back: the tests
+//! check them with the `zip` and `npyz` crates and with scipy itself.
 //!
 //! The archive holds five `.npy` members, as `save_npz(f, m, compressed=False)`
 //! writes them:
@@ -22,10 +23,10 @@
 //! is written with ZIP64 records, which Python's `zipfile` and therefore
 //! `numpy.load` read; archives below that size are plain ZIP files.
 
-use crate::error::{Error, Result};
-use crate::io::npy::{npy_bytes_byte_string, parse_npy, write_elements, NpyArray, NpyData};
+use crate::error::Result;
+use crate::io::npy::{npy_bytes_byte_string, write_elements};
 use crate::io::npy_header::{npy_header, NpyDtype};
-use crate::io::zip::{read_zip, write_zip, Member, Zip64};
+use crate::io::zip::{write_zip, Member, Zip64};
 use crate::operator::SparseMatrix;
 use std::borrow::Cow;
 use std::io::Write;
@@ -115,185 +116,10 @@ fn member<'a>(
     }
 }
 
-/// Reads every member of an `.npz` archive of stored (uncompressed) members, as
-/// `numpy.savez` writes them: `(key, array)` in archive order, the key being the
-/// member name without its `.npy` suffix (the key of `numpy.load(path)[key]`).
-///
-/// Compressed archives (`numpy.savez_compressed`) and members that are not `.npy`
-/// arrays are an error.
-pub fn read_npz_members(path: &Path) -> Result<Vec<(String, NpyArray)>> {
-    read_zip(path)?
-        .into_iter()
-        .map(|(name, bytes)| {
-            let key = name.strip_suffix(".npy").ok_or_else(|| {
-                Error::bad_file(path, format!("member '{name}' is not a .npy array"))
-            })?;
-            let array = parse_npy(&format!("{} (member {name})", path.display()), &bytes)?;
-            Ok((key.to_string(), array))
-        })
-        .collect()
-}
-
-/// Non-negative integers of an index member, as `usize`.
-fn index_values(path: &Path, key: &str, a: &NpyArray) -> Result<Vec<usize>> {
-    let bad = |r: String| Error::bad_file(path, format!("member '{key}': {r}"));
-    if a.shape.len() != 1 {
-        return Err(bad(format!(
-            "expected a 1-D array, got shape {:?}",
-            a.shape
-        )));
-    }
-    let signed: Box<dyn Iterator<Item = i64> + '_> = match &a.data {
-        NpyData::I32(v) => Box::new(v.iter().map(|&x| x as i64)),
-        NpyData::I64(v) => Box::new(v.iter().copied()),
-        NpyData::U32(v) => Box::new(v.iter().map(|&x| x as i64)),
-        _ => {
-            return Err(bad(format!(
-                "dtype '{}' is not an integer index type (expected <i4 or <i8)",
-                a.dtype().descr()
-            )))
-        }
-    };
-    signed
-        .enumerate()
-        .map(|(k, x)| usize::try_from(x).map_err(|_| bad(format!("entry {k} is negative ({x})"))))
-        .collect()
-}
-
-/// Reads a scipy CSR `.npz` archive (stored members, as written by
-/// [`write_scipy_csr_npz`] or `scipy.sparse.save_npz(f, m, compressed=False)`) into a
-/// [`SparseMatrix`].
-///
-/// Checks the `format` (`csr`), the `shape`, the index arrays (`indptr` starts at 0,
-/// never decreases and ends at the number of stored values; every column is inside
-/// the shape and fits the `u32` column index of [`SparseMatrix`]) and the lengths.
-/// Unsorted columns within a row are sorted and duplicates summed, which is what
-/// scipy means by them. `<f4` values are converted to `f64`.
-pub fn read_scipy_csr_npz(path: &Path) -> Result<SparseMatrix> {
-    let mut members = read_npz_members(path)?;
-    let mut take = |key: &str| -> Result<NpyArray> {
-        let k = members.iter().position(|(n, _)| n == key).ok_or_else(|| {
-            Error::bad_file(path, format!("no '{key}' member (not a scipy sparse .npz)"))
-        })?;
-        Ok(members.swap_remove(k).1)
-    };
-    let bad = |r: String| Error::bad_file(path, r);
-
-    let format = take("format")?;
-    match &format.data {
-        NpyData::Bytes { bytes, .. } if format.shape.is_empty() => {
-            let text = String::from_utf8_lossy(bytes);
-            let text = text.trim_end_matches('\0');
-            if text != "csr" {
-                return Err(bad(format!(
-                    "sparse format '{text}' is not supported (expected 'csr'; convert with \
-                     m.tocsr())"
-                )));
-            }
-        }
-        _ => return Err(bad("member 'format' is not a 0-d byte string".into())),
-    }
-    let shape = index_values(path, "shape", &take("shape")?)?;
-    let [rows, cols] = shape[..] else {
-        return Err(bad(format!(
-            "member 'shape' has {} entries, expected 2",
-            shape.len()
-        )));
-    };
-    if cols > u32::MAX as usize + 1 {
-        return Err(bad(format!(
-            "{cols} columns do not fit the u32 column index of the operator type"
-        )));
-    }
-    let indptr = index_values(path, "indptr", &take("indptr")?)?;
-    let indices = index_values(path, "indices", &take("indices")?)?;
-    let data_member = take("data")?;
-    if data_member.shape.len() != 1 {
-        return Err(bad(format!(
-            "member 'data': expected a 1-D array, got shape {:?}",
-            data_member.shape
-        )));
-    }
-    let data: Vec<f64> = match data_member.data {
-        NpyData::F64(v) => v,
-        NpyData::F32(v) => v.into_iter().map(f64::from).collect(),
-        other => {
-            let a = NpyArray {
-                shape: data_member.shape,
-                data: other,
-            };
-            return Err(bad(format!(
-                "member 'data': dtype '{}' is not <f8 or <f4",
-                a.dtype().descr()
-            )));
-        }
-    };
-    if indptr.len() != rows + 1 {
-        return Err(bad(format!(
-            "member 'indptr' has {} entries for {rows} rows (expected {})",
-            indptr.len(),
-            rows + 1
-        )));
-    }
-    if indices.len() != data.len() {
-        return Err(bad(format!(
-            "member 'indices' has {} entries but 'data' has {}",
-            indices.len(),
-            data.len()
-        )));
-    }
-    if indptr[0] != 0 || indptr[rows] != data.len() {
-        return Err(bad(format!(
-            "member 'indptr' must run from 0 to the {} stored values, it runs from {} to {}",
-            data.len(),
-            indptr[0],
-            indptr[rows]
-        )));
-    }
-    if let Some(i) = (0..rows).find(|&i| indptr[i] > indptr[i + 1]) {
-        return Err(bad(format!("member 'indptr' decreases at row {i}")));
-    }
-    if let Some(k) = indices.iter().position(|&j| j >= cols) {
-        return Err(bad(format!(
-            "member 'indices': entry {k} is column {} but the matrix has {cols} columns",
-            indices[k]
-        )));
-    }
-
-    // Sort each row and sum duplicates.
-    let mut out_ptr = Vec::with_capacity(rows + 1);
-    let mut out_idx: Vec<u32> = Vec::with_capacity(indices.len());
-    let mut out_val = Vec::with_capacity(data.len());
-    out_ptr.push(0usize);
-    let mut row: Vec<(usize, f64)> = Vec::new();
-    for i in 0..rows {
-        let range = indptr[i]..indptr[i + 1];
-        let sorted = indices[range.clone()].windows(2).all(|w| w[0] < w[1]);
-        if sorted {
-            out_idx.extend(indices[range.clone()].iter().map(|&j| j as u32));
-            out_val.extend_from_slice(&data[range]);
-        } else {
-            row.clear();
-            row.extend(range.map(|k| (indices[k], data[k])));
-            row.sort_by_key(|e| e.0);
-            for &(j, v) in &row {
-                if out_idx.len() > out_ptr[i] && *out_idx.last().expect("nonempty") == j as u32 {
-                    *out_val.last_mut().expect("nonempty") += v;
-                } else {
-                    out_idx.push(j as u32);
-                    out_val.push(v);
-                }
-            }
-        }
-        out_ptr.push(out_idx.len());
-    }
-    SparseMatrix::try_new((rows, cols), out_ptr, out_idx, out_val)
-        .map_err(|(.., e)| bad(format!("invalid CSR structure: {e}")))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::io::Read;
 
     fn sample() -> SparseMatrix {
         SparseMatrix::new(
@@ -305,22 +131,39 @@ mod tests {
     }
 
     #[test]
-    fn zip64_archive_round_trips() {
+    fn zip64_archive_holds_the_matrix_and_python_reads_it() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("op64.npz");
         let m = sample();
         write_scipy_csr_npz_with(&path, &m, Zip64::Always).unwrap();
-        let back = read_scipy_csr_npz(&path).unwrap();
-        assert_eq!(back.indptr().raw_storage(), m.indptr().raw_storage());
-        assert_eq!(back.indices(), m.indices());
+        // Every local header needs version 4.5 (ZIP64) and every member is stored.
+        let bytes = std::fs::read(&path).unwrap();
+        let mut archive = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+        assert_eq!(archive.len(), 5);
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(back.data()), bits(m.data()));
+        for k in 0..archive.len() {
+            let mut f = archive.by_index(k).unwrap();
+            assert_eq!(f.compression(), zip::CompressionMethod::Stored);
+            let at = f.header_start() as usize;
+            assert_eq!(&bytes[at..at + 4], b"PK\x03\x04");
+            assert_eq!(u16::from_le_bytes([bytes[at + 4], bytes[at + 5]]), 45);
+            let mut body = Vec::new();
+            f.read_to_end(&mut body).unwrap();
+            if f.name() == "data.npy" {
+                let npy = npyz::NpyFile::new(&body[..]).unwrap();
+                assert_eq!(bits(&npy.into_vec::<f64>().unwrap()), bits(m.data()));
+            }
+        }
         // Python's zipfile (numpy.load, scipy.sparse.load_npz) reads the ZIP64 form.
         let have_scipy = std::process::Command::new("python3")
             .args(["-c", "import scipy"])
             .output()
             .is_ok_and(|o| o.status.success());
         if !have_scipy {
+            assert!(
+                std::env::var_os("SPH_OP_REQUIRE_SCIPY").is_none(),
+                "SPH_OP_REQUIRE_SCIPY is set but python3 cannot import scipy"
+            );
             eprintln!("note: python3 with scipy not found; skipping the ZIP64 scipy check");
             return;
         }
