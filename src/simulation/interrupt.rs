@@ -27,3 +27,15 @@ pub fn install_interrupt_handler() {
 pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::Relaxed)
 }
+
+/// Sets the flag as a signal would: the run loop stops at the next step boundary (for
+/// an embedding that receives interrupts its own way, e.g. Python's
+/// `KeyboardInterrupt`, and must not replace the process's signal handlers).
+pub fn request_interrupt() {
+    INTERRUPTED.store(true, Ordering::Relaxed);
+}
+
+/// Clears the flag, so that a later run in the same process starts uninterrupted.
+pub fn clear_interrupt() {
+    INTERRUPTED.store(false, Ordering::Relaxed);
+}

@@ -21,7 +21,7 @@ pub use crate::model::{weights, Model, ObjectOptions, OperatorOptions};
 pub use dft::{DftAccumulator, DftFile};
 pub use exact::ExactSolution;
 pub use fit::check_scene_fits;
-pub use interrupt::{install_interrupt_handler, interrupted};
+pub use interrupt::{clear_interrupt, install_interrupt_handler, interrupted, request_interrupt};
 pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use plane_wave::{plane_wave_drives, IncidentWave};
