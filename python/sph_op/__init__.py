@@ -28,7 +28,14 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple, Union
 import numpy as np
 import scipy.sparse
 
-from . import _native
+try:
+    from . import _native
+except ImportError as e:  # the source folder python/sph_op on sys.path, not the wheel
+    raise ImportError(
+        f"sph_op: the compiled module sph_op._native is missing next to {__file__} "
+        "(install the package with `pip install ./python` and import it from outside "
+        "the python/ folder)"
+    ) from e
 from ._native import DEFAULT_SCENE, SphOpError
 
 __all__ = ["Simulation", "SphOpError", "run", "DEFAULT_SCENE"]
