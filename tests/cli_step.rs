@@ -2,6 +2,9 @@
 //!
 //! Scenes are the small fixtures in `tests/data/scenes/`.
 
+#[path = "common/python_modules.rs"]
+mod python_modules;
+use python_modules::python_can_import_or_fail;
 use serde_json::Value;
 use sph_op::io::read_npy_f64;
 use std::path::{Path, PathBuf};
@@ -220,4 +223,202 @@ fn embedded_default_scene_runs() {
     );
     // Written to out/<scene name> under the working directory by default.
     assert!(tmp.path().join("out/default_tmz/summary.json").is_file());
+}
+
+/// `scene` with `[output]` (and whatever else `extra` holds) appended; written to
+/// `dir/name`.
+fn scene_with(dir: &Path, name: &str, fixture: &str, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(scene(fixture)).expect("fixture");
+    let p = dir.join(name);
+    std::fs::write(&p, format!("{text}\n{extra}\n")).expect("scene written");
+    p
+}
+
+/// Width and height of a PNG (its IHDR chunk), after checking the signature.
+fn png_size(path: &Path) -> (u32, u32) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{path:?}: {e}"));
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{path:?} is not a PNG"
+    );
+    assert_eq!(&bytes[12..16], b"IHDR", "{path:?}");
+    let be = |k: usize| u32::from_be_bytes(bytes[k..k + 4].try_into().unwrap());
+    (be(16), be(20))
+}
+
+/// The RGB pixels of a PNG.
+fn png_pixels(path: &Path) -> Vec<[u8; 3]> {
+    let decoder = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(path).expect("png"),
+    ));
+    let mut reader = decoder.read_info().expect("png header");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).expect("png frame");
+    assert_eq!(info.color_type, png::ColorType::Rgb);
+    buf[..info.buffer_size()]
+        .chunks(3)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect()
+}
+
+fn pictures(out: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(out.join("plots"))
+        .map(|d| {
+            d.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+#[test]
+fn step_leaves_pictures_of_the_last_fields_and_the_probes_unless_no_plots() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let out = tmp.path().join("run");
+    let v = step_json(&scene("line_current_tmz.toml"), &out, &[]);
+    assert_eq!(
+        pictures(&out),
+        ["Ez.png", "Hx.png", "Hy.png", "probes.png"],
+        "one map per component and the probe traces"
+    );
+    for c in ["Ez", "Hx", "Hy"] {
+        let p = out.join(format!("plots/{c}.png"));
+        assert_eq!(png_size(&p), (900, 900), "{c}");
+        assert!(
+            std::fs::metadata(&p).unwrap().len() > 10_000,
+            "{c}: a map, not a blank"
+        );
+        let listed = format!("plots/{c}.png");
+        assert!(
+            v["files"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|f| f == &listed[..]),
+            "summary lists {listed}: {}",
+            v["files"]
+        );
+    }
+    assert_eq!(png_size(&out.join("plots/probes.png")), (1000, 600));
+    // A map shows the field: red and blue cells, not only white.
+    let px = png_pixels(&out.join("plots/Ez.png"));
+    assert!(px.iter().any(|p| p[0] > 150 && p[2] < 100), "red cells");
+    assert!(px.iter().any(|p| p[2] > 150 && p[0] < 80), "blue cells");
+
+    // The same folder with --no-plots: the earlier pictures are gone, none is listed.
+    let v = step_json(&scene("line_current_tmz.toml"), &out, &["--no-plots"]);
+    assert!(pictures(&out).is_empty(), "{:?}", pictures(&out));
+    assert!(!v["files"].to_string().contains("plots/"), "{}", v["files"]);
+}
+
+#[test]
+fn a_1d_run_leaves_line_plots() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let out = tmp.path().join("run");
+    step_json(&scene("pulse_1d.toml"), &out, &[]);
+    assert_eq!(pictures(&out), ["Ex.png", "Hy.png", "probes.png"]);
+    assert_eq!(png_size(&out.join("plots/Ex.png")), (1000, 600));
+}
+
+#[test]
+fn objects_are_outlined_on_the_maps() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let black = |out: &Path| {
+        png_pixels(&out.join("plots/Ez.png"))
+            .iter()
+            .filter(|p| **p == [0, 0, 0])
+            .count()
+    };
+    let plain = tmp.path().join("plain");
+    step_json(&scene("line_current_tmz.toml"), &plain, &[]);
+    let with = tmp.path().join("with");
+    let sc = scene_with(
+        tmp.path(),
+        "object.toml",
+        "line_current_tmz.toml",
+        "[[object]]\nshape = \"circle\"\ncenter = [2.0, 2.0]\nradius = 1.0\neps_r = 4.0",
+    );
+    step_json(&sc, &with, &[]);
+    // The circle (radius 1 m of a 4 m square drawn about 640 px wide: 1000 px
+    // around) is drawn 2 px wide in black, a colour the field map never uses.
+    let (a, b) = (black(&plain), black(&with));
+    assert!(
+        b > a + 1000,
+        "{a} black pixels without the object, {b} with it"
+    );
+}
+
+#[test]
+fn vtk_snapshots_read_back_with_meshio_equal_the_npy_ones() {
+    if !python_can_import_or_fail(
+        "meshio, numpy",
+        "the VTK read-back",
+        "SPH_OP_REQUIRE_MESHIO",
+    ) {
+        return;
+    }
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let sc = scene_with(
+        tmp.path(),
+        "vtk.toml",
+        "line_current_tmz.toml",
+        "[output]\nsnapshot_every = 25\nformat = [\"npy\", \"vtk\"]",
+    );
+    let out = tmp.path().join("run");
+    let v = step_json(&sc, &out, &["--no-plots"]);
+    for f in ["E.pvd", "Hx.pvd", "Hy.pvd"] {
+        assert!(
+            v["files"].as_array().unwrap().iter().any(|x| x == f),
+            "summary lists {f}: {}",
+            v["files"]
+        );
+    }
+    assert_eq!(v["last_snapshot"], "snapshots/Hy_000060.vtu");
+    let checked = check_vtk(&out);
+    assert_eq!(checked["files"], 9, "{checked}");
+    for (group, comps) in [("E", ["Ez"]), ("Hx", ["Hx"]), ("Hy", ["Hy"])] {
+        assert_eq!(
+            checked["groups"][group]["components"],
+            serde_json::json!(comps)
+        );
+        assert_eq!(
+            checked["groups"][group]["steps"],
+            serde_json::json!([25, 50, 60])
+        );
+    }
+}
+
+#[test]
+fn vtk_only_output_writes_no_npy() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let sc = scene_with(
+        tmp.path(),
+        "vtk.toml",
+        "line_current_tmz.toml",
+        "[output]\nformat = [\"vtk\"]",
+    );
+    let out = tmp.path().join("run");
+    step_json(&sc, &out, &["--no-plots"]);
+    let mut names: Vec<String> = std::fs::read_dir(out.join("snapshots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["E_000060.vtu", "Hx_000060.vtu", "Hy_000060.vtu"]);
+    assert!(!out.join("coords_Ez.npy").exists());
+}
+
+/// Runs tests/python/check_vtk_snapshots.py on `run`; returns its JSON report.
+pub fn check_vtk(run: &Path) -> Value {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_vtk_snapshots.py");
+    let o = Command::new("python3")
+        .arg(&script)
+        .arg(run)
+        .output()
+        .expect("python3 runs");
+    let stdout = text(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", text(&o.stderr));
+    serde_json::from_str(stdout.trim()).expect("one JSON object")
 }

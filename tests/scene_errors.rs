@@ -208,6 +208,20 @@ fn probe_component_not_in_polarization() {
 }
 
 #[test]
+fn unknown_output_format() {
+    assert_scene_error(
+        &format!("{BASE}\n[output]\nformat = [\"npy\", \"vtu\"]\n"),
+        "output.format[1]",
+        &["unknown format `vtu`", "npy or vtk"],
+    );
+    assert_scene_error(
+        &format!("{BASE}\n[output]\nformat = []\n"),
+        "output.format",
+        &["lists no format"],
+    );
+}
+
+#[test]
 fn unknown_kernel_name() {
     assert_scene_error(
         &edit("name = \"cubic\"", "name = \"quintic\""),

@@ -2,6 +2,9 @@
 //! probe spectrum against the analytic and the discrete (Yee) values, and the errors a
 //! 3-D scene gets for 2-D keys, a slice outside the box and a size that does not fit.
 
+#[path = "common/python_modules.rs"]
+mod python_modules;
+use python_modules::python_can_import_or_fail;
 use sph_op::analysis::resonances;
 use sph_op::scene::parse_scene;
 use sph_op::simulation::Simulation;
@@ -375,6 +378,7 @@ position = [0.7, 0.6, 0.525]
 [output]
 components = ["Ez"]
 slice = { axis = "z", position = 0.5 }
+format = ["npy", "vtk"]
 "#,
     )
     .unwrap();
@@ -394,6 +398,41 @@ slice = { axis = "z", position = 0.5 }
     assert!(xyz.chunks(3).all(|p| (p[2] - 0.475).abs() < 1e-12));
     let (s, _) = sph_op::io::read_npy_f64(&out.join("snapshots/Ez_000120.npy")).unwrap();
     assert_eq!(s, vec![441]);
+    // The run leaves a map of the slice and the probe trace.
+    for (png, size) in [
+        ("plots/Ez.png", [900, 900]),
+        ("plots/probes.png", [1000, 600]),
+    ] {
+        let bytes = std::fs::read(out.join(png)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{png}");
+        let be = |k: usize| u32::from_be_bytes(bytes[k..k + 4].try_into().unwrap());
+        assert_eq!([be(16), be(20)], size, "{png}");
+    }
+    // The VTK slice holds the same 441 particles and values as the .npy one.
+    if python_can_import_or_fail(
+        "meshio, numpy",
+        "the VTK read-back",
+        "SPH_OP_REQUIRE_MESHIO",
+    ) {
+        let script = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/python/check_vtk_snapshots.py"
+        );
+        let o = std::process::Command::new("python3")
+            .arg(script)
+            .arg(&out)
+            .output()
+            .unwrap();
+        let report = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{report}{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_str(report.trim()).unwrap();
+        assert_eq!(v["groups"]["Ez"]["steps"], serde_json::json!([120]), "{v}");
+        assert_eq!(v["files"], 1, "{v}");
+    }
     let png = dir.join("ez.png");
     let o = sph_op()
         .arg("plot")

@@ -1,9 +1,9 @@
-//! `sph-op plot`: a PNG of one snapshot of a run folder (a 2-D run, or a 3-D run with
-//! `output.slice`).
+//! `sph-op plot`: a PNG of one snapshot of a run folder (a map of a 2-D run or of the
+//! `output.slice` of a 3-D run, a line plot of a 1-D run or of a 2-D slice).
 
 use clap::Args;
 use sph_op::io::read_npy_f64;
-use sph_op::plot::FieldMap;
+use sph_op::plot::snapshot_figure;
 use sph_op::{Error, Result};
 use std::path::{Path, PathBuf};
 
@@ -43,21 +43,6 @@ fn snapshot_steps(dir: &Path, c: &str) -> Result<Vec<usize>> {
     Ok(steps)
 }
 
-/// Number of distinct values of `v` (to within a millionth of its span): the grid
-/// size that puts one lattice particle in each cell.
-fn distinct(v: &[f64]) -> usize {
-    let (lo, hi) = v
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-            (l.min(x), h.max(x))
-        });
-    let tol = 1e-6 * (hi - lo).max(f64::MIN_POSITIVE);
-    let mut s = v.to_vec();
-    s.sort_by(f64::total_cmp);
-    s.dedup_by(|a, b| (*a - *b).abs() <= tol);
-    s.len()
-}
-
 pub fn run(a: PlotArgs) -> Result<()> {
     let c = sph_op::particles::Component::parse(&a.component).ok_or_else(|| {
         Error::arg(
@@ -82,11 +67,11 @@ pub fn run(a: PlotArgs) -> Result<()> {
     }
     let (shape, xyz) = read_npy_f64(&coords_path)?;
     let (n, dim) = match shape[..] {
-        [n, d] => (n, d),
+        [n, d] if (1..=3).contains(&d) => (n, d),
         _ => {
             return Err(Error::bad_file(
                 &coords_path,
-                "expected an N × dim coordinate array",
+                "expected an N × dim coordinate array, dim 1, 2 or 3",
             ))
         }
     };
@@ -126,41 +111,16 @@ pub fn run(a: PlotArgs) -> Result<()> {
     let axis: Vec<Vec<f64>> = (0..dim)
         .map(|d| (0..n).map(|i| xyz[i * dim + d]).collect())
         .collect();
-    let names = ["x", "y", "z"];
-    // The two axes of the picture: in 3-D the one the particles spread least along
-    // (the slice normal) is dropped.
-    let (u, v) = match dim {
-        2 => (0, 1),
-        3 => {
-            let counts: Vec<usize> = axis.iter().map(|c| distinct(c)).collect();
-            if counts.iter().all(|&k| k > 1) {
-                return Err(Error::arg(
-                    "run",
-                    "a 3-D snapshot of every particle has no plane to draw: run the scene \
-                     with output.slice = { axis = \"z\", position = ... }",
-                ));
-            }
-            let normal = (0..3).min_by_key(|&d| counts[d]).expect("three axes");
-            let rest: Vec<usize> = (0..3).filter(|&d| d != normal).collect();
-            (rest[0], rest[1])
-        }
-        _ => {
-            return Err(Error::arg(
-                "run",
-                "a 1-D run is a line: plot probes.csv or the snapshot values instead",
-            ))
-        }
-    };
-    let (nx, ny) = (distinct(&axis[u]).min(4000), distinct(&axis[v]).min(4000));
+    let names: Vec<&str> = (0..dim)
+        .map(|d| sph_op::maxwell::axis_name(dim, d))
+        .collect();
     let title = format!("{} at step {step}", c.name());
-    let map = FieldMap::from_points(title, &axis[u], &axis[v], &values, nx, ny)?
-        .labels(format!("{} (m)", names[u]), format!("{} (m)", names[v]))
-        .value_label(c.name());
+    let figure = snapshot_figure(&title, c.name(), &names, &axis, &values)?;
     let out = a
         .out
         .unwrap_or_else(|| a.run.join(format!("{}_{step:06}.png", c.name())));
     sph_op::io::check_output_file(&out).map_err(|e| Error::arg("--out", e.to_string()))?;
-    map.render_png(&out, a.size, a.size)?;
+    figure.render_png(&out, a.size, a.size)?;
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -1,14 +1,16 @@
 //! `sph-op step`.
 
 use clap::Args;
+use sph_op::plot::write_run_figures;
 use sph_op::scene::{load_scene_with, parse_scene_with, Scene, DEFAULT_SCENE};
 use sph_op::simulation::{
-    check_scene_fits, install_interrupt_handler, RunOptions, RunSummary, Simulation,
+    check_scene_fits, install_interrupt_handler, RunFinisher, RunOptions, RunSummary, Simulation,
 };
 use sph_op::store::{read_operator_file, LoadedOperators};
 use sph_op::{Error, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 #[derive(Debug, Args)]
 pub struct StepArgs {
@@ -37,6 +39,10 @@ pub struct StepArgs {
     /// Update every row every step (no active set; same fields, for timing).
     #[arg(long)]
     no_active_set: bool,
+    /// No pictures: without it the run leaves `plots/<component>.png` (its last
+    /// fields) and `plots/probes.png`.
+    #[arg(long)]
+    no_plots: bool,
 }
 
 /// The scene to step an operator file with: `scene` if given, else the scene stored
@@ -118,6 +124,12 @@ pub fn run(a: StepArgs) -> Result<()> {
         out_dir: Some(out),
         progress: !a.quiet && !a.json && std::io::stderr().is_terminal(),
         inputs: a.scene.iter().chain(&a.ops).cloned().collect(),
+        finish: if a.no_plots {
+            None
+        } else {
+            let finish: RunFinisher = Arc::new(write_run_figures);
+            Some(finish)
+        },
     };
     install_interrupt_handler();
     let summary = sim.run(&opts)?;
@@ -165,9 +177,13 @@ fn print_report(s: &RunSummary) {
         let mut shown: Vec<String> = s
             .files
             .iter()
-            .filter(|f| !f.starts_with("coords_"))
+            .filter(|f| !f.starts_with("coords_") && !f.starts_with("plots/"))
             .cloned()
             .collect();
+        let pictures = s.files.iter().filter(|f| f.starts_with("plots/")).count();
+        if pictures > 0 {
+            shown.push(format!("{pictures} pictures in plots/"));
+        }
         if s.snapshots > 0 {
             shown.push(format!("{} snapshot steps in snapshots/", s.snapshots));
         }

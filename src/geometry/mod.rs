@@ -5,8 +5,10 @@
 //! unbounded in `y` (a slab or a half-line). This module depends on nothing else in
 //! the crate.
 
+mod outline;
 mod polygon;
 mod shape;
 
+pub use outline::outline;
 pub use polygon::{polygon_area, polygon_problem};
 pub use shape::Shape;

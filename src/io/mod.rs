@@ -1,4 +1,5 @@
-//! Files: atomic writes, particle files, `.npy`/`.npz` arrays, operator exports.
+//! Files: atomic writes, particle files, `.npy`/`.npz` arrays, VTK snapshots and
+//! ParaView time series, operator exports.
 
 mod atomic;
 mod complex_npy;
@@ -12,6 +13,8 @@ mod particles_file;
 mod petsc;
 mod staged_folder;
 mod text_file;
+mod vtk_points;
+mod vtk_series;
 mod zip;
 
 pub use atomic::{write_atomic, write_atomic_with, write_dir_atomic};
@@ -32,3 +35,5 @@ pub use petsc::{
 };
 pub use staged_folder::{StagedFolder, STAGE_MARKER};
 pub use text_file::{read_text_file, MAX_TEXT_BYTES};
+pub use vtk_points::write_vtu_points;
+pub use vtk_series::write_pvd;

@@ -23,6 +23,8 @@ const BAR_PANEL: u32 = 150;
 /// - NaN values are drawn light grey ("no value"); ±∞ saturate the colour map.
 /// - The colour range is `[−L, L]`, L the largest |finite value| unless fixed with
 ///   [`FieldMap::limit`]; values beyond it saturate.
+/// - Outlines ([`FieldMap::outlines`]) are polylines in data coordinates drawn in
+///   black over the cells, clipped to the map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldMap {
     title: String,
@@ -35,6 +37,7 @@ pub struct FieldMap {
     y_extent: (f64, f64),
     values: Vec<f64>,
     limit: Option<f64>,
+    outlines: Vec<Vec<(f64, f64)>>,
 }
 
 impl FieldMap {
@@ -75,6 +78,7 @@ impl FieldMap {
             y_extent,
             values,
             limit: None,
+            outlines: Vec::new(),
         })
     }
 
@@ -152,6 +156,13 @@ impl FieldMap {
     /// rendering), e.g. to compare frames on one scale.
     pub fn limit(mut self, limit: f64) -> Self {
         self.limit = Some(limit);
+        self
+    }
+
+    /// Polylines (data coordinates) drawn in black over the map, e.g. the outlines of
+    /// the scene's objects ([`crate::geometry::outline`]).
+    pub fn outlines(mut self, outlines: Vec<Vec<(f64, f64)>>) -> Self {
+        self.outlines = outlines;
         self
     }
 
@@ -258,6 +269,13 @@ impl FieldMap {
                 Rectangle::new([(a, b), (a + dx, b + dy)], rgb(c).filled())
             });
             chart.draw_series(cells).map_err(draw_error)?;
+            chart
+                .draw_series(
+                    self.outlines
+                        .iter()
+                        .map(|p| PathElement::new(p.clone(), BLACK.stroke_width(2))),
+                )
+                .map_err(draw_error)?;
             // The frame again, over the cells.
             chart
                 .draw_series(std::iter::once(Rectangle::new(
@@ -420,5 +438,18 @@ mod tests {
         let buf = m.render_rgb(800, 500).unwrap();
         assert!(buf.chunks(3).any(|p| p[2] > 150 && p[0] < 50), "blue cells");
         assert!(buf.chunks(3).any(|p| p[0] > 150 && p[2] < 100), "red cells");
+    }
+
+    #[test]
+    fn outlines_are_drawn_in_black_over_the_cells() {
+        let m = FieldMap::new("", 4, 4, (0.0, 4.0), (0.0, 4.0), vec![0.0; 16]).unwrap();
+        let black = |buf: &[u8]| buf.chunks(3).filter(|p| p == &[0, 0, 0]).count();
+        let plain = black(&m.render_rgb(800, 600).unwrap());
+        let line = vec![(1.0, 1.0), (3.0, 3.0)];
+        let drawn = black(&m.outlines(vec![line]).render_rgb(800, 600).unwrap());
+        assert!(
+            drawn > plain + 100,
+            "{plain} black pixels without, {drawn} with"
+        );
     }
 }

@@ -396,7 +396,7 @@ pub struct ProbeSpec {
 }
 
 /// `[output]`.
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
     /// Snapshot every N steps (0 = never; default 0).
@@ -418,6 +418,46 @@ pub struct OutputSpec {
     /// (2-D) instead of every particle.
     #[serde(default)]
     pub slice: Option<SliceSpec>,
+    /// File formats of the snapshots (default `["npy"]`): `"npy"` writes
+    /// `snapshots/<C>_<step>.npy` and `coords_<C>.npy`; `"vtk"` writes one VTK
+    /// unstructured grid per particle set and snapshot (`snapshots/<set>_<step>.vtu`,
+    /// the particles as vertex cells with one point array per component) and a
+    /// ParaView time series `<set>.pvd` per set.
+    #[serde(default = "default_formats")]
+    pub format: Vec<String>,
+}
+
+/// The snapshot formats `output.format` accepts.
+pub const SNAPSHOT_FORMATS: [&str; 2] = ["npy", "vtk"];
+
+fn default_formats() -> Vec<String> {
+    vec!["npy".into()]
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            snapshot_every: 0,
+            snapshot_steps: Vec::new(),
+            components: Vec::new(),
+            energy_every: 0,
+            probe_every: None,
+            slice: None,
+            format: default_formats(),
+        }
+    }
+}
+
+impl OutputSpec {
+    /// Whether snapshots are written as `.npy` files.
+    pub fn writes_npy(&self) -> bool {
+        self.format.iter().any(|f| f == "npy")
+    }
+
+    /// Whether snapshots are written as VTK files with ParaView time series.
+    pub fn writes_vtk(&self) -> bool {
+        self.format.iter().any(|f| f == "vtk")
+    }
 }
 
 /// `output.slice = { axis = "z", position = 0.5 }`: the particles of each snapshot

@@ -362,6 +362,27 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     for (k, c) in scene.output.components.iter().enumerate() {
         component_of(c, pol, &format!("output.components[{k}]"))?;
     }
+    if scene.output.format.is_empty() {
+        return Err(Error::scene(
+            "output.format",
+            format!(
+                "lists no format; give at least one of {}",
+                super::spec::SNAPSHOT_FORMATS.join(", ")
+            ),
+        ));
+    }
+    for (k, f) in scene.output.format.iter().enumerate() {
+        if !super::spec::SNAPSHOT_FORMATS.contains(&f.as_str()) {
+            return Err(Error::scene(
+                format!("output.format[{k}]"),
+                format!(
+                    "unknown format `{}` (expected {})",
+                    f.escape_debug(),
+                    super::spec::SNAPSHOT_FORMATS.join(" or ")
+                ),
+            ));
+        }
+    }
     if scene.output.probe_every == Some(0) {
         return Err(Error::scene("output.probe_every", "must be at least 1"));
     }

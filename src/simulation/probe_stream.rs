@@ -75,3 +75,66 @@ impl ProbeStream {
         self.rows
     }
 }
+
+/// One probe's samples read back from `probes.csv`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ProbeTrace {
+    /// Times (s).
+    pub t: Vec<f64>,
+    /// Values.
+    pub v: Vec<f64>,
+}
+
+/// The samples of the `probes` probes of the `probes.csv` at `path` (as
+/// [`ProbeStream`] writes it: a header, then `step,t_1,v_1,t_2,v_2,…` rows of
+/// numbers), keeping at most about `max_points` points per probe: beyond that the
+/// rows are taken in consecutive buckets and each bucket keeps its smallest and its
+/// largest value in time order, so the envelope of an oscillation survives.
+pub fn read_probe_traces(path: &Path, probes: usize, max_points: usize) -> Result<Vec<ProbeTrace>> {
+    use std::io::BufRead;
+    let bad = |row: usize, why: &str| Error::bad_file(path, format!("row {row}: {why}"));
+    let rows = || -> Result<std::io::Lines<std::io::BufReader<File>>> {
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        Ok(std::io::BufReader::new(file).lines())
+    };
+    let count = rows()?.count().saturating_sub(1);
+    let bucket = count.div_ceil(max_points.max(2) / 2).max(1);
+    let mut traces = vec![ProbeTrace::default(); probes];
+    // Per probe: the (t, v) of the smallest and largest value of the current bucket.
+    type Sample = (f64, f64);
+    let mut extremes: Vec<Option<(Sample, Sample)>> = vec![None; probes];
+    for (k, line) in rows()?.enumerate().skip(1) {
+        let line = line.map_err(|e| Error::io(path, e))?;
+        let mut fields = line.split(',').skip(1);
+        for (p, ext) in extremes.iter_mut().enumerate() {
+            let mut next = || -> Result<f64> {
+                fields
+                    .next()
+                    .and_then(|s| s.trim().parse::<f64>().ok())
+                    .ok_or_else(|| bad(k + 1, &format!("probe {} has no number", p + 1)))
+            };
+            let s = (next()?, next()?);
+            *ext = Some(match *ext {
+                None => (s, s),
+                Some((lo, hi)) => (
+                    if s.1 < lo.1 { s } else { lo },
+                    if s.1 > hi.1 { s } else { hi },
+                ),
+            });
+        }
+        if k % bucket == 0 || k == count {
+            for (trace, ext) in traces.iter_mut().zip(extremes.iter_mut()) {
+                if let Some((lo, hi)) = ext.take() {
+                    let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+                    trace.t.push(a.0);
+                    trace.v.push(a.1);
+                    if b != a {
+                        trace.t.push(b.0);
+                        trace.v.push(b.1);
+                    }
+                }
+            }
+        }
+    }
+    Ok(traces)
+}

@@ -10,6 +10,7 @@ use super::progress::StepProgress;
 use super::run_folder::RunFolder;
 use super::scattering_error::mie_error;
 use super::summary::{FailedRun, ProbePhase, RunSummary};
+use super::vtk_snapshots::VtkSnapshots;
 use crate::boundary::{BoundaryResiduals, CpmlReport};
 use crate::error::{Error, Result};
 use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
@@ -22,8 +23,14 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// Called at the end of a completed run with the output folder (still claimed by the
+/// run, probes flushed); returns the files it wrote, relative to the folder, which the
+/// summary lists. `sph-op step` draws its pictures here.
+pub type RunFinisher =
+    std::sync::Arc<dyn Fn(&Simulation, &Path) -> Result<Vec<String>> + Send + Sync>;
+
 /// How to run.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct RunOptions {
     /// Override of the scene's step count.
     pub steps: Option<usize>,
@@ -33,6 +40,20 @@ pub struct RunOptions {
     pub progress: bool,
     /// Files the run reads (scene, operator file); none may lie inside `out_dir`.
     pub inputs: Vec<PathBuf>,
+    /// Last outputs of a completed run with an output folder (none: nothing more).
+    pub finish: Option<RunFinisher>,
+}
+
+impl std::fmt::Debug for RunOptions {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunOptions")
+            .field("steps", &self.steps)
+            .field("out_dir", &self.out_dir)
+            .field("progress", &self.progress)
+            .field("inputs", &self.inputs)
+            .field("finish", &self.finish.as_ref().map(|_| "Fn"))
+            .finish()
+    }
 }
 
 /// Samples kept in memory per probe for the phase error (64 MiB per probe); beyond
@@ -130,8 +151,9 @@ impl Simulation {
         Some((ErrorReport::new(&num, &ex), name))
     }
 
-    /// Components written in snapshots.
-    fn snapshot_components(&self) -> Vec<Component> {
+    /// Components written in snapshots (`output.components`, default every component
+    /// of the polarization).
+    pub fn snapshot_components(&self) -> Vec<Component> {
         let pol = self.scene.domain.polarization;
         if self.scene.output.components.is_empty() {
             pol.e_components()
@@ -152,7 +174,7 @@ impl Simulation {
     /// The particles of component `c` in the `output.slice` of the scene (`None`: no
     /// slice, every particle): the indices within its set whose coordinate along the
     /// slice axis lies in `[position − Δx/2, position + Δx/2)`.
-    fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
+    pub fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
         let slice = self.scene.output.slice.as_ref()?;
         let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
         let blk = self.stepper.block(c)?;
@@ -221,9 +243,20 @@ impl Simulation {
         let snap_dir = opts.out_dir.as_ref().map(|d| d.join("snapshots"));
         let mut files: Vec<String> = Vec::new();
         let mut stream = None;
+        let writes_npy = self.scene.output.writes_npy();
+        let mut vtk = match (&folder, self.scene.output.writes_vtk()) {
+            (Some(_), true) => Some(VtkSnapshots::new(
+                self.scene.domain.polarization,
+                &self.arrangement,
+                &self.stepper,
+                &comps,
+                &slices,
+            )),
+            _ => None,
+        };
         if let Some(f) = &folder {
             let dir = f.path();
-            for (&c, slice) in comps.iter().zip(&slices) {
+            for (&c, slice) in comps.iter().zip(&slices).filter(|_| writes_npy) {
                 let blk = self.stepper.block(c).expect("component");
                 let name = format!("coords_{}", c.name());
                 let set = &self.arrangement.sets[blk.set];
@@ -311,17 +344,24 @@ impl Simulation {
                     }
                 }
             }
-            if let Some(dir) = &snap_dir {
+            if let (Some(dir), Some(run_dir)) = (&snap_dir, &opts.out_dir) {
                 if (snap_every > 0 && done.is_multiple_of(snap_every))
                     || snap_steps.contains(&done)
                     || s + 1 == steps
                 {
-                    let written = self.write_snapshot(dir, &comps, &slices).and_then(|p| {
+                    let written = (|| -> Result<PathBuf> {
+                        let mut last = dir.clone();
+                        if writes_npy {
+                            last = self.write_snapshot(dir, &comps, &slices)?;
+                        }
+                        if let Some(v) = vtk.as_mut() {
+                            last = v.write(run_dir, &self.arrangement, &self.stepper)?;
+                        }
                         if let Some(w) = stream.as_mut() {
                             w.flush()?;
                         }
-                        Ok(p)
-                    });
+                        Ok(last)
+                    })();
                     match written {
                         Ok(p) => {
                             snapshots += 1;
@@ -344,6 +384,9 @@ impl Simulation {
                 if let Some(w) = stream.as_mut() {
                     w.flush()?;
                 }
+                if let Some(v) = &vtk {
+                    files.extend(v.series_files());
+                }
                 files.extend(self.dft.write(dir)?);
                 if !energy.is_empty() {
                     let mut text = String::from("step,t,energy\n");
@@ -357,6 +400,12 @@ impl Simulation {
             };
             if let Err(e) = tail() {
                 failure.get_or_insert(e);
+            }
+            if let (None, Some(finish)) = (&failure, &opts.finish) {
+                match finish(self, dir) {
+                    Ok(written) => files.extend(written),
+                    Err(e) => failure = Some(e),
+                }
             }
         }
         let relative = |p: &Path| {

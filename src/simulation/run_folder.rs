@@ -5,12 +5,16 @@
 //! duration; a second run on the same folder is refused while the first holds it, and
 //! the kernel releases the lock when a run ends in any way (also SIGKILL). With the
 //! lock held, the files an earlier run can have left are removed: `summary.json`,
-//! `probes.csv`, `energy.csv`, `coords_*.npy`, `snapshots/*.npy` and the temporary files
-//! of interrupted writes (`.NAME.tmpPID`). Other files in the folder are left alone.
+//! `probes.csv`, `energy.csv`, `coords_*.npy`, `*.pvd`, `snapshots/*.npy`,
+//! `snapshots/*.vtu`, `plots/*.png` and the temporary files of interrupted writes
+//! (`.NAME.tmpPID`). Other files in the folder are left alone.
 
 use crate::error::{Error, Result};
 use std::fs::File;
 use std::path::{Path, PathBuf};
+
+/// The folder of a run's pictures inside its output folder.
+pub const PLOTS_FOLDER: &str = "plots";
 
 /// Name of the lock file inside the output folder.
 pub const LOCK_FILE: &str = ".sph-op.lock";
@@ -31,6 +35,7 @@ fn is_temporary(name: &str) -> bool {
 fn is_stale_output(name: &str) -> bool {
     matches!(name, "summary.json" | "probes.csv" | "energy.csv")
         || (name.starts_with("coords_") && name.ends_with(".npy"))
+        || name.ends_with(".pvd")
         || is_temporary(name)
 }
 
@@ -123,8 +128,12 @@ impl RunFolder {
         };
         clean(dir, &|n| !is_stale_output(n))?;
         clean(&dir.join("snapshots"), &|n| {
-            !(n.ends_with(".npy") || is_temporary(n))
+            !(n.ends_with(".npy") || n.ends_with(".vtu") || is_temporary(n))
         })?;
+        let plots = dir.join(PLOTS_FOLDER);
+        if plots.is_dir() {
+            clean(&plots, &|n| !(n.ends_with(".png") || is_temporary(n)))?;
+        }
         Ok(RunFolder {
             path: dir.to_path_buf(),
             _lock: lock,
