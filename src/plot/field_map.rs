@@ -257,18 +257,26 @@ impl FieldMap {
                 .axis_desc_style((FONT_FAMILY, 20))
                 .draw()
                 .map_err(draw_error)?;
-            let (dx, dy) = ((x1 - x0) / self.nx as f64, (y1 - y0) / self.ny as f64);
-            let cells = self.values.iter().enumerate().map(|(k, &v)| {
-                let (i, j) = (k % self.nx, k / self.nx);
-                let c = if v.is_nan() {
-                    EMPTY_CELL
-                } else {
-                    diverging(v / limit)
-                };
-                let (a, b) = (x0 + i as f64 * dx, y0 + j as f64 * dy);
-                Rectangle::new([(a, b), (a + dx, b + dy)], rgb(c).filled())
-            });
-            chart.draw_series(cells).map_err(draw_error)?;
+            // The cells pixel by pixel over the plotting area (x0 at its left edge, y1
+            // at its top): each pixel takes the colour of the cell under its centre,
+            // which costs one lookup per pixel rather than one element per cell.
+            let (xs, ys) = chart.plotting_area().get_pixel_range();
+            let (w, h) = ((xs.end - xs.start) as f64, (ys.end - ys.start) as f64);
+            for py in ys.clone() {
+                let fy = 1.0 - ((py - ys.start) as f64 + 0.5) / h;
+                let j = ((fy * self.ny as f64) as usize).min(self.ny - 1);
+                for px in xs.clone() {
+                    let fx = ((px - xs.start) as f64 + 0.5) / w;
+                    let i = ((fx * self.nx as f64) as usize).min(self.nx - 1);
+                    let v = self.values[j * self.nx + i];
+                    let c = if v.is_nan() {
+                        EMPTY_CELL
+                    } else {
+                        diverging(v / limit)
+                    };
+                    root.draw_pixel((px, py), &rgb(c)).map_err(draw_error)?;
+                }
+            }
             chart
                 .draw_series(
                     self.outlines

@@ -16,6 +16,7 @@ use super::LinePlot;
 use crate::error::{Error, Result};
 use crate::geometry::{outline, Shape};
 use crate::simulation::{read_probe_traces, Simulation, PLOTS_FOLDER};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// Width and height of a field map (px).
@@ -42,59 +43,64 @@ pub fn write_run_figures(sim: &Simulation, run_dir: &Path) -> Result<Vec<String>
     let shapes = crate::scene::object_shapes(scene)?;
     let (lo, hi) = scene.bounds();
     let step = sim.stepper.steps();
-    let mut files = Vec::new();
-    for c in sim.snapshot_components() {
-        let slice = sim.slice_indices(c);
-        if dim == 3 && slice.is_none() {
-            continue;
-        }
-        let blk = sim.stepper.block(c).expect("component");
-        let set = &sim.arrangement.sets[blk.set];
-        let (field, t) = if c.is_electric() {
-            (sim.stepper.e(), sim.stepper.time_e())
-        } else {
-            (sim.stepper.h(), sim.stepper.time_h())
-        };
-        let all = &field[blk.offset..blk.offset + blk.len];
-        let (axes, values): (Vec<Vec<f64>>, Vec<f64>) = match &slice {
-            Some(idx) => (
-                (0..dim)
-                    .map(|a| idx.iter().map(|&i| set.axis(a)[i]).collect())
-                    .collect(),
-                idx.iter().map(|&i| all[i]).collect(),
-            ),
-            None => (
-                (0..dim).map(|a| set.axis(a).to_vec()).collect(),
-                all.to_vec(),
-            ),
-        };
-        if values.is_empty() {
-            continue;
-        }
-        let title = format!("{} at step {step}, t = {t:.4e} s", c.name());
-        let figure = match snapshot_figure(&title, c.name(), &names, &axes, &values)? {
-            SnapshotFigure::Map(m) if dim == 2 && !shapes.is_empty() => {
-                let paths = shapes
-                    .iter()
-                    .flat_map(|s| outline(s, [lo[0], lo[1]], [hi[0], hi[1]]))
-                    .map(|p| p.into_iter().map(|q| (q[0], q[1])).collect())
-                    .collect();
-                SnapshotFigure::Map(m.outlines(paths))
+    // One picture per component, drawn in parallel (each is independent).
+    let drawn: Vec<Option<String>> = sim
+        .snapshot_components()
+        .par_iter()
+        .map(|&c| -> Result<Option<String>> {
+            let slice = sim.slice_indices(c);
+            if dim == 3 && slice.is_none() {
+                return Ok(None);
             }
-            SnapshotFigure::Line(l) if dim == 1 && !shapes.is_empty() => {
-                let faces = object_faces(&shapes, lo[0], hi[0]);
-                SnapshotFigure::Line(l.markers("object faces", &faces, palette(7)))
+            let blk = sim.stepper.block(c).expect("component");
+            let set = &sim.arrangement.sets[blk.set];
+            let (field, t) = if c.is_electric() {
+                (sim.stepper.e(), sim.stepper.time_e())
+            } else {
+                (sim.stepper.h(), sim.stepper.time_h())
+            };
+            let all = &field[blk.offset..blk.offset + blk.len];
+            let (axes, values): (Vec<Vec<f64>>, Vec<f64>) = match &slice {
+                Some(idx) => (
+                    (0..dim)
+                        .map(|a| idx.iter().map(|&i| set.axis(a)[i]).collect())
+                        .collect(),
+                    idx.iter().map(|&i| all[i]).collect(),
+                ),
+                None => (
+                    (0..dim).map(|a| set.axis(a).to_vec()).collect(),
+                    all.to_vec(),
+                ),
+            };
+            if values.is_empty() {
+                return Ok(None);
             }
-            other => other,
-        };
-        let file = format!("{PLOTS_FOLDER}/{}.png", c.name());
-        let (w, h) = match figure {
-            SnapshotFigure::Map(_) => (MAP_SIZE, MAP_SIZE),
-            SnapshotFigure::Line(_) => LINE_SIZE,
-        };
-        figure.render_png(&run_dir.join(&file), w, h)?;
-        files.push(file);
-    }
+            let title = format!("{} at step {step}, t = {t:.4e} s", c.name());
+            let figure = match snapshot_figure(&title, c.name(), &names, &axes, &values)? {
+                SnapshotFigure::Map(m) if dim == 2 && !shapes.is_empty() => {
+                    let paths = shapes
+                        .iter()
+                        .flat_map(|s| outline(s, [lo[0], lo[1]], [hi[0], hi[1]]))
+                        .map(|p| p.into_iter().map(|q| (q[0], q[1])).collect())
+                        .collect();
+                    SnapshotFigure::Map(m.outlines(paths))
+                }
+                SnapshotFigure::Line(l) if dim == 1 && !shapes.is_empty() => {
+                    let faces = object_faces(&shapes, lo[0], hi[0]);
+                    SnapshotFigure::Line(l.markers("object faces", &faces, palette(7)))
+                }
+                other => other,
+            };
+            let file = format!("{PLOTS_FOLDER}/{}.png", c.name());
+            let (w, h) = match figure {
+                SnapshotFigure::Map(_) => (MAP_SIZE, MAP_SIZE),
+                SnapshotFigure::Line(_) => LINE_SIZE,
+            };
+            figure.render_png(&run_dir.join(&file), w, h)?;
+            Ok(Some(file))
+        })
+        .collect::<Result<_>>()?;
+    let mut files: Vec<String> = drawn.into_iter().flatten().collect();
     if !sim.probes.is_empty() {
         let traces =
             read_probe_traces(&run_dir.join("probes.csv"), sim.probes.len(), TRACE_POINTS)?;

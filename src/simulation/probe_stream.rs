@@ -138,3 +138,34 @@ pub fn read_probe_traces(path: &Path, probes: usize, max_points: usize) -> Resul
     }
     Ok(traces)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn traces_read_back_and_long_ones_keep_their_envelope() {
+        let dir = std::env::temp_dir().join(format!("sph_op_traces_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("probes.csv");
+        let names = vec!["a".to_string(), "b,c".to_string()];
+        let mut s = ProbeStream::create(&path, &names).unwrap();
+        let n = 1000;
+        for k in 0..n {
+            let t = k as f64 * 1e-9;
+            let v = if k == 777 { 5.0 } else { (k as f64).sin() };
+            s.row(k + 1, [(t, v), (t, -v)].into_iter()).unwrap();
+        }
+        s.flush().unwrap();
+        let all = read_probe_traces(&path, 2, 10_000).unwrap();
+        assert_eq!(all[0].t.len(), n);
+        assert_eq!(all[0].v[777], 5.0);
+        assert_eq!(all[1].v[777], -5.0);
+        let few = read_probe_traces(&path, 2, 100).unwrap();
+        assert!(few[0].t.len() <= 100, "{}", few[0].t.len());
+        assert!(few[0].t.windows(2).all(|w| w[0] < w[1]), "in time order");
+        assert!(few[0].v.contains(&5.0), "the peak survives");
+        assert!(few[1].v.contains(&-5.0), "the trough survives");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
