@@ -166,6 +166,7 @@ fn mutated_scenes_never_abort_panic_or_hang() {
                     "step",
                     scene.to_str().unwrap(),
                     "--json",
+                    "--no-plots",
                     "-o",
                     out.to_str().unwrap(),
                 ],
