@@ -23,6 +23,8 @@ const BAR_PANEL: u32 = 150;
 /// - NaN values are drawn light grey ("no value"); ±∞ saturate the colour map.
 /// - The colour range is `[−L, L]`, L the largest |finite value| unless fixed with
 ///   [`FieldMap::limit`]; values beyond it saturate.
+/// - Outlines ([`FieldMap::outlines`]) are polylines in data coordinates drawn in
+///   black over the cells, clipped to the map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldMap {
     title: String,
@@ -35,6 +37,7 @@ pub struct FieldMap {
     y_extent: (f64, f64),
     values: Vec<f64>,
     limit: Option<f64>,
+    outlines: Vec<Vec<(f64, f64)>>,
 }
 
 impl FieldMap {
@@ -75,6 +78,7 @@ impl FieldMap {
             y_extent,
             values,
             limit: None,
+            outlines: Vec::new(),
         })
     }
 
@@ -152,6 +156,13 @@ impl FieldMap {
     /// rendering), e.g. to compare frames on one scale.
     pub fn limit(mut self, limit: f64) -> Self {
         self.limit = Some(limit);
+        self
+    }
+
+    /// Polylines (data coordinates) drawn in black over the map, e.g. the outlines of
+    /// the scene's objects ([`crate::geometry::outline`]).
+    pub fn outlines(mut self, outlines: Vec<Vec<(f64, f64)>>) -> Self {
+        self.outlines = outlines;
         self
     }
 
@@ -246,18 +257,33 @@ impl FieldMap {
                 .axis_desc_style((FONT_FAMILY, 20))
                 .draw()
                 .map_err(draw_error)?;
-            let (dx, dy) = ((x1 - x0) / self.nx as f64, (y1 - y0) / self.ny as f64);
-            let cells = self.values.iter().enumerate().map(|(k, &v)| {
-                let (i, j) = (k % self.nx, k / self.nx);
-                let c = if v.is_nan() {
-                    EMPTY_CELL
-                } else {
-                    diverging(v / limit)
-                };
-                let (a, b) = (x0 + i as f64 * dx, y0 + j as f64 * dy);
-                Rectangle::new([(a, b), (a + dx, b + dy)], rgb(c).filled())
-            });
-            chart.draw_series(cells).map_err(draw_error)?;
+            // The cells pixel by pixel over the plotting area (x0 at its left edge, y1
+            // at its top): each pixel takes the colour of the cell under its centre,
+            // which costs one lookup per pixel rather than one element per cell.
+            let (xs, ys) = chart.plotting_area().get_pixel_range();
+            let (w, h) = ((xs.end - xs.start) as f64, (ys.end - ys.start) as f64);
+            for py in ys.clone() {
+                let fy = 1.0 - ((py - ys.start) as f64 + 0.5) / h;
+                let j = ((fy * self.ny as f64) as usize).min(self.ny - 1);
+                for px in xs.clone() {
+                    let fx = ((px - xs.start) as f64 + 0.5) / w;
+                    let i = ((fx * self.nx as f64) as usize).min(self.nx - 1);
+                    let v = self.values[j * self.nx + i];
+                    let c = if v.is_nan() {
+                        EMPTY_CELL
+                    } else {
+                        diverging(v / limit)
+                    };
+                    root.draw_pixel((px, py), &rgb(c)).map_err(draw_error)?;
+                }
+            }
+            chart
+                .draw_series(
+                    self.outlines
+                        .iter()
+                        .map(|p| PathElement::new(p.clone(), BLACK.stroke_width(2))),
+                )
+                .map_err(draw_error)?;
             // The frame again, over the cells.
             chart
                 .draw_series(std::iter::once(Rectangle::new(
@@ -420,5 +446,18 @@ mod tests {
         let buf = m.render_rgb(800, 500).unwrap();
         assert!(buf.chunks(3).any(|p| p[2] > 150 && p[0] < 50), "blue cells");
         assert!(buf.chunks(3).any(|p| p[0] > 150 && p[2] < 100), "red cells");
+    }
+
+    #[test]
+    fn outlines_are_drawn_in_black_over_the_cells() {
+        let m = FieldMap::new("", 4, 4, (0.0, 4.0), (0.0, 4.0), vec![0.0; 16]).unwrap();
+        let black = |buf: &[u8]| buf.chunks(3).filter(|p| p == &[0, 0, 0]).count();
+        let plain = black(&m.render_rgb(800, 600).unwrap());
+        let line = vec![(1.0, 1.0), (3.0, 3.0)];
+        let drawn = black(&m.outlines(vec![line]).render_rgb(800, 600).unwrap());
+        assert!(
+            drawn > plain + 100,
+            "{plain} black pixels without, {drawn} with"
+        );
     }
 }

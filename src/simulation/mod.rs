@@ -16,6 +16,7 @@ mod run_folder;
 mod scattering_error;
 mod setup;
 mod summary;
+mod vtk_snapshots;
 
 pub use crate::model::{weights, Model, ObjectOptions, OperatorOptions};
 pub use dft::{DftAccumulator, DftFile};
@@ -25,8 +26,8 @@ pub use interrupt::{clear_interrupt, install_interrupt_handler, interrupted, req
 pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use plane_wave::{plane_wave_drives, IncidentWave};
-pub use probe_stream::ProbeStream;
-pub use run::{RunOptions, Simulation};
-pub use run_folder::{RunFolder, LOCK_FILE};
+pub use probe_stream::{read_probe_traces, ProbeStream, ProbeTrace};
+pub use run::{RunFinisher, RunOptions, Simulation};
+pub use run_folder::{RunFolder, LOCK_FILE, PLOTS_FOLDER};
 pub use scattering_error::{mie_error, ScatteringError};
 pub use summary::{FailedRun, ProbePhase, RunSummary};
