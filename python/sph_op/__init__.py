@@ -314,18 +314,23 @@ class Simulation:
         return json.loads(self._native.state_json())
 
     def run(
-        self, out_dir: Optional[Union[str, "os.PathLike[str]"]] = None, steps: Optional[int] = None
+        self,
+        out_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+        steps: Optional[int] = None,
+        plots: bool = True,
     ) -> Dict[str, Any]:
         """The library's full run from the present state, as ``sph-op step`` does it:
         ``steps`` more steps (default: the scene's count), probes, energy, snapshots
         and ``summary.json`` written to ``out_dir`` if given; returns the summary
         dict (the keys of ``sph-op step --json``). Ctrl-C stops the run at the next
         step, leaves a failed ``summary.json`` and raises ``KeyboardInterrupt``.
-        Probes sampled here go to ``probes.csv``, not to :meth:`probes`."""
+        Probes sampled here go to ``probes.csv``, not to :meth:`probes`. With an
+        ``out_dir``, ``plots`` leaves the pictures ``sph-op step`` leaves
+        (``plots/*.png``); ``plots=False`` is ``--no-plots``."""
         if steps is not None:
             steps = _count(steps, "steps", 1)
         path = None if out_dir is None else os.fspath(out_dir)
-        return json.loads(self._native.run(path, steps))
+        return json.loads(self._native.run(path, steps, bool(plots)))
 
     def __repr__(self) -> str:
         return (
@@ -338,7 +343,8 @@ def run(
     scene: SceneLike,
     out_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
     steps: Optional[int] = None,
+    plots: bool = True,
 ) -> Dict[str, Any]:
-    """Runs ``scene`` like ``sph-op step SCENE --out OUT_DIR [--steps N]`` and returns
-    its summary dict (``out_dir=None``: nothing written)."""
-    return Simulation(scene).run(out_dir, steps)
+    """Runs ``scene`` like ``sph-op step SCENE --out OUT_DIR [--steps N] [--no-plots]``
+    and returns its summary dict (``out_dir=None``: nothing written)."""
+    return Simulation(scene).run(out_dir, steps, plots)

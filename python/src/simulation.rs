@@ -15,7 +15,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sph_op::maxwell::ComponentBlock;
 use sph_op::particles::Component;
-use sph_op::simulation::{ProbeRecord, RunOptions, Simulation};
+use sph_op::plot::write_run_figures;
+use sph_op::simulation::{ProbeRecord, RunFinisher, RunOptions, Simulation};
 use sph_op::Error;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -416,12 +417,15 @@ impl PySimulation {
     /// steps (default: the scene's count), outputs in `out_dir` if given; returns
     /// the summary as JSON. Ctrl-C stops it at the next step (the folder keeps a
     /// `summary.json` with `status = "failed"`) and raises `KeyboardInterrupt`.
-    #[pyo3(signature = (out_dir=None, steps=None))]
+    /// `plots` leaves the pictures `sph-op step` leaves (`plots/*.png`; off as
+    /// `--no-plots` is).
+    #[pyo3(signature = (out_dir=None, steps=None, plots=true))]
     fn run(
         &mut self,
         py: Python<'_>,
         out_dir: Option<PathBuf>,
         steps: Option<usize>,
+        plots: bool,
     ) -> PyResult<String> {
         if steps == Some(0) {
             return Err(to_py(Error::arg("steps", "must be at least 1")));
@@ -431,6 +435,10 @@ impl PySimulation {
             out_dir,
             progress: false,
             inputs: self.source.inputs(),
+            finish: plots.then(|| {
+                let finish: RunFinisher = std::sync::Arc::new(write_run_figures);
+                finish
+            }),
         };
         let summary = run_interruptible(py, &mut self.sim, &opts)?;
         Ok(serde_json::to_string(&summary).expect("summary serialises"))

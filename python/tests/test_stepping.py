@@ -152,6 +152,14 @@ def test_summaries(pulse_1d_path: pathlib.Path, tmp_path: pathlib.Path):
         assert summary[key] == state[key], key
     assert summary["output_dir"] == str(out)
     assert json.loads((out / "summary.json").read_text()) == summary
+    # Like `sph-op step`, the run leaves its pictures (a 1-D line plot per component);
+    # plots=False is `--no-plots`.
+    pictures = sorted(p.name for p in (out / "plots").glob("*.png"))
+    assert pictures == ["Ex.png", "Hy.png"], pictures
+    assert all((out / "plots" / p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pictures)
+    quiet = tmp_path / "quiet"
+    sph_op.run(pulse_1d_path, quiet, steps=steps, plots=False)
+    assert not list(quiet.glob("plots/*.png"))
 
 
 def _interrupt_soon(seconds: float = 0.3) -> threading.Timer:
