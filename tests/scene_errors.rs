@@ -224,9 +224,9 @@ fn unknown_output_format() {
 #[test]
 fn unknown_kernel_name() {
     assert_scene_error(
-        &edit("name = \"cubic\"", "name = \"quintic\""),
+        &edit("name = \"cubic\"", "name = \"septic\""),
         "kernel.name",
-        &["unknown kernel `quintic`"],
+        &["unknown kernel `septic`"],
     );
 }
 

@@ -327,7 +327,7 @@ fn edit_header(h: &mut OperatorHeader, e: &HeaderEdit) {
             h.polarization = [Polarization::OneD, Polarization::TMz, Polarization::TEz][*k]
         }
         HeaderEdit::Layout(k) => h.layout = k.map(|k| Layout::ALL[k]),
-        HeaderEdit::Kernel(k) => h.kernel = ["cubic", "gaussian", "bspline", "quintic"][*k].into(),
+        HeaderEdit::Kernel(k) => h.kernel = ["cubic", "gaussian", "bspline", "septic"][*k].into(),
         HeaderEdit::SetSize(i, v) => {
             if let Some(s) = pick(&mut h.set_sizes, i) {
                 *s = *v

@@ -1009,8 +1009,8 @@ fn inconsistent_headers_are_refused() {
         ),
         (
             "kernel",
-            |h| h.kernel = "quintic".into(),
-            "unknown kernel `quintic`",
+            |h| h.kernel = "septic".into(),
+            "unknown kernel `septic`",
         ),
         (
             "gaussian sigma 0",
