@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch; every subcommand lives in its own file.
 
 mod bench;
+mod bench_scripts;
 mod build;
 mod check;
 mod dispersion;

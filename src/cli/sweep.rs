@@ -316,15 +316,16 @@ fn meep_point(
     q: f64,
     repeats: usize,
 ) -> std::result::Result<SweepPoint, String> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("bench");
-    let (script, s) = match scene {
+    let (name, s) = match scene {
         ValidationScene::Pulse1d => ("meep_pulse_1d.py", q),
         ValidationScene::LineCurrentTmz => ("meep_line_current_error.py", q / 2f64.sqrt()),
     };
-    let script = dir.join(script);
-    if !script.exists() {
-        return Err(format!("{} not found", script.display()));
-    }
+    let script = crate::cli::bench_scripts::script_path(name).ok_or_else(|| {
+        format!(
+            "bench/{name} not found (set {} to the folder holding it)",
+            crate::cli::bench_scripts::BENCH_DIR_VAR
+        )
+    })?;
     let ppw_arg = if scene == ValidationScene::LineCurrentTmz {
         if ppw.fract() != 0.0 {
             return Err("the 2-D MEEP script takes integer ppw".into());

@@ -38,7 +38,8 @@ fn scipy_run(
     case: &sph_op::perf::Case,
     r: &CaseResult,
 ) -> std::result::Result<serde_json::Value, String> {
-    let script = super::script_path("scipy_step.py").ok_or("bench/scipy_step.py not found")?;
+    let script = crate::cli::bench_scripts::script_path("scipy_step.py")
+        .ok_or("bench/scipy_step.py not found (set SPH_OP_BENCH_DIR to the folder holding it)")?;
     let dir = std::env::temp_dir().join(format!("sph-op-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     // Rebuild the operators (the timed ones were consumed by the stepper).

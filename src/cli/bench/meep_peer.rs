@@ -181,7 +181,7 @@ fn run_script(
 /// MEEP on the same grids as the nearest-neighbour TMz and 3-D CSR cases, on 1 and 2
 /// ranks.
 pub(super) fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> MeepComparison {
-    let script = super::script_path("meep_tmz.py");
+    let script = crate::cli::bench_scripts::script_path("meep_tmz.py");
     let mut out = MeepComparison {
         python: meep_interpreter(a),
         runs: Vec::new(),
@@ -193,7 +193,7 @@ pub(super) fn meep_runs(a: &BenchArgs, results: &[serde_json::Value]) -> MeepCom
     };
     let Some(script) = script else {
         out.skipped.push(
-            "bench/meep_tmz.py not found next to the executable or in the source tree".into(),
+            "bench/meep_tmz.py not found next to the executable or in the source tree (set SPH_OP_BENCH_DIR to the folder holding it)".into(),
         );
         return out;
     };

@@ -158,28 +158,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// A script of the source tree's `bench/` folder: next to the executable's
-/// `target/<profile>/` (a build in the source tree), in a `bench/` folder next to the
-/// executable (an installed copy), or where the crate was built from.
-pub(super) fn script_path(name: &str) -> Option<PathBuf> {
-    let mut candidates = Vec::new();
-    if let Some(dir) = std::env::current_exe()
-        .ok()
-        .and_then(|e| e.parent().map(Path::to_path_buf))
-    {
-        candidates.push(dir.join("bench").join(name));
-        if let Some(root) = dir.parent().and_then(Path::parent) {
-            candidates.push(root.join("bench").join(name));
-        }
-    }
-    candidates.push(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("bench")
-            .join(name),
-    );
-    candidates.into_iter().find(|p| p.is_file())
-}
-
 fn machine() -> serde_json::Value {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
