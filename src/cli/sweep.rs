@@ -10,7 +10,7 @@ use sph_op::kernel::KernelKind;
 use sph_op::perf::median;
 use sph_op::{Error, Result};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Command;
 
 #[derive(Debug, Args)]
