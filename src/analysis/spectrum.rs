@@ -3,17 +3,13 @@
 use crate::maxwell::CurlOperators;
 use crate::operator::sparse_to_dense;
 use crate::stepper::skew_defect;
-use nalgebra::{Complex, Schur, SymmetricEigen};
+use faer::{Mat, Side};
+use num_complex::Complex;
 use serde::Serialize;
 
 /// Relative skew defect below which a pair is decomposed as skew-adjoint (the
 /// tolerance of [`crate::stepper::stable_dt`]).
 pub const SKEW_TOLERANCE: f64 = 1e-10;
-
-/// Relative deflation threshold of the dense eigensolvers. With `f64::EPSILON` the
-/// real Schur iteration of nalgebra 0.33 can fail to deflate (observed on a collocated
-/// TMz pair); 1e-13 perturbs the eigenvalues by at most about 1e-13 ‖K‖.
-const DEFLATION: f64 = 1e-13;
 
 /// Eigenvalues below this relative imaginary part count as real (Schur rounding on a
 /// real spectrum stays many orders of magnitude below it).
@@ -35,17 +31,17 @@ pub const REAL_TOLERANCE: f64 = 1e-7;
 /// A skew-adjoint pair (`B = −M_H⁻¹ Aᵀ M_E` to the tolerance of
 /// [`crate::stepper::stable_dt`]) has `K` similar to the Gram matrix of
 /// `M_E^{1/2} A M_H^{−1/2}`, which is decomposed by the symmetric eigensolver (real
-/// spectrum by construction). Any other pair goes through a real Schur decomposition,
-/// capped at 100 n iterations (`converged = false` if it does not finish), with
-/// a relative deflation threshold of 1e-13. Cost O(n³):
-/// for the small patches of the stress matrix only.
+/// spectrum by construction). Any other pair goes through faer's general dense
+/// eigenvalue solver (Hessenberg reduction and real Schur QR; `converged = false` if
+/// it reports no convergence). Cost O(n³): for the small patches of the stress matrix
+/// only.
 #[derive(Debug, Clone)]
 pub struct LeapfrogSpectrum {
     /// Eigenvalues of K at the operators' dt.
     pub eigenvalues: Vec<Complex<f64>>,
     /// The dt folded into the operators when the spectrum was taken.
     pub dt: f64,
-    /// `symmetric` or `schur`.
+    /// `symmetric` (self-adjoint solver) or `schur` (general solver).
     pub method: &'static str,
     /// The decomposition finished.
     pub converged: bool,
@@ -81,18 +77,15 @@ impl LeapfrogSpectrum {
             } else {
                 g.transpose() * &g
             };
-            let n = gram.nrows();
-            let eig = SymmetricEigen::try_new(gram, DEFLATION, 100 * n.max(1));
+            let eig = to_faer(&gram).self_adjoint_eigenvalues(Side::Lower);
             return LeapfrogSpectrum {
-                converged: eig.is_some(),
+                converged: eig.is_ok(),
                 // A Gram matrix is positive semi-definite: negative eigenvalues are
                 // rounding (|λ| ≲ 1e-16 max λ) and are set to 0.
-                eigenvalues: eig.map_or_else(Vec::new, |e| {
-                    e.eigenvalues
-                        .iter()
-                        .map(|&l| Complex::new(l.max(0.0), 0.0))
-                        .collect()
-                }),
+                eigenvalues: eig.map_or_else(
+                    |_| Vec::new(),
+                    |e| e.iter().map(|&l| Complex::new(l.max(0.0), 0.0)).collect(),
+                ),
                 dt: ops.dt,
                 method: "symmetric",
             };
@@ -103,13 +96,10 @@ impl LeapfrogSpectrum {
         } else {
             -(&b * &a)
         };
-        let n = k.nrows();
-        let schur = Schur::try_new(k, DEFLATION, 100 * n.max(1));
+        let eig = to_faer(&k).eigenvalues();
         LeapfrogSpectrum {
-            converged: schur.is_some(),
-            eigenvalues: schur.map_or_else(Vec::new, |s| {
-                s.complex_eigenvalues().iter().copied().collect()
-            }),
+            converged: eig.is_ok(),
+            eigenvalues: eig.unwrap_or_default(),
             dt: ops.dt,
             method: "schur",
         }
@@ -176,4 +166,9 @@ impl LeapfrogSpectrum {
             })
             .fold(0.0, f64::max)
     }
+}
+
+/// A dense matrix as faer's column-major `Mat`.
+fn to_faer(m: &nalgebra::DMatrix<f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
