@@ -10,16 +10,12 @@ row. Build first: `cargo build --release`.
     python3 bench/global_correction_kernels.py --case 2d   # TMz line current, 20 % jitter, 20 ppw
 """
 import argparse
-import json
 import os
 import re
-import subprocess
 import sys
-import tempfile
-import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "target", "release", "sph-op")
+from sph_step import BIN, ROOT, step_json
+
 C0 = 299792458.0
 
 CASES = {
@@ -57,25 +53,15 @@ def main():
     print(f"scene {case['scene']}")
     print("| kernel | b/dx | dx (m) | rel L2 | c*dt_max/dx | wall (s) |")
     print("|---|---|---|---|---|---|")
-    with tempfile.TemporaryDirectory() as tmp:
-        for kernel, b in case["kernels"]:
-            for dx in case["dx"]:
-                scene = os.path.join(tmp, "scene.toml")
-                with open(scene, "w") as f:
-                    f.write(variant(base, kernel, b, dx))
-                t0 = time.perf_counter()
-                p = subprocess.run([BIN, "step", scene, "-o", os.path.join(tmp, "out"), "--json", "-q"],
-                                   capture_output=True, text=True)
-                wall = time.perf_counter() - t0
-                if p.returncode != 0:
-                    msg = (p.stderr.strip().splitlines() or ["?"])[-1]
-                    print(f"| {kernel} | {b} | {dx or ''} | refused: {msg} | | {wall:.1f} |")
-                    continue
-                d = json.loads(p.stdout)
-                h = dx if dx is not None else float(re.search(r"(?m)^dx = ([0-9.e-]+)", base).group(1))
-                print(f"| {kernel} | {b} | {h} | {d['error']['rel_l2']:.4g} | "
-                      f"{d['dt_max'] * C0 / h:.3f} | {wall:.1f} |", flush=True)
-
+    for kernel, b in case["kernels"]:
+        for dx in case["dx"]:
+            summary, refused, wall = step_json(variant(base, kernel, b, dx))
+            if summary is None:
+                print(f"| {kernel} | {b} | {dx or ''} | refused: {refused} | | {wall:.1f} |")
+                continue
+            h = dx if dx is not None else float(re.search(r"(?m)^dx = ([0-9.e-]+)", base).group(1))
+            print(f"| {kernel} | {b} | {h} | {summary['error']['rel_l2']:.4g} | "
+                  f"{summary['dt_max'] * C0 / h:.3f} | {wall:.1f} |", flush=True)
 
 if __name__ == "__main__":
     main()

@@ -14,11 +14,12 @@ and shifts already there).
 
     cargo build --release && python3 bench/sph_cylinder_mie.py [--ppw 10 20 40] [--cases tmz tez tmz_pec tez_pec]
 """
-import argparse, json, os, re, subprocess, sys, tempfile
+import argparse, json, os, re, sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-BIN = os.environ.get("SPH_OP", os.path.join(ROOT, "target", "release", "sph-op"))
+from sph_step import step_json  # noqa: E402
+
 SCENES = {
     "tmz": "cylinder_tmz_dielectric.toml",
     "tez": "cylinder_tez_dielectric.toml",
@@ -55,12 +56,9 @@ def main():
         for ppw in args.ppw:
             dx = 1.0 / ppw
             for s in args.shifts:
-                with tempfile.TemporaryDirectory() as d:
-                    scene = os.path.join(d, "scene.toml")
-                    open(scene, "w").write(variant(base, dx, s))
-                    out = subprocess.run([BIN, "step", scene, "-o", os.path.join(d, "out"), "-q", "--json"],
-                                         check=True, capture_output=True, text=True).stdout
-                summary = json.loads(out)
+                summary, refused, _ = step_json(variant(base, dx, s))
+                if summary is None:
+                    sys.exit(f"{case} ppw {ppw} shift {s}: {refused}")
                 e = summary["scattering_error"]
                 row = dict(case=case, ppw=ppw, dx=dx, shift=s, annulus=e["annulus_rel_l2"],
                            inside=e["inside_rel_l2"], combined=e["combined_rel_l2"],
