@@ -3,18 +3,23 @@
 
 mod dft;
 mod drives;
+mod energy_log;
 mod exact;
+mod field_error;
 mod fit;
 mod interrupt;
 mod observers;
 mod petsc_export;
 mod plane_wave;
+mod probe_phase;
 mod probe_stream;
 mod progress;
 mod run;
 mod run_folder;
+mod run_options;
 mod scattering_error;
 mod setup;
+mod snapshots;
 mod summary;
 mod vtk_snapshots;
 
@@ -27,7 +32,8 @@ pub use observers::{Probe, ProbeRecord};
 pub use petsc_export::{check_petsc_export, write_petsc_export};
 pub use plane_wave::{plane_wave_drives, IncidentWave};
 pub use probe_stream::{read_probe_traces, ProbeStream, ProbeTrace};
-pub use run::{RunFinisher, RunOptions, Simulation};
+pub use run::Simulation;
 pub use run_folder::{RunFolder, LOCK_FILE, PLOTS_FOLDER};
+pub use run_options::{RunFinisher, RunOptions};
 pub use scattering_error::{mie_error, ScatteringError};
 pub use summary::{FailedRun, ProbePhase, RunSummary};

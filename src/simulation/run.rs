@@ -1,64 +1,28 @@
-//! The run loop: steps, observers at their cadences, outputs and the summary
-//! ([`super::summary`]); the run is prepared in [`super::setup`].
+//! The run loop: steps, with the observers (energy, DFTs, probes, snapshots) at their
+//! cadences, then the summary ([`super::summary`]); the run is prepared in
+//! [`super::setup`].
 
 use super::dft::DftAccumulator;
+use super::energy_log::EnergyLog;
 use super::exact::ExactSolution;
-use super::observers::{Probe, ProbeRecord};
+use super::observers::Probe;
 use super::plane_wave::IncidentWave;
+use super::probe_phase::PhaseSamples;
 use super::probe_stream::ProbeStream;
 use super::progress::StepProgress;
 use super::run_folder::RunFolder;
-use super::scattering_error::mie_error;
-use super::summary::{FailedRun, ProbePhase, RunSummary};
-use super::vtk_snapshots::VtkSnapshots;
+use super::run_options::RunOptions;
+use super::snapshots::SnapshotWriter;
+use super::summary::{CompletedRun, FailedRun, RunSummary};
 use crate::boundary::{BoundaryResiduals, CpmlReport};
 use crate::error::{Error, Result};
-use crate::io::{write_atomic, write_coordinates_npy, write_field_npy};
+use crate::io::write_atomic;
 use crate::maxwell::{AssemblyReport, GlobalCorrectionReport};
-use crate::metrics::ErrorReport;
 use crate::particles::{Arrangement, Component};
 use crate::scene::Scene;
 use crate::stepper::{StabilityEstimate, Stepper};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-
-/// Called at the end of a completed run with the output folder (still claimed by the
-/// run, probes flushed); returns the files it wrote, relative to the folder, which the
-/// summary lists. `sph-op step` draws its pictures here.
-pub type RunFinisher =
-    std::sync::Arc<dyn Fn(&Simulation, &Path) -> Result<Vec<String>> + Send + Sync>;
-
-/// How to run.
-#[derive(Clone, Default)]
-pub struct RunOptions {
-    /// Override of the scene's step count.
-    pub steps: Option<usize>,
-    /// Folder for outputs (probes, energy, snapshots, summary); none: nothing written.
-    pub out_dir: Option<PathBuf>,
-    /// Show a progress bar on a terminal.
-    pub progress: bool,
-    /// Files the run reads (scene, operator file); none may lie inside `out_dir`.
-    pub inputs: Vec<PathBuf>,
-    /// Last outputs of a completed run with an output folder (none: nothing more).
-    pub finish: Option<RunFinisher>,
-}
-
-impl std::fmt::Debug for RunOptions {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("RunOptions")
-            .field("steps", &self.steps)
-            .field("out_dir", &self.out_dir)
-            .field("progress", &self.progress)
-            .field("inputs", &self.inputs)
-            .field("finish", &self.finish.as_ref().map(|_| "Fn"))
-            .finish()
-    }
-}
-
-/// Samples kept in memory per probe for the phase error (64 MiB per probe); beyond
-/// them the probe is still written to `probes.csv` but gets no phase error.
-pub const MAX_PHASE_SAMPLES: usize = 1 << 22;
 
 /// A scene ready to step.
 pub struct Simulation {
@@ -97,125 +61,6 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Error of the current fields against the scene's reference, over the particles
-    /// of the reference components inside the `[reference]` radii (one rel. L2 over
-    /// all of them when the reference is a vector field), with the name of what was
-    /// compared (`Ez`, or `E` for every E component).
-    pub fn error_now(&self) -> Option<(ErrorReport, String)> {
-        let (exact, comps) = self.exact.as_ref()?;
-        let r = self.scene.reference.as_ref()?;
-        let center = exact.center();
-        let rmax = r.max_radius.unwrap_or(f64::INFINITY);
-        let mut num = Vec::new();
-        let mut ex = Vec::new();
-        for c in comps {
-            let blk = self.stepper.block(*c)?;
-            let set = &self.arrangement.sets[blk.set];
-            let (t, field) = if c.is_electric() {
-                (self.stepper.time_e(), self.stepper.e())
-            } else {
-                (self.stepper.time_h(), self.stepper.h())
-            };
-            let dim = set.dim();
-            let pairs: Vec<(f64, f64)> = (0..set.len())
-                .into_par_iter()
-                .filter_map(|i| {
-                    let p = set.position(i);
-                    let rad = (0..dim)
-                        .map(|a| (p[a] - center[a]).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
-                    if rad < r.min_radius || rad > rmax {
-                        return None;
-                    }
-                    Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
-                })
-                .collect();
-            for (a, b) in pairs {
-                num.push(a);
-                ex.push(b);
-            }
-        }
-        if num.is_empty() {
-            // No particle to compare: no score rather than a perfect one.
-            return None;
-        }
-        let pol = self.scene.domain.polarization;
-        let name = if comps.len() > 1 && comps[..] == *pol.e_components() {
-            "E".to_string()
-        } else if comps.len() > 1 && comps[..] == *pol.h_components() {
-            "H".to_string()
-        } else {
-            comps.iter().map(|c| c.name()).collect::<Vec<_>>().join("+")
-        };
-        Some((ErrorReport::new(&num, &ex), name))
-    }
-
-    /// Components written in snapshots (`output.components`, default every component
-    /// of the polarization).
-    pub fn snapshot_components(&self) -> Vec<Component> {
-        let pol = self.scene.domain.polarization;
-        if self.scene.output.components.is_empty() {
-            pol.e_components()
-                .iter()
-                .chain(pol.h_components())
-                .copied()
-                .collect()
-        } else {
-            self.scene
-                .output
-                .components
-                .iter()
-                .filter_map(|c| Component::parse(c))
-                .collect()
-        }
-    }
-
-    /// The particles of component `c` in the `output.slice` of the scene (`None`: no
-    /// slice, every particle): the indices within its set whose coordinate along the
-    /// slice axis lies in `[position − Δx/2, position + Δx/2)`.
-    pub fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
-        let slice = self.scene.output.slice.as_ref()?;
-        let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
-        let blk = self.stepper.block(c)?;
-        let coords = self.arrangement.sets[blk.set].axis(axis);
-        let half = 0.5 * self.arrangement.dx;
-        let (lo, hi) = (slice.position - half, slice.position + half);
-        Some(
-            (0..coords.len())
-                .filter(|&i| coords[i] >= lo && coords[i] < hi)
-                .collect(),
-        )
-    }
-
-    /// Writes one snapshot of `comps`, each restricted to its slice indices.
-    fn write_snapshot(
-        &self,
-        dir: &Path,
-        comps: &[Component],
-        slices: &[Option<Vec<usize>>],
-    ) -> Result<PathBuf> {
-        let mut last = dir.to_path_buf();
-        for (&c, slice) in comps.iter().zip(slices) {
-            let blk = self.stepper.block(c).expect("component");
-            let f = if c.is_electric() {
-                self.stepper.e()
-            } else {
-                self.stepper.h()
-            };
-            let all = &f[blk.offset..blk.offset + blk.len];
-            let name = format!("{}_{:06}", c.name(), self.stepper.steps());
-            last = match slice {
-                Some(idx) => {
-                    let values: Vec<f64> = idx.iter().map(|&i| all[i]).collect();
-                    write_field_npy(dir, &name, &values)?
-                }
-                None => write_field_npy(dir, &name, all)?,
-            };
-        }
-        Ok(last)
-    }
-
     /// Runs the scene. Observers run between steps at their cadences; probes are
     /// streamed to `probes.csv` and flushed at every snapshot. On a non-finite field
     /// (or SIGINT/SIGTERM once [`super::install_interrupt_handler`] is installed) the
@@ -229,57 +74,29 @@ impl Simulation {
         let out = &self.scene.output;
         let snap_every = out.snapshot_every;
         let snap_steps = out.snapshot_steps.clone();
-        let energy_every = out.energy_every;
         let probe_every = out.probe_every.unwrap_or(1);
-        let comps = self.snapshot_components();
-        let slices: Vec<Option<Vec<usize>>> =
-            comps.iter().map(|&c| self.slice_indices(c)).collect();
+        let mut energy = EnergyLog::new(out.energy_every);
         let mut inputs = opts.inputs.clone();
         inputs.extend(self.scene.domain.particles.clone());
         let folder = match &opts.out_dir {
             Some(dir) => Some(RunFolder::claim(dir, &inputs)?),
             None => None,
         };
-        let snap_dir = opts.out_dir.as_ref().map(|d| d.join("snapshots"));
+        let mut snapshots = SnapshotWriter::new(self, folder.is_some());
         let mut files: Vec<String> = Vec::new();
         let mut stream = None;
-        let writes_npy = self.scene.output.writes_npy();
-        let mut vtk = match (&folder, self.scene.output.writes_vtk()) {
-            (Some(_), true) => Some(VtkSnapshots::new(
-                self.scene.domain.polarization,
-                &self.arrangement,
-                &self.stepper,
-                &comps,
-                &slices,
-            )),
-            _ => None,
-        };
         if let Some(f) = &folder {
             let dir = f.path();
-            for (&c, slice) in comps.iter().zip(&slices).filter(|_| writes_npy) {
-                let blk = self.stepper.block(c).expect("component");
-                let name = format!("coords_{}", c.name());
-                let set = &self.arrangement.sets[blk.set];
-                match slice {
-                    Some(idx) => write_coordinates_npy(dir, &name, &set.permuted(idx))?,
-                    None => write_coordinates_npy(dir, &name, set)?,
-                };
-                files.push(format!("{name}.npy"));
-            }
+            files.extend(snapshots.write_coordinates(self, dir)?);
             if !self.probes.is_empty() {
                 let names: Vec<String> = self.probes.iter().map(|p| p.name.clone()).collect();
                 stream = Some(ProbeStream::create(&dir.join("probes.csv"), &names)?);
                 files.push("probes.csv".into());
             }
         }
-        // Probes kept in memory: only those whose phase error the summary reports.
-        let keep: Vec<bool> = self.probes.iter().map(|p| self.wants_phase(p)).collect();
-        let mut records = vec![ProbeRecord::default(); self.probes.len()];
-        let mut energy: Vec<(usize, f64, f64)> = Vec::new();
-        let mut energy_ref: Option<f64> = None;
-        let mut energy_last: Option<f64> = None;
+        let mut phase_samples = PhaseSamples::new(self);
         let mut last_snapshot: Option<PathBuf> = None;
-        let mut snapshots = 0usize;
+        let mut snapshot_count = 0usize;
         let bar = StepProgress::new(steps, opts.progress);
         let dt = self.stepper.dt();
         let t_step = Instant::now();
@@ -293,11 +110,8 @@ impl Simulation {
                 break;
             }
             let n = self.stepper.steps();
-            let quiet_from_here = n as f64 * dt > self.drives_end + dt;
-            let want_energy = (energy_every > 0 && n.is_multiple_of(energy_every))
-                || (quiet_from_here && energy_ref.is_none())
-                || s + 1 == steps;
-            let res = if want_energy {
+            let quiet = n as f64 * dt > self.drives_end + dt;
+            let res = if energy.wanted(n, quiet, s + 1 == steps) {
                 self.stepper.step_with_energy().map(Some)
             } else {
                 self.stepper.step().map(|_| None)
@@ -307,17 +121,7 @@ impl Simulation {
                     failure = Some(e);
                     break;
                 }
-                Ok(Some(u)) => {
-                    if energy_every > 0 && n.is_multiple_of(energy_every) {
-                        energy.push((n, n as f64 * dt, u));
-                    }
-                    if quiet_from_here {
-                        if energy_ref.is_none() {
-                            energy_ref = Some(u);
-                        }
-                        energy_last = Some(u);
-                    }
-                }
+                Ok(Some(u)) => energy.record(n, n as f64 * dt, u, quiet),
                 Ok(None) => {}
             }
             let done = self.stepper.steps();
@@ -330,12 +134,7 @@ impl Simulation {
                 let (e, h) = (self.stepper.e(), self.stepper.h());
                 let (te, th) = (self.stepper.time_e(), self.stepper.time_h());
                 let time = |p: &Probe| if p.component.is_electric() { te } else { th };
-                for ((p, r), &k) in self.probes.iter().zip(records.iter_mut()).zip(&keep) {
-                    if k && r.t.len() < MAX_PHASE_SAMPLES {
-                        r.t.push(time(p));
-                        r.v.push(p.read(e, h));
-                    }
-                }
+                phase_samples.push(&self.probes, |p| (time(p), p.read(e, h)));
                 if let Some(w) = stream.as_mut() {
                     let row = self.probes.iter().map(|p| (time(p), p.read(e, h)));
                     if let Err(e) = w.row(done, row) {
@@ -344,33 +143,24 @@ impl Simulation {
                     }
                 }
             }
-            if let (Some(dir), Some(run_dir)) = (&snap_dir, &opts.out_dir) {
-                if (snap_every > 0 && done.is_multiple_of(snap_every))
-                    || snap_steps.contains(&done)
-                    || s + 1 == steps
-                {
-                    let written = (|| -> Result<PathBuf> {
-                        let mut last = dir.clone();
-                        if writes_npy {
-                            last = self.write_snapshot(dir, &comps, &slices)?;
-                        }
-                        if let Some(v) = vtk.as_mut() {
-                            last = v.write(run_dir, &self.arrangement, &self.stepper)?;
-                        }
-                        if let Some(w) = stream.as_mut() {
-                            w.flush()?;
-                        }
-                        Ok(last)
-                    })();
-                    match written {
-                        Ok(p) => {
-                            snapshots += 1;
-                            last_snapshot = Some(p);
-                        }
-                        Err(e) => {
-                            failure = Some(e);
-                            break;
-                        }
+            let snapshot_due = (snap_every > 0 && done.is_multiple_of(snap_every))
+                || snap_steps.contains(&done)
+                || s + 1 == steps;
+            if let (Some(run_dir), true) = (&opts.out_dir, snapshot_due) {
+                let written = snapshots.write(self, run_dir).and_then(|last| {
+                    if let Some(w) = stream.as_mut() {
+                        w.flush()?;
+                    }
+                    Ok(last)
+                });
+                match written {
+                    Ok(p) => {
+                        snapshot_count += 1;
+                        last_snapshot = Some(p);
+                    }
+                    Err(e) => {
+                        failure = Some(e);
+                        break;
                     }
                 }
             }
@@ -384,18 +174,9 @@ impl Simulation {
                 if let Some(w) = stream.as_mut() {
                     w.flush()?;
                 }
-                if let Some(v) = &vtk {
-                    files.extend(v.series_files());
-                }
+                files.extend(snapshots.series_files());
                 files.extend(self.dft.write(dir)?);
-                if !energy.is_empty() {
-                    let mut text = String::from("step,t,energy\n");
-                    for (n, t, u) in &energy {
-                        text.push_str(&format!("{n},{t:e},{u:e}\n"));
-                    }
-                    write_atomic(&dir.join("energy.csv"), text.as_bytes())?;
-                    files.push("energy.csv".into());
-                }
+                files.extend(energy.write_csv(dir)?.map(String::from));
                 Ok(())
             };
             if let Err(e) = tail() {
@@ -431,7 +212,7 @@ impl Simulation {
                         Error::NonFinite(_) => 1,
                         _ => 0,
                     }),
-                    snapshots,
+                    snapshots: snapshot_count,
                     last_snapshot: last_snapshot.as_deref().map(relative),
                     probe_rows: stream.as_ref().map_or(0, ProbeStream::rows),
                     files: files.clone(),
@@ -446,114 +227,23 @@ impl Simulation {
                 other => other,
             });
         }
-        let error = self.error_now();
-        let probe_phase = self.probe_phases(&records);
-        let energy_drift = match (energy_ref, energy_last) {
-            (Some(a), Some(b)) if a != 0.0 => Some((b - a) / a),
-            _ => None,
-        };
-        let [eh, he] = self.stepper.operator_shapes();
         if folder.is_some() {
             files.push("summary.json".into());
         }
-        let summary = RunSummary {
-            status: "completed".into(),
-            scene: self.scene.name.clone(),
-            steps: self.stepper.steps(),
-            dt,
-            dt_max: self.stability.dt_max,
-            courant: dt / self.stability.dt_max,
-            particles: self.arrangement.particle_count(),
-            unknowns: eh.0 + he.0,
-            nnz: eh.2 + he.2,
-            kernel: self.kernel_name.clone(),
-            b_over_dx: self.b_over_dx,
-            layout: self
-                .arrangement
-                .layout
-                .map(|l| l.name().to_string())
-                .unwrap_or_else(|| "file".into()),
-            polarization: self.scene.domain.polarization.name().into(),
-            consistency_grad1: self.report.as_ref().map(|r| r.worst_interior_grad1()),
-            wall_s: self.build_seconds + t0.elapsed().as_secs_f64(),
-            build_s: self.build_seconds,
+        let summary = self.completed_summary(CompletedRun {
+            wall_s: t0.elapsed().as_secs_f64(),
             step_s,
-            energy_drift,
-            error_component: error.as_ref().map(|(_, c)| c.clone()),
-            error: error.map(|(e, _)| e),
-            probe_phase,
+            energy_drift: energy.drift(),
+            probe_phase: self.probe_phases(&phase_samples),
             output_dir: opts.out_dir.as_ref().map(|d| d.display().to_string()),
-            global_correction: self.global_correction.clone(),
-            // Only a Mie reference reads the operators (which stencil storage would
-            // rebuild).
-            scattering_error: match self.scene.reference.as_ref().map(|r| r.kind) {
-                Some(crate::scene::ReferenceKind::MieCylinder) => mie_error(
-                    &self.scene,
-                    &self.arrangement,
-                    self.stepper.operators(),
-                    &self.dft,
-                    self.incident.as_ref(),
-                )?,
-                _ => None,
-            },
-            pml: self.pml.clone(),
-            boundary_residuals: self.boundary_residuals.clone(),
-            lossy_rows: self.stepper.lossy_rows().into(),
             files,
-            snapshots,
+            snapshots: snapshot_count,
             last_snapshot: last_snapshot.as_deref().map(relative),
-        };
+        })?;
         if let Some(f) = &folder {
             let text = serde_json::to_string_pretty(&summary).expect("summary serialises");
             write_atomic(&f.path().join("summary.json"), text.as_bytes())?;
         }
         Ok(summary)
-    }
-
-    /// Whether the summary reports a phase error for `p` (so its samples are kept).
-    fn wants_phase(&self, p: &Probe) -> bool {
-        let Some((_, cs)) = &self.exact else {
-            return false;
-        };
-        cs.contains(&p.component)
-            && self
-                .scene
-                .sources
-                .first()
-                .and_then(|s| s.profile.characteristic_frequency())
-                .is_some()
-    }
-
-    /// Phase errors of the probes that record the reference component.
-    fn probe_phases(&self, records: &[ProbeRecord]) -> Vec<ProbePhase> {
-        let Some((exact, cs)) = &self.exact else {
-            return Vec::new();
-        };
-        let Some(f) = self
-            .scene
-            .sources
-            .first()
-            .and_then(|s| s.profile.characteristic_frequency())
-        else {
-            return Vec::new();
-        };
-        self.probes
-            .iter()
-            .zip(records)
-            .filter(|(p, r)| cs.contains(&p.component) && r.t.len() >= 3)
-            .filter_map(|(p, r)| {
-                let ex: Vec<f64> =
-                    r.t.iter()
-                        .map(|&t| exact.value(p.component, &p.position, t))
-                        .collect();
-                crate::metrics::phase_error(&r.t, &r.v, &ex, f)
-                    .ok()
-                    .map(|pe| ProbePhase {
-                        probe: p.name.clone(),
-                        shift_s: pe.shift,
-                        periods: pe.periods,
-                    })
-            })
-            .collect()
     }
 }

@@ -1,10 +1,14 @@
-//! What a run reports: the summary of a completed run, of a failed one, and the
-//! phase error of a probe.
+//! What a run reports: the summary of a completed run (and how it is put together
+//! from the simulation and the run's measurements), of a failed one, and the phase
+//! error of a probe.
 
-use super::scattering_error::ScatteringError;
+use super::run::Simulation;
+use super::scattering_error::{mie_error, ScatteringError};
 use crate::boundary::{BoundaryResiduals, CpmlReport};
+use crate::error::Result;
 use crate::maxwell::GlobalCorrectionReport;
 use crate::metrics::ErrorReport;
+use crate::scene::ReferenceKind;
 use serde::Serialize;
 
 /// What `sph-op step --json` prints, and `summary.json` of a completed run.
@@ -111,4 +115,82 @@ pub struct ProbePhase {
     pub shift_s: f64,
     /// Shift as a fraction of the source period.
     pub periods: f64,
+}
+
+/// What the run loop measured, for [`Simulation::completed_summary`].
+pub(super) struct CompletedRun {
+    /// Seconds of the run (without the build).
+    pub wall_s: f64,
+    /// Seconds in the step loop.
+    pub step_s: f64,
+    /// Energy drift once the drives are off.
+    pub energy_drift: Option<f64>,
+    /// Phase errors of the probes.
+    pub probe_phase: Vec<ProbePhase>,
+    /// The output folder, if any.
+    pub output_dir: Option<String>,
+    /// Files written, relative to the output folder.
+    pub files: Vec<String>,
+    /// Snapshots written.
+    pub snapshots: usize,
+    /// The last snapshot file, relative to the output folder.
+    pub last_snapshot: Option<String>,
+}
+
+impl Simulation {
+    /// The summary of a completed run: the scene's sizes and operators, the run's
+    /// measurements, and the errors against the scene's reference (fields now, and the
+    /// Mie scattering error of the DFTs).
+    pub(super) fn completed_summary(&self, run: CompletedRun) -> Result<RunSummary> {
+        let error = self.error_now();
+        let [eh, he] = self.stepper.operator_shapes();
+        let dt = self.stepper.dt();
+        Ok(RunSummary {
+            status: "completed".into(),
+            scene: self.scene.name.clone(),
+            steps: self.stepper.steps(),
+            dt,
+            dt_max: self.stability.dt_max,
+            courant: dt / self.stability.dt_max,
+            particles: self.arrangement.particle_count(),
+            unknowns: eh.0 + he.0,
+            nnz: eh.2 + he.2,
+            kernel: self.kernel_name.clone(),
+            b_over_dx: self.b_over_dx,
+            layout: self
+                .arrangement
+                .layout
+                .map(|l| l.name().to_string())
+                .unwrap_or_else(|| "file".into()),
+            polarization: self.scene.domain.polarization.name().into(),
+            consistency_grad1: self.report.as_ref().map(|r| r.worst_interior_grad1()),
+            wall_s: self.build_seconds + run.wall_s,
+            build_s: self.build_seconds,
+            step_s: run.step_s,
+            energy_drift: run.energy_drift,
+            error_component: error.as_ref().map(|(_, c)| c.clone()),
+            error: error.map(|(e, _)| e),
+            probe_phase: run.probe_phase,
+            output_dir: run.output_dir,
+            global_correction: self.global_correction.clone(),
+            // Only a Mie reference reads the operators (which stencil storage would
+            // rebuild).
+            scattering_error: match self.scene.reference.as_ref().map(|r| r.kind) {
+                Some(ReferenceKind::MieCylinder) => mie_error(
+                    &self.scene,
+                    &self.arrangement,
+                    self.stepper.operators(),
+                    &self.dft,
+                    self.incident.as_ref(),
+                )?,
+                _ => None,
+            },
+            pml: self.pml.clone(),
+            boundary_residuals: self.boundary_residuals.clone(),
+            lossy_rows: self.stepper.lossy_rows().into(),
+            files: run.files,
+            snapshots: run.snapshots,
+            last_snapshot: run.last_snapshot,
+        })
+    }
 }
