@@ -1,5 +1,6 @@
 //! Cubic B-spline kernel (paper eq. 6; Monaghan & Lattanzio 1985; Liu & Liu 2003).
 
+use super::KernelKind;
 use super::SmoothingKernel;
 use std::f64::consts::PI;
 
@@ -15,6 +16,10 @@ use std::f64::consts::PI;
 pub struct CubicSpline;
 
 impl SmoothingKernel for CubicSpline {
+    fn kind(&self) -> Option<KernelKind> {
+        Some(KernelKind::Cubic)
+    }
+
     fn name(&self) -> &'static str {
         "cubic"
     }

@@ -1,5 +1,6 @@
 //! Truncated Gaussian kernel (paper eq. 5 and Section 2.3, σ = 4).
 
+use super::KernelKind;
 use super::SmoothingKernel;
 use std::f64::consts::PI;
 
@@ -23,6 +24,10 @@ impl Default for Gaussian {
 }
 
 impl SmoothingKernel for Gaussian {
+    fn kind(&self) -> Option<KernelKind> {
+        Some(KernelKind::Gaussian { sigma: self.sigma })
+    }
+
     fn name(&self) -> &'static str {
         "gaussian"
     }

@@ -1,6 +1,7 @@
 //! Smoothing kernels W(x, b) = α_d K(|x|/b) (paper eqs. 2, 5, 6), and the Wendland C2/C4
 //! and quintic-spline kernels common in SPH codes.
 
+mod concrete;
 mod cubic_spline;
 mod gaussian;
 mod kind;
@@ -9,6 +10,7 @@ mod quintic_spline;
 mod smoothing_kernel;
 mod wendland;
 
+pub use concrete::{with_concrete_kernel, KernelTask};
 pub use cubic_spline::CubicSpline;
 pub use gaussian::Gaussian;
 pub use kind::{KernelKind, KERNEL_NAMES};

@@ -1,5 +1,6 @@
 //! Quintic B-spline kernel (Morris, Fox & Zhu 1997; Liu & Liu 2003).
 
+use super::KernelKind;
 use super::SmoothingKernel;
 use std::f64::consts::PI;
 
@@ -42,6 +43,10 @@ fn plus4(x: f64) -> f64 {
 }
 
 impl SmoothingKernel for QuinticSpline {
+    fn kind(&self) -> Option<KernelKind> {
+        Some(KernelKind::Quintic)
+    }
+
     fn name(&self) -> &'static str {
         "quintic"
     }

@@ -1,5 +1,7 @@
 //! The kernel trait: a radial shape K(R) and its normalisation.
 
+use super::KernelKind;
+
 /// A radial smoothing kernel W(x, b) = α_d K(R), R = |x| / b (paper eq. 2).
 ///
 /// An implementation supplies the dimensionless shape `K(R)`, its derivative `K'(R)`,
@@ -16,6 +18,13 @@
 pub trait SmoothingKernel: Send + Sync {
     /// Short name used on the command line and in files (`cubic`, `gaussian`).
     fn name(&self) -> &'static str;
+
+    /// The built-in kernel this is, if it is one ([`super::with_concrete_kernel`]
+    /// then runs pair loops on the concrete type). Kernels defined elsewhere keep the
+    /// default, `None`, and run through the trait object.
+    fn kind(&self) -> Option<KernelKind> {
+        None
+    }
 
     /// Support radius in units of b: W = 0 for R ≥ `support()`.
     fn support(&self) -> f64;

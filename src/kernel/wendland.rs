@@ -1,5 +1,6 @@
 //! Wendland kernels C2 and C4 (Wendland 1995; Dehnen & Aly 2012).
 
+use super::KernelKind;
 use super::SmoothingKernel;
 use std::f64::consts::PI;
 
@@ -24,6 +25,10 @@ use std::f64::consts::PI;
 pub struct WendlandC2;
 
 impl SmoothingKernel for WendlandC2 {
+    fn kind(&self) -> Option<KernelKind> {
+        Some(KernelKind::WendlandC2)
+    }
+
     fn name(&self) -> &'static str {
         "wendland-c2"
     }
@@ -80,6 +85,10 @@ impl SmoothingKernel for WendlandC2 {
 pub struct WendlandC4;
 
 impl SmoothingKernel for WendlandC4 {
+    fn kind(&self) -> Option<KernelKind> {
+        Some(KernelKind::WendlandC4)
+    }
+
     fn name(&self) -> &'static str {
         "wendland-c4"
     }

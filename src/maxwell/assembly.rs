@@ -3,7 +3,7 @@
 use super::{
     e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
 };
-use crate::kernel::SmoothingKernel;
+use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
 use crate::neighbours::CellList;
 use crate::operator::{AssemblyStats, ResidualStats, SparseMatrix};
 use crate::particles::{Arrangement, Component};
@@ -85,6 +85,47 @@ impl AssemblyReport {
 pub fn assemble_curl(
     arr: &Arrangement,
     kernel: &dyn SmoothingKernel,
+    b: f64,
+    medium: Medium,
+    drop_tolerance: f64,
+) -> (CurlOperators, AssemblyReport) {
+    with_concrete_kernel(
+        kernel,
+        CurlAssembly {
+            arr,
+            b,
+            medium,
+            drop_tolerance,
+        },
+    )
+}
+
+/// [`assemble_curl`] with its arguments but the kernel, run on the concrete kernel
+/// type ([`with_concrete_kernel`]) so that the pair loop inlines ∇W.
+struct CurlAssembly<'a> {
+    arr: &'a Arrangement,
+    b: f64,
+    medium: Medium,
+    drop_tolerance: f64,
+}
+
+impl KernelTask for CurlAssembly<'_> {
+    type Output = (CurlOperators, AssemblyReport);
+
+    fn run<K: SmoothingKernel + ?Sized>(self, kernel: &K) -> Self::Output {
+        let CurlAssembly {
+            arr,
+            b,
+            medium,
+            drop_tolerance,
+        } = self;
+        assemble_curl_with(arr, kernel, b, medium, drop_tolerance)
+    }
+}
+
+fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
+    arr: &Arrangement,
+    kernel: &K,
     b: f64,
     medium: Medium,
     drop_tolerance: f64,
@@ -182,9 +223,9 @@ pub fn assemble_curl(
 const CHUNK_ROWS: usize = 2048;
 
 /// What every row of an assembly needs.
-struct Context<'a> {
+struct Context<'a, K: ?Sized> {
     arr: &'a Arrangement,
-    kernel: &'a dyn SmoothingKernel,
+    kernel: &'a K,
     b: f64,
     radius: f64,
     cells: &'a [CellList],
@@ -199,7 +240,7 @@ struct RowTerm {
     factor: f64,
 }
 
-impl Context<'_> {
+impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
     /// Assembles one operator with rows `row_blocks` and columns `col_blocks`.
     fn operator(
         &self,
