@@ -9,7 +9,8 @@
 //! looping over every target/source pair (no neighbour search). It is compared with
 //! [`OperatorBuilder::gradient`] and [`OperatorBuilder::interpolation`] on a jittered
 //! 2-D Yee arrangement and on a random set with random volumes, for both kernels; the
-//! drop tolerance and the shared pattern of the axes are checked exactly.
+//! drop tolerance and the shared pattern of the axes are checked exactly. The curl
+//! assembly, which has its own pair loop, is checked against the builder term by term.
 
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
@@ -296,6 +297,69 @@ fn gradient_from_pairs_equals_gradient() {
         assert_eq!(m.len(), 2);
         for (ma, oa) in m.iter().zip(&op.matrices) {
             assert_eq!(ma, oa);
+        }
+    }
+}
+
+/// The curl assembly (`maxwell::assemble_curl`, its own two-pass pair loop on the
+/// concrete kernel type) and the gradient builder (`OperatorBuilder::gradient`)
+/// compute the same SPH sum: every curl term's block, read back with
+/// `term_gradient` (sign and 1/ε or 1/μ divided out), equals `G_a(T ← S)` from the
+/// builder — the same pattern, and values equal up to the rounding of the scale.
+#[test]
+fn curl_assembly_agrees_with_the_gradient_builder() {
+    use sph_op::kernel::{QuinticSpline, WendlandC2};
+    use sph_op::maxwell::{all_terms, assemble_curl, term_gradient, Medium};
+    let dx = 0.1;
+    let cases: [(Polarization, Layout, &[usize], &[f64]); 4] = [
+        (Polarization::OneD, Layout::Staggered, &[30], &[0.2]),
+        (Polarization::TMz, Layout::Yee, &[9, 7], &[-0.3, 0.8]),
+        (Polarization::TEz, Layout::Collocated, &[8, 6], &[0.1, -0.4]),
+        (
+            Polarization::ThreeD,
+            Layout::Yee,
+            &[4, 3, 5],
+            &[0.0, 0.3, -0.2],
+        ),
+    ];
+    let kernels: Vec<Box<dyn SmoothingKernel>> = vec![
+        Box::new(CubicSpline),
+        Box::new(Gaussian { sigma: 3.0 }),
+        Box::new(WendlandC2),
+        Box::new(QuinticSpline),
+    ];
+    let medium = Medium {
+        eps: 3.1 * sph_op::units::EPS0,
+        mu: 1.7 * sph_op::units::MU0,
+    };
+    for (pol, layout, cells, origin) in cases {
+        let mut arr = Arrangement::lattice(layout, pol, cells, dx, origin).unwrap();
+        for (n, set) in arr.sets.iter_mut().enumerate() {
+            *set = jitter(set, 0.2, dx, 11 + n as u64);
+        }
+        for k in &kernels {
+            let b = 1.1 * dx;
+            let (ops, _) = assemble_curl(&arr, k.as_ref(), b, medium, 0.0);
+            for term in all_terms(&ops) {
+                let what = format!("{} {:?} {:?}", k.name(), pol, term);
+                let got = term_gradient(&ops, &term, medium.eps, medium.mu);
+                let want = OperatorBuilder::new(k.as_ref(), b).gradient(
+                    arr.set(term.target),
+                    arr.set(term.source),
+                    &[term.axis],
+                );
+                let want = want.axis(term.axis);
+                assert_eq!(got.shape(), want.shape(), "{what}: shape");
+                assert_eq!(pattern(&got), pattern(want), "{what}: pattern");
+                assert!(got.nnz() > 0, "{what}: empty");
+                for (a, w) in got.data().iter().zip(want.data()) {
+                    // got = (sign·(1/m)·g)·(m/sign): two roundings off the builder's g.
+                    assert!(
+                        (a - w).abs() <= 4.0 * f64::EPSILON * w.abs(),
+                        "{what}: {a:e} against {w:e}"
+                    );
+                }
+            }
         }
     }
 }
