@@ -40,6 +40,8 @@ pub mod maxwell;
 pub mod memory;
 pub mod metrics;
 pub mod model;
+#[cfg(test)]
+mod module_order;
 pub mod neighbours;
 pub mod operator;
 pub mod particles;
