@@ -349,8 +349,9 @@ fn sph_op() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_sph-op"))
 }
 
-/// `sph-op step` on a 3-D scene with `output.slice`, then `sph-op plot` and
-/// `sph-op resonances` on its folder; bad arguments give one error line and exit 2.
+/// `sph-op step` on a 3-D scene with `output.slice` (and without: the mid plane is
+/// drawn), then `sph-op plot` and `sph-op resonances` on its folder; bad arguments give
+/// one error line and exit 2.
 #[test]
 fn slice_plot_and_resonances_from_the_command_line() {
     let dir = std::env::temp_dir().join(format!("sph_op_three_d_cli_{}", std::process::id()));
@@ -433,6 +434,35 @@ format = ["npy", "vtk"]
         assert_eq!(v["groups"]["Ez"]["steps"], serde_json::json!([120]), "{v}");
         assert_eq!(v["files"], 1, "{v}");
     }
+    // Without `output.slice` the run draws the mid plane z = 0.5: the same layer of
+    // 21 × 21 particles, so the same picture as the slice's.
+    let whole = dir.join("whole.toml");
+    let text = std::fs::read_to_string(&scene).unwrap();
+    std::fs::write(
+        &whole,
+        text.replace("slice = { axis = \"z\", position = 0.5 }\n", ""),
+    )
+    .unwrap();
+    let out_whole = dir.join("run_whole");
+    let st = sph_op()
+        .args(["step", "-q"])
+        .arg(&whole)
+        .arg("-o")
+        .arg(&out_whole)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let (shape, _) = sph_op::io::read_npy_f64(&out_whole.join("coords_Ez.npy")).unwrap();
+    assert_eq!(
+        shape,
+        vec![21 * 21 * 20, 3],
+        "every Ez particle in the snapshot"
+    );
+    assert_eq!(
+        std::fs::read(out_whole.join("plots/Ez.png")).unwrap(),
+        std::fs::read(out.join("plots/Ez.png")).unwrap(),
+        "the mid-plane picture equals the slice's"
+    );
     let png = dir.join("ez.png");
     let o = sph_op()
         .arg("plot")

@@ -5,7 +5,8 @@
 //! ([`super::snapshot_figure`]): a map with a colour bar for a 2-D run (with the
 //! outlines of the scene's `[[object]]`s) or for the `output.slice` of a 3-D run, a
 //! line plot for a 1-D run (the objects' faces as vertical markers) or for a 2-D slice.
-//! A 3-D run without a slice has no plane to draw and leaves only `probes.png`. The
+//! A 3-D run without a slice is drawn on the mid plane of its domain (z = centre, the
+//! particles within Δx/2 of it, as MEEP's `plot2D` draws the cell's centre plane). The
 //! fields drawn are the run's final ones, which are also its last snapshot (the last
 //! step always writes one).
 
@@ -48,10 +49,11 @@ pub fn write_run_figures(sim: &Simulation, run_dir: &Path) -> Result<Vec<String>
         .snapshot_components()
         .par_iter()
         .map(|&c| -> Result<Option<String>> {
-            let slice = sim.slice_indices(c);
-            if dim == 3 && slice.is_none() {
-                return Ok(None);
-            }
+            // A 3-D run without `output.slice` is drawn on its mid plane z = centre.
+            let slice = match sim.slice_indices(c) {
+                None if dim == 3 => sim.layer_indices(c, 2, 0.5 * (lo[2] + hi[2])),
+                s => s,
+            };
             let blk = sim.stepper.block(c).expect("component");
             let set = &sim.arrangement.sets[blk.set];
             let (field, t) = if c.is_electric() {

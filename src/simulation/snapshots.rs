@@ -31,15 +31,22 @@ impl Simulation {
     }
 
     /// The particles of component `c` in the `output.slice` of the scene (`None`: no
-    /// slice, every particle): the indices within its set whose coordinate along the
-    /// slice axis lies in `[position − Δx/2, position + Δx/2)`.
+    /// slice, every particle): [`Simulation::layer_indices`] of the slice's plane.
     pub fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
         let slice = self.scene.output.slice.as_ref()?;
         let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
+        self.layer_indices(c, axis, slice.position)
+    }
+
+    /// The particles of component `c` in the layer one Δx thick around the plane
+    /// `x_axis = position`: the indices within its set whose coordinate along `axis`
+    /// lies in `[position − Δx/2, position + Δx/2)` (one layer of any lattice, whatever
+    /// its staggering).
+    pub fn layer_indices(&self, c: Component, axis: usize, position: f64) -> Option<Vec<usize>> {
         let blk = self.stepper.block(c)?;
         let coords = self.arrangement.sets[blk.set].axis(axis);
         let half = 0.5 * self.arrangement.dx;
-        let (lo, hi) = (slice.position - half, slice.position + half);
+        let (lo, hi) = (position - half, position + half);
         Some(
             (0..coords.len())
                 .filter(|&i| coords[i] >= lo && coords[i] < hi)
