@@ -1,7 +1,7 @@
 //! Assembly of the SPH gradient and interpolation matrices.
 
 use super::SparseMatrix;
-use crate::kernel::SmoothingKernel;
+use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
 use crate::neighbours::{neighbour_pairs, NeighbourPairs};
 use crate::particles::ParticleSet;
 use rayon::prelude::*;
@@ -133,20 +133,16 @@ impl<'k> OperatorBuilder<'k> {
         axes: &[usize],
         pairs: &NeighbourPairs,
     ) -> (Vec<SparseMatrix>, AssemblyStats) {
-        let dim = target.dim();
-        let kernel = self.kernel;
-        let b = self.b;
-        let vol = source.volumes();
-        let entry = |i: usize, j: usize, out: &mut [f64]| {
-            let p = target.position(i);
-            let q = source.position(j);
-            let dx = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-            let g = kernel.gradient(dx, b, dim);
-            for (o, &a) in out.iter_mut().zip(axes) {
-                *o = vol[j] * g[a];
-            }
-        };
-        self.fill(target.len(), source.len(), axes.len(), pairs, entry)
+        with_concrete_kernel(
+            self.kernel,
+            GradientFill {
+                builder: self,
+                target,
+                source,
+                axes,
+                pairs,
+            },
+        )
     }
 
     /// `W(T ← S)` (single matrix).
@@ -158,17 +154,13 @@ impl<'k> OperatorBuilder<'k> {
         let t0 = Instant::now();
         let pairs = self.pairs(target, source);
         let search_seconds = t0.elapsed().as_secs_f64();
-        let dim = target.dim();
-        let kernel = self.kernel;
-        let b = self.b;
-        let vol = source.volumes();
-        let entry = |i: usize, j: usize, out: &mut [f64]| {
-            let p = target.position(i);
-            let q = source.position(j);
-            let r2: f64 = (0..dim).map(|a| (p[a] - q[a]) * (p[a] - q[a])).sum();
-            out[0] = vol[j] * kernel.value(r2.sqrt(), b, dim);
+        let task = InterpolationFill {
+            builder: self,
+            target,
+            source,
+            pairs: &pairs,
         };
-        let (mut m, mut stats) = self.fill(target.len(), source.len(), 1, &pairs, entry);
+        let (mut m, mut stats) = with_concrete_kernel(self.kernel, task);
         stats.search_seconds = search_seconds;
         (m.pop().expect("one matrix"), stats)
     }
@@ -261,5 +253,74 @@ impl<'k> OperatorBuilder<'k> {
             fill_seconds: t0.elapsed().as_secs_f64(),
         };
         (matrices, stats)
+    }
+}
+
+/// [`OperatorBuilder::gradient_from_pairs`] on the concrete kernel type
+/// ([`with_concrete_kernel`]): `G_a[i, j] = V_j ∂W(x_i − x_j, b)/∂x_{i,a}`.
+struct GradientFill<'a> {
+    builder: &'a OperatorBuilder<'a>,
+    target: &'a ParticleSet,
+    source: &'a ParticleSet,
+    axes: &'a [usize],
+    pairs: &'a NeighbourPairs,
+}
+
+impl KernelTask for GradientFill<'_> {
+    type Output = (Vec<SparseMatrix>, AssemblyStats);
+
+    fn run<K: SmoothingKernel + ?Sized>(self, kernel: &K) -> Self::Output {
+        let GradientFill {
+            builder,
+            target,
+            source,
+            axes,
+            pairs,
+        } = self;
+        let dim = target.dim();
+        let b = builder.b;
+        let vol = source.volumes();
+        let entry = |i: usize, j: usize, out: &mut [f64]| {
+            let p = target.position(i);
+            let q = source.position(j);
+            let dx = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+            let g = kernel.gradient(dx, b, dim);
+            for (o, &a) in out.iter_mut().zip(axes) {
+                *o = vol[j] * g[a];
+            }
+        };
+        builder.fill(target.len(), source.len(), axes.len(), pairs, entry)
+    }
+}
+
+/// [`OperatorBuilder::interpolation`] on the concrete kernel type:
+/// `W[i, j] = V_j W(|x_i − x_j|, b)`.
+struct InterpolationFill<'a> {
+    builder: &'a OperatorBuilder<'a>,
+    target: &'a ParticleSet,
+    source: &'a ParticleSet,
+    pairs: &'a NeighbourPairs,
+}
+
+impl KernelTask for InterpolationFill<'_> {
+    type Output = (Vec<SparseMatrix>, AssemblyStats);
+
+    fn run<K: SmoothingKernel + ?Sized>(self, kernel: &K) -> Self::Output {
+        let InterpolationFill {
+            builder,
+            target,
+            source,
+            pairs,
+        } = self;
+        let dim = target.dim();
+        let b = builder.b;
+        let vol = source.volumes();
+        let entry = |i: usize, j: usize, out: &mut [f64]| {
+            let p = target.position(i);
+            let q = source.position(j);
+            let r2: f64 = (0..dim).map(|a| (p[a] - q[a]) * (p[a] - q[a])).sum();
+            out[0] = vol[j] * kernel.value(r2.sqrt(), b, dim);
+        };
+        builder.fill(target.len(), source.len(), 1, pairs, entry)
     }
 }
