@@ -134,6 +134,11 @@ impl Model {
                 .map_err(|e| Error::scene("domain", e.to_string()))?
             }
         };
+        if let Some(g) = crate::scene::grading(scene)? {
+            for set in arrangement.sets.iter_mut() {
+                *set = g.apply(set);
+            }
+        }
         if scene.domain.jitter > 0.0 {
             for (k, set) in arrangement.sets.iter_mut().enumerate() {
                 *set = jitter(

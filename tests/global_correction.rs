@@ -172,6 +172,49 @@ fn jittered_1d_pulse_converges_at_second_order_with_voronoi_volumes() {
     }
 }
 
+/// The 1-D pulse on a lattice graded 2× along z (`domain.grading`), Voronoi volumes,
+/// cubic b = 1.6 Δx, global correction: both directions consistent, second order.
+#[test]
+fn graded_1d_pulse_converges_at_second_order() {
+    let graded = |dx: f64| {
+        pulse_1d(dx, 0.0, "1.6", "voronoi", "global").replace(
+            "volumes = ",
+            "grading = { axis = \"z\", ratio = 2.0 }\nvolumes = ",
+        )
+    };
+    let model = Model::build(&scene(&graded(0.1))).expect("graded model builds");
+    let x = model.arrangement.sets[0].axis(0);
+    let (first, last) = (x[1] - x[0], x[x.len() - 1] - x[x.len() - 2]);
+    assert!(
+        (last / first - 2.0).abs() < 0.01,
+        "spacing ratio {}",
+        last / first
+    );
+    let (c0, c1) = worst_interior_residuals(&model);
+    let plain = Model::build(&scene(&graded(0.1).replace("\"global\"", "\"none\""))).unwrap();
+    let (p0, p1) = worst_interior_residuals(&plain);
+    println!("graded 2x: plain (8) {p0:.2e} (9) {p1:.2e}; corrected (8) {c0:.2e} (9) {c1:.2e}");
+    // Entries are O(10) m⁻¹ here (b = 0.16 m): 1e-8 is the solve's rounding, 1e-9
+    // relative.
+    assert!(c0 <= 1e-8 && c1 <= 1e-8, "graded: (8) {c0:e}, (9) {c1:e}");
+    assert!(p1 > 1e3 * c1, "plain SPH on the graded set: (9) {p1:e}");
+    let mut previous: Option<f64> = None;
+    for dx in [0.1, 0.05, 0.025] {
+        let s = run(&graded(dx));
+        let e = s.error.as_ref().expect("reference").rel_l2;
+        println!(
+            "dx {dx}: graded 2x rel L2 {e:.4e}, c dt_max/dx {:.4}",
+            C0 * s.dt_max / dx
+        );
+        if let Some(coarse) = previous {
+            let order = (coarse / e).log2();
+            println!("  observed order {order:.3}");
+            assert!(order >= 1.8, "order {order}");
+        }
+        previous = Some(e);
+    }
+}
+
 #[test]
 fn plain_sph_on_the_same_jittered_particles_does_not_converge() {
     let coarse = run(&pulse_1d(0.1, 0.2, "1.6", "voronoi", "none"));

@@ -310,3 +310,49 @@ fn tabulated_profile_with_missing_file() {
         "does not name the file: {shown}"
     );
 }
+
+/// BASE with a `domain.grading` table (and `extra` lines in `[domain]`).
+fn graded(grading: &str, extra: &str) -> String {
+    edit(
+        "dx = 0.05",
+        &format!("dx = 0.05\ngrading = {grading}\n{extra}"),
+    )
+}
+
+#[test]
+fn grading_axis_not_of_the_scene() {
+    assert_scene_error(
+        &graded("{ axis = \"x\", ratio = 2.0 }", ""),
+        "domain.grading.axis",
+        &["`x`", "1-D", "z"],
+    );
+}
+
+#[test]
+fn grading_ratio_out_of_range() {
+    for r in ["0.1", "9.0", "nan"] {
+        assert_scene_error(
+            &graded(&format!("{{ axis = \"z\", ratio = {r} }}"), ""),
+            "domain.grading.ratio",
+            &["[0.125, 8]"],
+        );
+    }
+}
+
+#[test]
+fn grading_of_a_particle_file() {
+    assert_scene_error(
+        &graded(
+            "{ axis = \"z\", ratio = 2.0 }",
+            "particles = \"particles.csv\"",
+        ),
+        "domain.grading",
+        &["domain.particles"],
+    );
+}
+
+#[test]
+fn grading_of_a_periodic_axis() {
+    let text = graded("{ axis = \"z\", ratio = 2.0 }", "") + "\n[boundary]\nz = \"periodic\"\n";
+    assert_scene_error(&text, "domain.grading", &["periodic"]);
+}

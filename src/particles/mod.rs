@@ -2,6 +2,7 @@
 
 mod arrangement;
 mod component;
+mod grading;
 mod jitter;
 mod layout;
 mod morton;
@@ -12,6 +13,7 @@ mod volumes;
 
 pub use arrangement::Arrangement;
 pub use component::{Component, Polarization};
+pub use grading::Grading;
 pub use jitter::jitter;
 pub use layout::Layout;
 pub use morton::{inverse_permutation, morton_order};

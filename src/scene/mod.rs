@@ -30,4 +30,4 @@ pub use spec::{
     ReferenceSpec, Scene, SliceSpec, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
     ValuePrecision,
 };
-pub use validate::{component_of, slice_axis};
+pub use validate::{component_of, grading, slice_axis};

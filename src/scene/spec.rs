@@ -80,6 +80,11 @@ pub struct DomainSpec {
     /// Seed of the jitter (default 1).
     #[serde(default = "default_seed")]
     pub seed: u64,
+    /// A graded lattice: the spacing along one axis changes smoothly (geometrically)
+    /// by `ratio` from the lower face to the upper one (see
+    /// [`crate::particles::Grading`]); applied before the jitter. Default: none.
+    #[serde(default)]
+    pub grading: Option<GradingSpec>,
     /// Particle volumes: `"nominal"` (Δx^d, default) or `"sph"`
     /// (`V_i = 1/Σ_j W(x_i − x_j, b_V)` over the particle's own set, after the jitter;
     /// see [`crate::operator::sph_volumes`]).
@@ -471,6 +476,16 @@ pub struct SliceSpec {
     pub axis: String,
     /// Coordinate of the plane (m), inside the domain.
     pub position: f64,
+}
+
+/// `domain.grading = { axis = "x", ratio = 2.0 }`: a lattice graded along one axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GradingSpec {
+    /// `x`, `y` or `z` (the axes of the scene; `z` in 1-D).
+    pub axis: String,
+    /// Spacing at the upper face over the spacing at the lower face, in [1/8, 8].
+    pub ratio: f64,
 }
 
 /// Which exact solution a scene is compared with.

@@ -136,6 +136,60 @@ fn inside(scene: &Scene, p: &[f64], key: &str) -> Result<()> {
     Ok(())
 }
 
+/// The grading map of `domain.grading` (none without the key), checked: an axis of the
+/// scene, a ratio in [1/8, 8], a generated lattice (not a particle file) and not a
+/// periodic axis.
+pub fn grading(scene: &Scene) -> Result<Option<crate::particles::Grading>> {
+    let Some(g) = &scene.domain.grading else {
+        return Ok(None);
+    };
+    let dim = scene.dim();
+    let names: Vec<&str> = (0..dim)
+        .map(|a| crate::maxwell::axis_name(dim, a))
+        .collect();
+    let axis = names.iter().position(|n| *n == g.axis).ok_or_else(|| {
+        Error::scene(
+            "domain.grading.axis",
+            format!(
+                "`{}` is not an axis of this {dim}-D scene (its axes: {})",
+                g.axis.escape_debug(),
+                names.join(", ")
+            ),
+        )
+    })?;
+    if !(g.ratio.is_finite() && (0.125..=8.0).contains(&g.ratio)) {
+        return Err(Error::scene(
+            "domain.grading.ratio",
+            format!(
+                "must be in [0.125, 8] (upper-face spacing over lower-face spacing), got {}",
+                crate::show_number(g.ratio)
+            ),
+        ));
+    }
+    if scene.domain.particles.is_some() {
+        return Err(Error::scene(
+            "domain.grading",
+            "grades a generated lattice; particles from a file (domain.particles) are used as given",
+        ));
+    }
+    if scene.periodic_axes().get(axis) == Some(&true) {
+        return Err(Error::scene(
+            "domain.grading",
+            format!(
+                "axis {} is periodic (boundary): a graded spacing does not repeat across the faces",
+                g.axis
+            ),
+        ));
+    }
+    let (lo, hi) = scene.bounds();
+    Ok(Some(crate::particles::Grading {
+        axis,
+        lo: lo[axis],
+        length: hi[axis] - lo[axis],
+        ratio: g.ratio,
+    }))
+}
+
 /// The axis index of `output.slice`, checked against the scene's axes and box.
 pub fn slice_axis(scene: &Scene, slice: &super::spec::SliceSpec) -> Result<usize> {
     let dim = scene.dim();
@@ -243,6 +297,9 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
             "domain.jitter",
             format!("must be in [0, 0.5) (fraction of dx), got {}", d.jitter),
         ));
+    }
+    if d.grading.is_some() {
+        grading(scene)?;
     }
     positive("domain.volume_b", d.volume_b)?;
     crate::kernel::check_b_over_dx(d.volume_b)
