@@ -232,8 +232,8 @@ fn bad_files_are_rejected_with_a_reason() {
         ("overflow_shape.npy", "overflows"),
         ("huge_header_len.npy", "truncated header"),
         ("bad_syntax.npy", "cannot parse the header"),
-        ("missing_shape.npy", "no 'shape' key"),
-        ("negative_shape.npy", "not an integer"),
+        ("missing_shape.npy", "missing key 'shape'"),
+        ("negative_shape.npy", "dimension cannot be negative"),
         ("non_ascii_header.npy", "not ASCII"),
     ];
     for (name, fragment) in cases {

@@ -273,18 +273,15 @@ fn open(path: &Path) -> Result<(std::fs::File, Header)> {
         ));
     }
     // The header length is now bounded by the file size.
-    let mut text = first[preamble.min(first.len())..].to_vec();
-    text.truncate(header_len);
-    let missing = header_len - text.len();
-    let start = text.len();
-    text.resize(header_len, 0);
-    if missing > 0 {
-        file.read_exact(&mut text[start..])
-            .map_err(|e| Error::io(path, e))?;
-    }
     let data_offset = preamble + header_len;
+    let mut prefix = first;
+    prefix.truncate(data_offset);
+    let start = prefix.len();
+    prefix.resize(data_offset, 0);
+    file.read_exact(&mut prefix[start..])
+        .map_err(|e| Error::io(path, e))?;
     let header =
-        parse_header(major, &text, data_offset, total).map_err(|r| Error::bad_file(path, r))?;
+        parse_header(major, &prefix, preamble, total).map_err(|r| Error::bad_file(path, r))?;
     // `first` may have read past the header (a tiny header): seek to the data.
     use std::io::{Seek, SeekFrom};
     file.seek(SeekFrom::Start(data_offset as u64))

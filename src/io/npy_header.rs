@@ -1,9 +1,10 @@
 //! The `.npy` header: magic, version, header length and the Python dict literal
 //! `{'descr': ..., 'fortran_order': ..., 'shape': ...}`; writing it and parsing it.
 //!
-//! Parsing validates everything a reader needs before it allocates: the version, the
-//! header length against the file size, the dict syntax and keys, the dtype, the
-//! order, and the data size the shape implies against the bytes that follow.
+//! Parsing validates everything a reader needs before it allocates: the version and
+//! the header length against the file size (here: npyz allocates whatever length the
+//! preamble claims), the dict literal (parsed by npyz), the dtype, the order, and the
+//! data size the shape implies against the bytes that follow.
 
 const MAGIC: &[u8; 6] = b"\x93NUMPY";
 /// Data alignment of the writers (numpy uses 64 since 1.14).
@@ -144,175 +145,6 @@ pub(crate) struct Header {
     pub(crate) data_len: u64,
 }
 
-/// A value of the Python literal subset used by `.npy` headers.
-#[derive(Debug)]
-enum Value {
-    Str(String),
-    Bool(bool),
-    Int(u128),
-    Seq(Vec<Value>),
-    Other(String),
-}
-
-impl std::fmt::Display for Value {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Value::Str(s) => write!(f, "'{s}'"),
-            Value::Bool(b) => write!(f, "{}", if *b { "True" } else { "False" }),
-            Value::Int(n) => write!(f, "{n}"),
-            Value::Seq(items) => {
-                write!(f, "(")?;
-                for (k, v) in items.iter().enumerate() {
-                    if k > 0 {
-                        write!(f, ", ")?;
-                    }
-                    write!(f, "{v}")?;
-                }
-                write!(f, ")")
-            }
-            Value::Other(w) => write!(f, "{w}"),
-        }
-    }
-}
-
-struct Literal<'a> {
-    s: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Literal<'a> {
-    fn skip_ws(&mut self) {
-        while self.pos < self.s.len() && matches!(self.s[self.pos], b' ' | b'\t' | b'\r' | b'\n') {
-            self.pos += 1;
-        }
-    }
-
-    fn peek(&mut self) -> Option<u8> {
-        self.skip_ws();
-        self.s.get(self.pos).copied()
-    }
-
-    fn err(&self, what: &str) -> String {
-        format!("cannot parse the header dict: {what} at byte {}", self.pos)
-    }
-
-    fn expect(&mut self, c: u8) -> std::result::Result<(), String> {
-        if self.peek() == Some(c) {
-            self.pos += 1;
-            Ok(())
-        } else {
-            Err(self.err(&format!("expected '{}'", c as char)))
-        }
-    }
-
-    fn string(&mut self) -> std::result::Result<String, String> {
-        let quote = self.s[self.pos];
-        self.pos += 1;
-        let start = self.pos;
-        while self.pos < self.s.len() && self.s[self.pos] != quote {
-            if self.s[self.pos] == b'\\' {
-                return Err(self.err("escape sequences are not supported"));
-            }
-            self.pos += 1;
-        }
-        if self.pos >= self.s.len() {
-            return Err(self.err("unterminated string"));
-        }
-        let text = String::from_utf8_lossy(&self.s[start..self.pos]).into_owned();
-        self.pos += 1;
-        Ok(text)
-    }
-
-    fn value(&mut self, depth: usize) -> std::result::Result<Value, String> {
-        if depth > 8 {
-            return Err(self.err("nesting too deep"));
-        }
-        match self.peek() {
-            Some(b'\'') | Some(b'"') => Ok(Value::Str(self.string()?)),
-            Some(open @ (b'(' | b'[')) => {
-                let close = if open == b'(' { b')' } else { b']' };
-                self.pos += 1;
-                let mut items = Vec::new();
-                loop {
-                    if self.peek() == Some(close) {
-                        self.pos += 1;
-                        break;
-                    }
-                    items.push(self.value(depth + 1)?);
-                    match self.peek() {
-                        Some(b',') => self.pos += 1,
-                        Some(c) if c == close => {}
-                        _ => return Err(self.err("expected ',' or a closing bracket")),
-                    }
-                }
-                Ok(Value::Seq(items))
-            }
-            Some(c) if c.is_ascii_digit() => {
-                let start = self.pos;
-                while self.pos < self.s.len() && self.s[self.pos].is_ascii_digit() {
-                    self.pos += 1;
-                }
-                let digits = std::str::from_utf8(&self.s[start..self.pos]).unwrap_or("");
-                let n = digits
-                    .parse::<u128>()
-                    .map_err(|_| self.err("integer too large"))?;
-                // Python 2 long suffix, as written by old numpy versions.
-                if self.pos < self.s.len() && matches!(self.s[self.pos], b'L' | b'l') {
-                    self.pos += 1;
-                }
-                Ok(Value::Int(n))
-            }
-            Some(c) if c.is_ascii_alphabetic() || c == b'-' || c == b'{' => {
-                let start = self.pos;
-                while self.pos < self.s.len()
-                    && (self.s[self.pos].is_ascii_alphanumeric()
-                        || matches!(self.s[self.pos], b'_' | b'-'))
-                {
-                    self.pos += 1;
-                }
-                let word = String::from_utf8_lossy(&self.s[start..self.pos]).into_owned();
-                match word.as_str() {
-                    "True" => Ok(Value::Bool(true)),
-                    "False" => Ok(Value::Bool(false)),
-                    "" => Err(self.err("unexpected character")),
-                    _ => Ok(Value::Other(word)),
-                }
-            }
-            Some(_) => Err(self.err("unexpected character")),
-            None => Err(self.err("unexpected end")),
-        }
-    }
-
-    /// Parses `{ 'key': value, ... }` followed only by whitespace.
-    fn dict(&mut self) -> std::result::Result<Vec<(String, Value)>, String> {
-        self.expect(b'{')?;
-        let mut entries = Vec::new();
-        loop {
-            match self.peek() {
-                Some(b'}') => {
-                    self.pos += 1;
-                    break;
-                }
-                Some(b'\'') | Some(b'"') => {}
-                _ => return Err(self.err("expected a quoted key or '}'")),
-            }
-            let key = self.string()?;
-            self.expect(b':')?;
-            let value = self.value(0)?;
-            entries.push((key, value));
-            match self.peek() {
-                Some(b',') => self.pos += 1,
-                Some(b'}') => {}
-                _ => return Err(self.err("expected ',' or '}'")),
-            }
-        }
-        if self.peek().is_some() {
-            return Err(self.err("unexpected text after the dict"));
-        }
-        Ok(entries)
-    }
-}
-
 /// Parses the preamble from the first bytes of a file: `(major, minor, preamble
 /// length, header length)`. `available` holds up to the first 12 bytes.
 pub(crate) fn parse_preamble(
@@ -365,59 +197,44 @@ pub(crate) fn parse_preamble(
     Ok((major, minor, preamble, header_len))
 }
 
-/// Validates the header dict `text` (the header bytes of version `major`) of a file of
-/// `total_len` bytes whose data starts at `data_offset`.
+/// Validates the header of version `major` of a file of `total_len` bytes: `prefix` is
+/// the file's first bytes up to the first data byte (preamble, then `header_text_at..`
+/// the header text), already checked by [`parse_preamble`] and bounded by the file size.
+///
+/// The dict literal is parsed by [`npyz::NpyHeader`]; this checks the text encoding
+/// first (npyz decodes every version as UTF-8) and then what npyz leaves to its
+/// caller: the element type, the order, and the data size the shape implies against
+/// the bytes that follow (npyz would read an element stream of any claimed length).
 pub(crate) fn parse_header(
     major: u8,
-    text: &[u8],
-    data_offset: usize,
+    prefix: &[u8],
+    header_text_at: usize,
     total_len: u64,
 ) -> std::result::Result<Header, String> {
+    let text = &prefix[header_text_at..];
     if major < 3 && !text.is_ascii() {
         return Err("the header is not ASCII text".into());
     }
     if major == 3 && std::str::from_utf8(text).is_err() {
         return Err("the header is not UTF-8 text".into());
     }
-    let entries = Literal { s: text, pos: 0 }.dict()?;
-    let (mut descr, mut fortran, mut shape) = (None, None, None);
-    for (key, value) in entries {
-        let slot = match key.as_str() {
-            "descr" => &mut descr,
-            "fortran_order" => &mut fortran,
-            "shape" => &mut shape,
-            _ => return Err(format!("unexpected header key '{key}'")),
-        };
-        if slot.is_some() {
-            return Err(format!("header key '{key}' appears twice"));
-        }
-        *slot = Some(value);
-    }
-    let dtype = match descr {
-        None => return Err("the header has no 'descr' key".into()),
-        Some(Value::Str(d)) => NpyDtype::parse(&d)?,
-        Some(Value::Seq(_)) => {
+    let parsed = npyz::NpyHeader::from_reader(prefix)
+        .map_err(|e| format!("cannot parse the header: {e}"))?;
+    let dtype = match parsed.dtype() {
+        npyz::DType::Plain(type_str) => NpyDtype::parse(&type_str.to_string())?,
+        npyz::DType::Record(_) | npyz::DType::Array(..) => {
             return Err("structured (record) dtypes are not supported".into());
         }
-        Some(v) => return Err(format!("header 'descr' is not a string: {v}")),
     };
-    let fortran = match fortran {
-        None => return Err("the header has no 'fortran_order' key".into()),
-        Some(Value::Bool(b)) => b,
-        Some(v) => return Err(format!("header 'fortran_order' is not True/False: {v}")),
-    };
-    let shape: Vec<usize> = match shape {
-        None => return Err("the header has no 'shape' key".into()),
-        Some(Value::Seq(items)) => items
-            .into_iter()
-            .map(|v| match v {
-                Value::Int(n) => usize::try_from(n)
-                    .map_err(|_| format!("header shape entry {n} does not fit in memory")),
-                v => Err(format!("header shape entry is not an integer: {v}")),
-            })
-            .collect::<std::result::Result<_, _>>()?,
-        Some(v) => return Err(format!("header 'shape' is not a tuple: {v}")),
-    };
+    let fortran = parsed.order() == npyz::Order::Fortran;
+    let shape: Vec<usize> = parsed
+        .shape()
+        .iter()
+        .map(|&n| {
+            usize::try_from(n).map_err(|_| format!("header shape entry {n} does not fit in memory"))
+        })
+        .collect::<std::result::Result<_, _>>()?;
+    let data_offset = prefix.len();
     if fortran && shape.len() >= 2 {
         return Err(format!(
             "fortran_order is True (column-major array of shape {}): only C order is \
@@ -462,7 +279,7 @@ pub(crate) fn header_from_bytes(bytes: &[u8]) -> std::result::Result<Header, Str
         .checked_add(header_len)
         .filter(|&e| e <= bytes.len())
         .ok_or_else(|| truncated_header(header_len, bytes.len() - preamble))?;
-    parse_header(major, &bytes[preamble..end], end, bytes.len() as u64)
+    parse_header(major, &bytes[..end], preamble, bytes.len() as u64)
 }
 
 pub(crate) fn truncated_header(header_len: usize, available: usize) -> String {
