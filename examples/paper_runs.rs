@@ -33,7 +33,6 @@ use sph_op::scene::load_scene;
 use sph_op::simulation::{ExactSolution, RunOptions, RunSummary, Simulation};
 use sph_op::units::C0;
 use sph_op::{Error, Result};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -537,27 +536,45 @@ fn map_figures(runs: &[&Run], dir: &Path) -> Result<()> {
 }
 
 fn csv(runs: &[Run]) -> String {
-    let mut s = String::from(
-        "scene,kernel,b_over_dx,layout,steps,dt_over_dt_max,rel_l2,max_abs,consistency_grad1,wall_s\n",
-    );
-    for r in runs {
-        let m = &r.summary;
-        let (l2, ma) = m
-            .error
-            .as_ref()
-            .map(|e| (format!("{:.6e}", e.rel_l2), format!("{:.6e}", e.max_abs)))
-            .unwrap_or_default();
-        let cons = m
-            .consistency_grad1
-            .map(|c| format!("{c:.6e}"))
-            .unwrap_or_default();
-        let _ = writeln!(
-            s,
-            "{},{},{:.6},{},{},{:.4},{},{},{},{:.3}",
-            m.scene, m.kernel, m.b_over_dx, m.layout, m.steps, m.courant, l2, ma, cons, m.wall_s
-        );
-    }
-    s
+    let header = [
+        "scene",
+        "kernel",
+        "b_over_dx",
+        "layout",
+        "steps",
+        "dt_over_dt_max",
+        "rel_l2",
+        "max_abs",
+        "consistency_grad1",
+        "wall_s",
+    ];
+    sph_op::io::csv_text(
+        &header,
+        runs.iter().map(|r| {
+            let m = &r.summary;
+            let (l2, ma) = m
+                .error
+                .as_ref()
+                .map(|e| (format!("{:.6e}", e.rel_l2), format!("{:.6e}", e.max_abs)))
+                .unwrap_or_default();
+            let cons = m
+                .consistency_grad1
+                .map(|c| format!("{c:.6e}"))
+                .unwrap_or_default();
+            [
+                m.scene.to_string(),
+                m.kernel.to_string(),
+                format!("{:.6}", m.b_over_dx),
+                m.layout.to_string(),
+                m.steps.to_string(),
+                format!("{:.4}", m.courant),
+                l2,
+                ma,
+                cons,
+                format!("{:.3}", m.wall_s),
+            ]
+        }),
+    )
 }
 
 fn main() -> Result<()> {

@@ -216,25 +216,35 @@ fn main() -> Result<()> {
         }
     }
 
-    let mut csv = String::from("figure,dim,kernel,layout,condition,intervals,roots\n");
-    for row in &rows {
-        let r = &results[row.result_index];
-        let roots = if row.condition == Condition::Grad1 {
-            roots_text(&r.roots.grad1)
-        } else {
-            String::new()
-        };
-        csv.push_str(&format!(
-            "{},{},{},{},{},\"{}\",\"{}\"\n",
-            row.figure,
-            r.config.dim,
-            r.config.kernel.name(),
-            r.config.layout.name(),
-            row.condition.number(),
-            intervals_text(row.condition.intervals(r)),
-            roots
-        ));
-    }
+    let header = [
+        "figure",
+        "dim",
+        "kernel",
+        "layout",
+        "condition",
+        "intervals",
+        "roots",
+    ];
+    let csv = sph_op::io::csv_text(
+        &header,
+        rows.iter().map(|row| {
+            let r = &results[row.result_index];
+            let roots = if row.condition == Condition::Grad1 {
+                roots_text(&r.roots.grad1)
+            } else {
+                String::new()
+            };
+            [
+                row.figure.to_string(),
+                r.config.dim.to_string(),
+                r.config.kernel.name().to_string(),
+                r.config.layout.name().to_string(),
+                row.condition.number().to_string(),
+                intervals_text(row.condition.intervals(r)),
+                roots,
+            ]
+        }),
+    );
     let summary = dir.join("scan_summary.csv");
     sph_op::io::write_atomic(&summary, csv.as_bytes())?;
     print!("{csv}");

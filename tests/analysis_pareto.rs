@@ -58,15 +58,28 @@ fn point(kernel: &str, ppw: f64, err: f64) -> SweepPoint {
 fn sweep_csv_round_trips() {
     let pts = vec![point("cubic", 10.0, 0.1), point("gaussian", 20.0, 0.05)];
     let text = sweep_csv(&pts);
-    let back = parse_sweep_csv(&text).unwrap();
+    let back = parse_sweep_csv(Path::new("sweep.csv"), &text).unwrap();
     assert_eq!(back.len(), 2);
     assert_eq!(back[1].kernel, "gaussian");
     assert_eq!(back[1].ppw, 20.0);
     assert!((back[0].rel_l2 - 0.1).abs() < 1e-12);
     assert!(back[0].build_s.is_nan());
     assert!(back[0].active_set);
-    assert_eq!(back[0].note, "a; note; with commas");
-    assert!(parse_sweep_csv("nonsense\n1,2").is_err());
+    // The note's commas survive: the field is quoted, not rewritten.
+    assert!(text.contains(",\"a, note; with commas\"\n"), "{text}");
+    assert_eq!(back[0].note, "a, note; with commas");
+    let err = parse_sweep_csv(Path::new("other.csv"), "nonsense\n1,2").unwrap_err();
+    assert!(
+        err.to_string().contains("other.csv") && err.to_string().contains("not a sweep CSV"),
+        "{err}"
+    );
+    // A row whose number does not parse is refused with its line and column.
+    let bad = text.replacen(",1201,", ",many,", 1);
+    let err = parse_sweep_csv(Path::new("bad.csv"), &bad).unwrap_err();
+    assert!(
+        err.to_string().contains("bad.csv") && err.to_string().contains("line 2: column 9"),
+        "{err}"
+    );
 }
 
 /// A hand-written Yee FDTD loop on the same line: E nodes i Δx (i = 0..N), H at
@@ -147,11 +160,10 @@ fn a_sweep_point_reports_its_error_time_and_work() {
     // The error is the committed sweep's (data/figures/pareto.csv, which the README's
     // Pareto figure plots): same scene, kernel, b, resolution and Courant number; the
     // CSV keeps 7 significant digits, the run is deterministic.
+    let committed_csv = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/figures/pareto.csv");
     let committed = parse_sweep_csv(
-        &std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("data/figures/pareto.csv"),
-        )
-        .unwrap(),
+        &committed_csv,
+        &std::fs::read_to_string(&committed_csv).unwrap(),
     )
     .unwrap()
     .into_iter()

@@ -230,6 +230,54 @@ fn bad_files_are_rejected_with_file_and_line() {
 }
 
 #[test]
+fn csv_lines_are_bounded_and_comments_end_them() {
+    let dir = tempfile::tempdir().unwrap();
+    // One 1 MiB line: refused at the line limit, not read into one record.
+    let long = dir.path().join("long.csv");
+    std::fs::write(&long, vec![b'1'; 1 << 20]).unwrap();
+    expect_bad(
+        read_particles(&long, 2, Some(1.0)),
+        "long.csv",
+        "line 1: longer than 4096 bytes",
+    );
+    let late = dir.path().join("late.csv");
+    let mut text = "0,1\n".repeat(3);
+    text.push_str(&"9".repeat(5000));
+    std::fs::write(&late, text).unwrap();
+    expect_bad(
+        read_particles(&late, 2, Some(1.0)),
+        "late.csv",
+        "line 4: longer than 4096 bytes",
+    );
+    // A comment ends the line wherever it starts, commas and quotes in it included;
+    // a line without a comma is split at whitespace; quotes are not CSV quoting.
+    let commented = dir.path().join("commented.csv");
+    std::fs::write(
+        &commented,
+        "x,y # names, then\n\n0 1 # a, b\n  # \"unbalanced\n2,3 # \"x\n",
+    )
+    .unwrap();
+    let set = read_particles(&commented, 2, Some(0.5)).unwrap();
+    assert_eq!(set.axis(0), [0.0, 2.0]);
+    assert_eq!(set.axis(1), [1.0, 3.0]);
+    // Lines are counted as written: blank and comment lines, CRLF line breaks.
+    let crlf = dir.path().join("crlf.csv");
+    std::fs::write(&crlf, "0,1\r\n\r\n# c\r\n\n2,x\r\n").unwrap();
+    expect_bad(
+        read_particles(&crlf, 2, Some(1.0)),
+        "crlf.csv",
+        "line 5: column 2: 'x' is not a number",
+    );
+    let quoted = dir.path().join("quoted.csv");
+    std::fs::write(&quoted, "0,1\n\"2\",3\n").unwrap();
+    expect_bad(
+        read_particles(&quoted, 2, Some(1.0)),
+        "quoted.csv",
+        "line 2: column 1: '\"2\"' is not a number",
+    );
+}
+
+#[test]
 fn bad_arguments_are_invalid_argument_errors() {
     let path = data("particles", "with_header.csv");
     for dim in [0, 4] {

@@ -3,11 +3,13 @@
 
 use super::{BSpec, LatticeSymbol, OperatorVariant, SceneSettings, ValidationScene};
 use crate::error::{Error, Result};
+use crate::io::{csv_reader_builder, deserialize_record, CsvLines};
 use crate::kernel::KernelKind;
 use crate::perf::median;
 use crate::plot::{palette, LinePlot, Series, SeriesStyle};
 use crate::simulation::{RunOptions, Simulation};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// What the sweep spans.
 #[derive(Debug, Clone)]
@@ -32,7 +34,7 @@ pub struct SweepConfig {
 }
 
 /// One point: a solver at one setting.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// `1d` or `2d`.
     pub scene: String,
@@ -201,72 +203,53 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
 pub const SWEEP_CSV_HEADER: &str = "scene,solver,kernel,b,b_over_dx,ppw,dx,courant,unknowns,\
 nnz,steps,rel_l2,step_s,build_s,repeats,active_set,note";
 
-/// The points as CSV.
+/// The points as CSV; a note holding a comma, a quote or a line break is quoted.
 pub fn sweep_csv(points: &[SweepPoint]) -> String {
-    let mut s = String::from(SWEEP_CSV_HEADER);
-    s.push('\n');
-    for p in points {
-        s.push_str(&format!(
-            "{},{},{},{},{:.6},{},{:.6e},{},{},{},{},{:.6e},{:.6e},{:.6e},{},{},{}\n",
-            p.scene,
-            p.solver,
-            p.kernel,
-            p.b,
-            p.b_over_dx,
-            p.ppw,
-            p.dx,
-            p.courant,
-            p.unknowns,
-            p.nnz,
-            p.steps,
-            p.rel_l2,
-            p.step_s,
-            p.build_s,
-            p.repeats,
-            p.active_set,
-            p.note.replace([',', '\n'], ";"),
-        ));
-    }
-    s
+    let header: Vec<&str> = SWEEP_CSV_HEADER.split(',').collect();
+    crate::io::csv_text(
+        &header,
+        points.iter().map(|p| {
+            [
+                p.scene.clone(),
+                p.solver.clone(),
+                p.kernel.clone(),
+                p.b.clone(),
+                format!("{:.6}", p.b_over_dx),
+                p.ppw.to_string(),
+                format!("{:.6e}", p.dx),
+                p.courant.to_string(),
+                p.unknowns.to_string(),
+                p.nnz.to_string(),
+                p.steps.to_string(),
+                format!("{:.6e}", p.rel_l2),
+                format!("{:.6e}", p.step_s),
+                format!("{:.6e}", p.build_s),
+                p.repeats.to_string(),
+                p.active_set.to_string(),
+                p.note.clone(),
+            ]
+        }),
+    )
 }
 
-/// Reads CSV written by [`sweep_csv`] (for merging runs of different scenes).
-pub fn parse_sweep_csv(text: &str) -> Result<Vec<SweepPoint>> {
-    let mut lines = text.lines();
-    match lines.next() {
-        Some(h) if h.trim() == SWEEP_CSV_HEADER => {}
-        _ => return Err(Error::arg("csv", "not a sweep CSV (header differs)")),
+/// Reads CSV written by [`sweep_csv`] (for merging runs of different scenes). `path`
+/// names the file in errors, which give the line and the reason.
+pub fn parse_sweep_csv(path: &Path, text: &str) -> Result<Vec<SweepPoint>> {
+    let mut lines = CsvLines::new(path, text.as_bytes(), &csv_reader_builder(), usize::MAX);
+    let header = match lines.next_record()? {
+        Some((_, h)) if h.iter().eq(SWEEP_CSV_HEADER.split(',')) => h.clone(),
+        _ => {
+            return Err(Error::bad_file(
+                path,
+                format!("line 1: not a sweep CSV (the header is not `{SWEEP_CSV_HEADER}`)"),
+            ))
+        }
+    };
+    let mut points = Vec::new();
+    while let Some((line, row)) = lines.next_record()? {
+        points.push(deserialize_record(path, line, row, &header)?);
     }
-    let f = |s: &str| s.parse::<f64>().unwrap_or(f64::NAN);
-    let u = |s: &str| s.parse::<usize>().unwrap_or(0);
-    lines
-        .filter(|l| !l.trim().is_empty())
-        .map(|l| {
-            let c: Vec<&str> = l.splitn(17, ',').collect();
-            if c.len() != 17 {
-                return Err(Error::arg("csv", format!("bad sweep CSV line `{l}`")));
-            }
-            Ok(SweepPoint {
-                scene: c[0].into(),
-                solver: c[1].into(),
-                kernel: c[2].into(),
-                b: c[3].into(),
-                b_over_dx: f(c[4]),
-                ppw: f(c[5]),
-                dx: f(c[6]),
-                courant: f(c[7]),
-                unknowns: u(c[8]),
-                nnz: u(c[9]),
-                steps: u(c[10]),
-                rel_l2: f(c[11]),
-                step_s: f(c[12]),
-                build_s: f(c[13]),
-                repeats: u(c[14]),
-                active_set: c[15] == "true",
-                note: c[16].into(),
-            })
-        })
-        .collect()
+    Ok(points)
 }
 
 /// Which points a Pareto figure draws, and how it styles them.

@@ -421,36 +421,37 @@ skew_defect,dt_max_estimate,estimate_method,dt_max_exact,imag_ratio,courant,spec
 stable,verdict,predicted_growth_per_1000,measured_growth_per_1000,measured_max_change,measured_steps,\
 rel_l2,note";
 
-/// The rows as CSV (header [`STRESS_CSV_HEADER`]; Courant numbers c·dt/Δx).
+/// The rows as CSV (header [`STRESS_CSV_HEADER`]; Courant numbers c·dt/Δx). The note
+/// is quoted when it holds a comma, a quote or a line break.
 pub fn stress_csv(rows: &[StressRow]) -> String {
-    let mut s = String::from(STRESS_CSV_HEADER);
-    s.push('\n');
-    for r in rows {
-        s.push_str(&format!(
-            "{},{},{},{:.6},{},{},{},{:.3e},{:.6},{},{:.6},{:.3e},{},{},{},{},{:.3e},{:.3e},{:.3e},{},{:.4e},\"{}\"\n",
-            r.geometry,
-            r.kernel,
-            r.b,
-            r.b_over_dx,
-            r.jitter,
-            r.variant,
-            r.unknowns,
-            r.skew_defect,
-            r.dt_max_estimate,
-            r.estimate_method,
-            r.dt_max_exact,
-            r.imag_ratio,
-            r.courant,
-            r.spectrum_stable,
-            r.stable,
-            r.verdict,
-            r.predicted_growth_per_1000,
-            r.measured_growth_per_1000,
-            r.measured_max_change,
-            r.measured_steps,
-            r.rel_l2,
-            r.note.replace('"', "'"),
-        ));
-    }
-    s
+    let header: Vec<&str> = STRESS_CSV_HEADER.split(',').collect();
+    crate::io::csv_text(
+        &header,
+        rows.iter().map(|r| {
+            [
+                r.geometry.to_string(),
+                r.kernel.to_string(),
+                r.b.to_string(),
+                format!("{:.6}", r.b_over_dx),
+                r.jitter.to_string(),
+                r.variant.to_string(),
+                r.unknowns.to_string(),
+                format!("{:.3e}", r.skew_defect),
+                format!("{:.6}", r.dt_max_estimate),
+                r.estimate_method.to_string(),
+                format!("{:.6}", r.dt_max_exact),
+                format!("{:.3e}", r.imag_ratio),
+                r.courant.to_string(),
+                r.spectrum_stable.to_string(),
+                r.stable.to_string(),
+                r.verdict.to_string(),
+                format!("{:.3e}", r.predicted_growth_per_1000),
+                format!("{:.3e}", r.measured_growth_per_1000),
+                format!("{:.3e}", r.measured_max_change),
+                r.measured_steps.to_string(),
+                format!("{:.4e}", r.rel_l2),
+                r.note.clone(),
+            ]
+        }),
+    )
 }

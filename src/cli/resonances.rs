@@ -32,27 +32,6 @@ pub struct ResonancesArgs {
     json: bool,
 }
 
-/// Splits one CSV line into fields (RFC 4180 quotes, as `probes.csv` writes them).
-fn csv_fields(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(ch) = chars.next() {
-        match (ch, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(ch),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 pub fn run(a: ResonancesArgs) -> Result<()> {
     if a.every == 0 {
         return Err(Error::arg("--every", "must be at least 1"));
@@ -70,12 +49,15 @@ pub fn run(a: ResonancesArgs) -> Result<()> {
         ));
     }
     let text = sph_op::io::read_text_file(&a.file)?;
-    let mut lines = text.lines();
-    let header = csv_fields(
-        lines
-            .next()
-            .ok_or_else(|| Error::bad_file(&a.file, "empty file"))?,
-    );
+    let builder = sph_op::io::csv_reader_builder();
+    let mut records = sph_op::io::CsvLines::new(&a.file, text.as_bytes(), &builder, usize::MAX);
+    let header: Vec<String> = records
+        .next_record()?
+        .ok_or_else(|| Error::bad_file(&a.file, "empty file"))?
+        .1
+        .iter()
+        .map(str::to_string)
+        .collect();
     if header.first().map(String::as_str) != Some("step") || header.len() < 3 {
         return Err(Error::bad_file(
             &a.file,
@@ -109,17 +91,14 @@ pub fn run(a: ResonancesArgs) -> Result<()> {
         _ => names[(cols[0] - 2) / 2].clone(),
     };
     let (mut t, mut y) = (Vec::new(), Vec::new());
-    for (k, line) in lines.enumerate() {
-        let f: Vec<&str> = line.split(',').collect();
+    while let Some((line, f)) = records.next_record()? {
         let parse = |i: usize| -> Result<f64> {
-            f.get(i)
-                .and_then(|s| s.trim().parse::<f64>().ok())
-                .ok_or_else(|| {
-                    Error::bad_file(
-                        &a.file,
-                        format!("row {}: column {} is not a number", k + 2, i + 1),
-                    )
-                })
+            f.get(i).and_then(|s| s.parse::<f64>().ok()).ok_or_else(|| {
+                Error::bad_file(
+                    &a.file,
+                    format!("line {line}: column {} is not a number", i + 1),
+                )
+            })
         };
         let ti = parse(cols[0] - 1)?;
         let mut yi = 0.0;

@@ -110,24 +110,29 @@ pub fn to_json(r: &ScanResult) -> serde_json::Value {
 }
 
 fn write_csv(r: &ScanResult, path: &Path) -> Result<()> {
-    let mut text = String::from(
-        "b_over_dx,order0_interior,grad0_interior,grad1_interior,\
-         order0_boundary,grad0_boundary,grad1_boundary,grad1_diagonal_signed\n",
-    );
-    for s in &r.samples {
-        text.push_str(&format!(
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}\n",
-            s.b_over_dx,
-            s.order0,
-            s.grad0,
-            s.grad1,
-            s.order0_boundary,
-            s.grad0_boundary,
-            s.grad1_boundary,
-            s.diagonal
-        ));
-    }
-    sph_op::io::write_atomic(path, text.as_bytes())
+    let header = [
+        "b_over_dx",
+        "order0_interior",
+        "grad0_interior",
+        "grad1_interior",
+        "order0_boundary",
+        "grad0_boundary",
+        "grad1_boundary",
+        "grad1_diagonal_signed",
+    ];
+    let rows = r.samples.iter().map(|s| {
+        [
+            s.b_over_dx.to_string(),
+            format!("{:e}", s.order0),
+            format!("{:e}", s.grad0),
+            format!("{:e}", s.grad1),
+            format!("{:e}", s.order0_boundary),
+            format!("{:e}", s.grad0_boundary),
+            format!("{:e}", s.grad1_boundary),
+            format!("{:e}", s.diagonal),
+        ]
+    });
+    sph_op::io::write_csv_atomic(path, &header, rows)
 }
 
 fn print_table(r: &ScanResult) {

@@ -294,12 +294,43 @@ fn print_table(rows: &[StressRow], config: &StressConfig, markdown: bool) {
     );
 }
 
-/// The key of a stress CSV line: geometry, kernel, b, jitter, variant, Courant.
-fn row_key(line: &str) -> Vec<String> {
-    let f: Vec<&str> = line.split(',').collect();
+/// The rows of the stress CSV `text` (read from `path`, named in errors) after its
+/// header, which must be [`STRESS_CSV_HEADER`].
+fn stress_rows(path: &std::path::Path, text: &str) -> Result<Vec<csv::StringRecord>> {
+    let not_stress = || {
+        Error::arg(
+            "--append",
+            format!("{} is not a stress CSV of this version", path.display()),
+        )
+    };
+    let builder = sph_op::io::csv_reader_builder();
+    let mut lines = sph_op::io::CsvLines::new(path, text.as_bytes(), &builder, usize::MAX);
+    match lines.next_record()? {
+        Some((_, h)) if h.iter().eq(STRESS_CSV_HEADER.split(',')) => {}
+        _ => return Err(not_stress()),
+    }
+    let columns = STRESS_CSV_HEADER.split(',').count();
+    let mut rows = Vec::new();
+    while let Some((line, row)) = lines.next_record()? {
+        if row.len() != columns {
+            return Err(Error::bad_file(
+                path,
+                format!(
+                    "line {line}: {} columns, the header has {columns}",
+                    row.len()
+                ),
+            ));
+        }
+        rows.push(row.clone());
+    }
+    Ok(rows)
+}
+
+/// The key of a stress CSV row: geometry, kernel, b, jitter, variant, Courant.
+fn row_key(row: &csv::StringRecord) -> Vec<&str> {
     [0, 1, 2, 4, 5, 12]
         .iter()
-        .map(|&i| f.get(i).copied().unwrap_or("").to_string())
+        .map(|&i| row.get(i).unwrap_or(""))
         .collect()
 }
 
@@ -310,26 +341,12 @@ fn merge_csv(path: &std::path::Path, fresh: &str) -> Result<String> {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(fresh.to_string()),
         Err(e) => return Err(Error::io(path, e)),
     };
-    let mut old_lines = old.lines();
-    if old_lines.next() != Some(STRESS_CSV_HEADER) {
-        return Err(Error::arg(
-            "--append",
-            format!("{} is not a stress CSV of this version", path.display()),
-        ));
-    }
-    let new_rows: Vec<&str> = fresh.lines().skip(1).collect();
-    let keys: Vec<Vec<String>> = new_rows.iter().map(|l| row_key(l)).collect();
-    let mut out = String::from(STRESS_CSV_HEADER);
-    out.push('\n');
-    for l in old_lines.filter(|l| !keys.contains(&row_key(l))) {
-        out.push_str(l);
-        out.push('\n');
-    }
-    for l in new_rows {
-        out.push_str(l);
-        out.push('\n');
-    }
-    Ok(out)
+    let old_rows = stress_rows(path, &old)?;
+    let new_rows = stress_rows(std::path::Path::new("the new rows"), fresh)?;
+    let keys: Vec<Vec<&str>> = new_rows.iter().map(row_key).collect();
+    let header: Vec<&str> = STRESS_CSV_HEADER.split(',').collect();
+    let kept = old_rows.iter().filter(|r| !keys.contains(&row_key(r)));
+    Ok(sph_op::io::csv_text(&header, kept.chain(&new_rows)))
 }
 
 /// Largest cells of the 1-D patch (the exact spectrum is a dense eigenproblem of the

@@ -180,7 +180,7 @@ pub fn run(a: SweepArgs) -> Result<()> {
     let all = match &a.csv {
         Some(path) => {
             let mut merged = match std::fs::read_to_string(path) {
-                Ok(text) => parse_sweep_csv(&text)?,
+                Ok(text) => parse_sweep_csv(path, &text)?,
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
                 Err(e) => return Err(Error::io(path, e)),
             };

@@ -1,8 +1,9 @@
-//! Files: atomic writes, particle files, `.npy`/`.npz` arrays, VTK snapshots and
+//! Files: atomic writes, CSV tables, particle files, `.npy`/`.npz` arrays, VTK snapshots and
 //! ParaView time series, operator exports.
 
 mod atomic;
 mod complex_npy;
+mod csv_table;
 mod field_output;
 mod mtx;
 mod npy;
@@ -19,6 +20,10 @@ mod zip;
 
 pub use atomic::{write_atomic, write_atomic_with, write_dir_atomic};
 pub use complex_npy::write_npy_c128;
+pub use csv_table::{
+    csv_reader, csv_reader_builder, csv_text, csv_write_error, csv_writer, deserialize_record,
+    write_csv_atomic, CsvLines,
+};
 pub use field_output::{write_coordinates_npy, write_field_npy};
 pub use mtx::{read_matrix_market, write_matrix_market};
 pub use npy::{

@@ -3,10 +3,10 @@
 //! See [`read_particles`] for the formats and the checks.
 
 use crate::error::{Error, Result};
-use crate::io::atomic::write_atomic_with;
+use crate::io::csv_table::{csv_reader_builder, write_csv_atomic, CsvLines};
 use crate::io::npy::read_npy_f64;
 use crate::particles::ParticleSet;
-use std::io::{BufRead, Read, Write};
+use std::io::Read;
 use std::path::Path;
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -146,50 +146,50 @@ pub const MAX_LINE_BYTES: usize = 4096;
 /// Most particles accepted from one file (the scene's particle limit).
 pub const MAX_FILE_PARTICLES: usize = 50_000_000;
 
+/// The fields of a particle CSV record before its comment (`#` to the end of the
+/// line), trimmed; a record of one field (a line without a comma) split at
+/// whitespace.
+fn particle_fields(record: &csv::StringRecord) -> Vec<&str> {
+    let mut fields = Vec::with_capacity(record.len());
+    for field in record {
+        match field.split_once('#') {
+            Some((before, _)) => {
+                fields.push(before.trim());
+                break;
+            }
+            None => fields.push(field),
+        }
+    }
+    match fields[..] {
+        [one] => one.split_whitespace().collect(),
+        _ => fields,
+    }
+}
+
 fn read_csv_particles(path: &Path, dim: usize, default_volume: Option<f64>) -> Result<ParticleSet> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut reader = std::io::BufReader::new(file);
-    let bad = |line: usize, reason: String| Error::bad_file(path, format!("line {line}: {reason}"));
+    // No quoting: a record is a line, so the line limit bounds every record (a file
+    // without line breaks, `/dev/zero`, is an error rather than an ever-growing
+    // record).
+    let mut builder = csv_reader_builder();
+    builder.quoting(false);
+    let mut lines = CsvLines::new(path, file, &builder, MAX_LINE_BYTES);
+    let bad = |line: u64, reason: String| Error::bad_file(path, format!("line {line}: {reason}"));
     let mut out = Builder::new(dim);
-    let mut columns: Option<(usize, usize)> = None;
+    let mut columns: Option<(usize, u64)> = None;
     let mut seen_content = false;
-    let mut buf = Vec::new();
     let mut row = Vec::with_capacity(dim + 1);
-    let mut number = 0usize;
-    loop {
-        buf.clear();
-        // Bounded lines, so that a file without newlines (`/dev/zero`) is an error
-        // rather than an ever-growing buffer.
-        let n = (&mut reader)
-            .take(MAX_LINE_BYTES as u64 + 1)
-            .read_until(b'\n', &mut buf)
-            .map_err(|e| Error::io(path, e))?;
-        if n == 0 {
-            break;
-        }
-        number += 1;
-        if n > MAX_LINE_BYTES {
-            return Err(bad(
-                number,
-                format!("longer than {MAX_LINE_BYTES} bytes (not a particle table)"),
-            ));
-        }
+    while let Some((number, record)) = lines.next_record()? {
         if out.volumes.len() >= MAX_FILE_PARTICLES {
             return Err(bad(
                 number,
                 format!("more than {MAX_FILE_PARTICLES} particles (the scene limit)"),
             ));
         }
-        let text = std::str::from_utf8(&buf).map_err(|_| bad(number, "not UTF-8 text".into()))?;
-        let text = text.split('#').next().unwrap_or("").trim();
-        if text.is_empty() {
+        let fields = particle_fields(record);
+        if fields.is_empty() {
             continue;
         }
-        let fields: Vec<&str> = if text.contains(',') {
-            text.split(',').map(str::trim).collect()
-        } else {
-            text.split_whitespace().collect()
-        };
         let numbers: Vec<Option<f64>> = fields.iter().map(|f| f.parse::<f64>().ok()).collect();
         let first = !seen_content;
         seen_content = true;
@@ -286,14 +286,13 @@ fn read_npy_particles(path: &Path, dim: usize, default_volume: Option<f64>) -> R
 /// bits back. Atomic.
 pub fn write_particles_csv(path: &Path, set: &ParticleSet) -> Result<()> {
     let dim = set.dim();
-    write_atomic_with(path, |w| {
-        writeln!(w, "{},volume", AXES[..dim].join(","))?;
-        for i in 0..set.len() {
-            for a in 0..dim {
-                write!(w, "{},", set.axis(a)[i])?;
-            }
-            writeln!(w, "{}", set.volumes()[i])?;
-        }
-        Ok(())
-    })
+    let mut header = AXES[..dim].to_vec();
+    header.push("volume");
+    let rows = (0..set.len()).map(|i| {
+        (0..dim)
+            .map(move |a| set.axis(a)[i])
+            .chain([set.volumes()[i]])
+            .map(|x| x.to_string())
+    });
+    write_csv_atomic(path, &header, rows)
 }

@@ -2,23 +2,14 @@
 //! and at the end, so an interrupted run keeps its probes up to its last snapshot.
 
 use crate::error::{Error, Result};
+use crate::io::{csv_reader, csv_reader_builder, csv_write_error, csv_writer, CsvLines};
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
-
-/// `s` as one CSV field: quoted, with quotes doubled, when it holds `,`, `"` or a line
-/// break.
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
 
 /// The open probe file.
 pub struct ProbeStream {
-    w: BufWriter<File>,
+    w: csv::Writer<BufWriter<File>>,
     path: PathBuf,
     rows: usize,
 }
@@ -34,35 +25,31 @@ impl ProbeStream {
             .open(path)
             .map_err(|e| Error::io(path, e))?;
         let mut s = ProbeStream {
-            w: BufWriter::new(file),
+            w: csv_writer(BufWriter::new(file)),
             path: path.to_path_buf(),
             rows: 0,
         };
-        let mut head = String::from("step");
+        let mut head = vec!["step".to_string()];
         for n in names {
-            head.push_str(&format!(
-                ",{},{}",
-                csv_field(&format!("t_{n}")),
-                csv_field(n)
-            ));
+            head.push(format!("t_{n}"));
+            head.push(n.clone());
         }
-        head.push('\n');
-        s.w.write_all(head.as_bytes())
-            .map_err(|e| Error::io(path, e))?;
+        s.w.write_record(&head)
+            .map_err(|e| csv_write_error(path, e))?;
         Ok(s)
     }
 
     /// Appends one row: the step, then `(t, value)` per probe.
     pub fn row(&mut self, step: usize, samples: impl Iterator<Item = (f64, f64)>) -> Result<()> {
-        let mut line = step.to_string();
+        let mut fields = vec![step.to_string()];
         for (t, v) in samples {
-            line.push_str(&format!(",{t:e},{v:e}"));
+            fields.push(format!("{t:e}"));
+            fields.push(format!("{v:e}"));
         }
-        line.push('\n');
         self.rows += 1;
         self.w
-            .write_all(line.as_bytes())
-            .map_err(|e| Error::io(&self.path, e))
+            .write_record(&fields)
+            .map_err(|e| csv_write_error(&self.path, e))
     }
 
     /// Hands the buffered rows to the operating system.
@@ -91,27 +78,30 @@ pub struct ProbeTrace {
 /// rows are taken in consecutive buckets and each bucket keeps its smallest and its
 /// largest value in time order, so the envelope of an oscillation survives.
 pub fn read_probe_traces(path: &Path, probes: usize, max_points: usize) -> Result<Vec<ProbeTrace>> {
-    use std::io::BufRead;
-    let bad = |row: usize, why: &str| Error::bad_file(path, format!("row {row}: {why}"));
-    let rows = || -> Result<std::io::Lines<std::io::BufReader<File>>> {
-        let file = File::open(path).map_err(|e| Error::io(path, e))?;
-        Ok(std::io::BufReader::new(file).lines())
-    };
-    let count = rows()?.count().saturating_sub(1);
+    let bad = |line: u64, why: &str| Error::bad_file(path, format!("line {line}: {why}"));
+    let open = || File::open(path).map_err(|e| Error::io(path, e));
+    let count = csv_reader(open()?).into_records().count().saturating_sub(1);
     let bucket = count.div_ceil(max_points.max(2) / 2).max(1);
     let mut traces = vec![ProbeTrace::default(); probes];
     // Per probe: the (t, v) of the smallest and largest value of the current bucket.
     type Sample = (f64, f64);
     let mut extremes: Vec<Option<(Sample, Sample)>> = vec![None; probes];
-    for (k, line) in rows()?.enumerate().skip(1) {
-        let line = line.map_err(|e| Error::io(path, e))?;
-        let mut fields = line.split(',').skip(1);
+    let builder = csv_reader_builder();
+    let mut rows = CsvLines::new(path, open()?, &builder, usize::MAX);
+    let mut k = 0usize;
+    while let Some((line, record)) = rows.next_record()? {
+        if k == 0 {
+            // The header.
+            k += 1;
+            continue;
+        }
+        let mut fields = record.iter().skip(1);
         for (p, ext) in extremes.iter_mut().enumerate() {
             let mut next = || -> Result<f64> {
                 fields
                     .next()
-                    .and_then(|s| s.trim().parse::<f64>().ok())
-                    .ok_or_else(|| bad(k + 1, &format!("probe {} has no number", p + 1)))
+                    .and_then(|s| s.parse::<f64>().ok())
+                    .ok_or_else(|| bad(line, &format!("probe {} has no number", p + 1)))
             };
             let s = (next()?, next()?);
             *ext = Some(match *ext {
@@ -122,7 +112,7 @@ pub fn read_probe_traces(path: &Path, probes: usize, max_points: usize) -> Resul
                 ),
             });
         }
-        if k % bucket == 0 || k == count {
+        if k.is_multiple_of(bucket) || k == count {
             for (trace, ext) in traces.iter_mut().zip(extremes.iter_mut()) {
                 if let Some((lo, hi)) = ext.take() {
                     let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
@@ -135,6 +125,7 @@ pub fn read_probe_traces(path: &Path, probes: usize, max_points: usize) -> Resul
                 }
             }
         }
+        k += 1;
     }
     Ok(traces)
 }

@@ -211,15 +211,16 @@ impl Tabulated {
 fn parse_csv(text: &str, path: &Path, column: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     let mut times = Vec::new();
     let mut values = Vec::new();
-    let mut last_line = 0usize;
+    let mut last_line = 0u64;
     let mut seen_first = false;
-    for (index, raw) in text.lines().enumerate() {
-        let line_no = index + 1;
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
+    let mut builder = crate::io::csv_reader_builder();
+    builder.comment(Some(b'#'));
+    let mut lines = crate::io::CsvLines::new(path, text.as_bytes(), &builder, usize::MAX);
+    while let Some((line_no, fields)) = lines.next_record()? {
+        // A line of spaces is one empty field; an indented comment starts with `#`.
+        if (fields.len() == 1 && fields[0].is_empty()) || fields[0].starts_with('#') {
             continue;
         }
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         let first = !seen_first;
         seen_first = true;
         let time: f64 = match fields[0].parse() {
@@ -228,7 +229,7 @@ fn parse_csv(text: &str, path: &Path, column: usize) -> Result<(Vec<f64>, Vec<f6
             Err(_) => {
                 return Err(Error::bad_file(
                     path,
-                    format!("line {line_no}: time `{}` is not a number", fields[0]),
+                    format!("line {line_no}: time `{}` is not a number", &fields[0]),
                 ))
             }
         };
