@@ -7,7 +7,7 @@
 //! lossless pair up to rounding, since the leapfrog conserves its discrete energy.
 
 use crate::error::Result;
-use crate::io::write_atomic;
+use crate::io::write_csv_atomic;
 use std::path::Path;
 
 /// Energy samples of one run.
@@ -66,11 +66,11 @@ impl EnergyLog {
         if self.rows.is_empty() {
             return Ok(None);
         }
-        let mut text = String::from("step,t,energy\n");
-        for (n, t, u) in &self.rows {
-            text.push_str(&format!("{n},{t:e},{u:e}\n"));
-        }
-        write_atomic(&dir.join("energy.csv"), text.as_bytes())?;
+        let rows = self
+            .rows
+            .iter()
+            .map(|(n, t, u)| [n.to_string(), format!("{t:e}"), format!("{u:e}")]);
+        write_csv_atomic(&dir.join("energy.csv"), &["step", "t", "energy"], rows)?;
         Ok(Some("energy.csv"))
     }
 }
