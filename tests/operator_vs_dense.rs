@@ -11,7 +11,7 @@
 //! 2-D Yee arrangement and on a random set with random volumes, for both kernels; the
 //! drop tolerance and the shared pattern of the axes are checked exactly.
 
-use nalgebra::DMatrix;
+use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sph_op::kernel::{CubicSpline, Gaussian, SmoothingKernel};
@@ -29,11 +29,11 @@ fn dense_reference(
     b: f64,
     target: &ParticleSet,
     source: &ParticleSet,
-) -> (Vec<DMatrix<f64>>, DMatrix<f64>) {
+) -> (Vec<Mat<f64>>, Mat<f64>) {
     let dim = target.dim();
     let (n, m) = (target.len(), source.len());
-    let mut g = vec![DMatrix::zeros(n, m); dim];
-    let mut w = DMatrix::zeros(n, m);
+    let mut g = vec![Mat::zeros(n, m); dim];
+    let mut w = Mat::zeros(n, m);
     for i in 0..n {
         for j in 0..m {
             let (p, q) = (target.position(i), source.position(j));
@@ -53,11 +53,15 @@ fn dense_reference(
 }
 
 /// max |a − b| ≤ tol · max |b| (the largest entry sets the scale of round-off).
-fn assert_close(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64, what: &str) {
-    assert_eq!(a.shape(), b.shape(), "{what}: shapes");
-    let scale = b.amax();
+fn assert_close(a: &Mat<f64>, b: &Mat<f64>, tol: f64, what: &str) {
+    assert_eq!(
+        (a.nrows(), a.ncols()),
+        (b.nrows(), b.ncols()),
+        "{what}: shapes"
+    );
+    let scale = b.norm_max();
     assert!(scale > 0.0, "{what}: reference is zero");
-    let err = (a - b).amax();
+    let err = (a - b).norm_max();
     assert!(
         err <= tol * scale,
         "{what}: max error {err:e} vs scale {scale:e}"
@@ -213,7 +217,7 @@ fn drop_tolerance_drops_exactly_the_small_entries() {
             // The tol = 0 operator holds the builder's own values of every nonzero pair
             // (checked against the formula above); apply the drop rule to it by hand.
             let full = builder.gradient(&target, &source, &axes);
-            let dense: Vec<DMatrix<f64>> = full.matrices.iter().map(sparse_to_dense).collect();
+            let dense: Vec<Mat<f64>> = full.matrices.iter().map(sparse_to_dense).collect();
             let pairs = brute_force_pairs(&target, &source, k.support() * b);
             for tol in [1e-3, 0.05, 0.3] {
                 let op = OperatorBuilder::new(k.as_ref(), b)

@@ -5,7 +5,8 @@
 //! sets `SPH_OP_REQUIRE_SCIPY`, which turns a missing scipy into a failure); elsewhere
 //! they print NOT RUN and pass, so that a bare `cargo test` without Python works.
 
-use nalgebra::{Matrix4, Vector4};
+use faer::linalg::solvers::Solve;
+use faer::{mat, Col};
 use num_complex::Complex64;
 use sph_op::reference::bessel::{hankel1, jn, jn_prime, yn, yn_prime};
 use sph_op::reference::{FresnelSlab, MieCylinder, MiePolarization, MieRegion};
@@ -489,26 +490,15 @@ fn slab_closed_form_matches_a_transfer_matrix_solve() {
         let ep = Complex64::from_polar(1.0, k1 * d);
         let em = Complex64::from_polar(1.0, -k1 * d);
         let p = k1 / mu;
-        let m = Matrix4::new(
-            one,
-            -one,
-            -one,
-            0.0 * one, //
-            -i * k0,
-            -i * p,
-            i * p,
-            0.0 * one, //
-            0.0 * one,
-            ep,
-            em,
-            -one, //
-            0.0 * one,
-            i * p * ep,
-            -i * p * em,
-            -i * k0,
-        );
-        let rhs = Vector4::new(-one, -i * k0, 0.0 * one, 0.0 * one);
-        let x = m.lu().solve(&rhs).unwrap();
+        let zero = 0.0 * one;
+        let m = mat![
+            [one, -one, -one, zero],
+            [-i * k0, -i * p, i * p, zero],
+            [zero, ep, em, -one],
+            [zero, i * p * ep, -i * p * em, -i * k0],
+        ];
+        let rhs = Col::from_fn(4, |r| [-one, -i * k0, zero, zero][r]);
+        let x = m.partial_piv_lu().solve(&rhs);
         let (a, b) = s.interior_amplitudes(k0);
         for (got, want) in [
             (s.reflection(k0), x[0]),

@@ -4,7 +4,7 @@ use super::Geometry;
 use crate::kernel::KernelKind;
 use crate::maxwell::{assemble_curl, Medium};
 use crate::particles::{Arrangement, ParticleSet};
-use nalgebra::Complex;
+use num_complex::Complex;
 use serde::Serialize;
 use std::f64::consts::PI;
 

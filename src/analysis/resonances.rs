@@ -15,10 +15,16 @@
 //!    eigenvalues of `V₁⁺ V₂` (least-squares pseudo-inverse);
 //! 4. the amplitudes `c_i` by linear least squares on the samples.
 //!
+//! The SVDs, pseudo-inverses and eigenvalues are faer's dense solvers.
+//!
 //! A real signal gives conjugate pairs; one mode per pair (f > 0) is returned.
 
 use crate::error::{Error, Result};
-use nalgebra::{Complex, DMatrix, DVector};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::svd::{self, ComputeSvdVectors};
+use faer::traits::ComplexField;
+use faer::{Col, Mat, MatRef};
+use num_complex::Complex;
 use serde::Serialize;
 
 /// Most samples [`resonances`] takes: the Hankel matrix is `(2N/3) × (N/3)` (28 MB
@@ -70,36 +76,32 @@ pub fn resonances(y: &[f64], dt: f64, max_order: usize, rel_tol: f64) -> Result<
     }
     let l = n / 3;
     let rows = n - l;
-    let hankel = DMatrix::from_fn(rows, l + 1, |r, j| y[r + j]);
-    let svd = hankel.svd(false, true);
-    let v_t = svd.v_t.expect("requested V");
-    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-    order.sort_by(|&a, &b| svd.singular_values[b].total_cmp(&svd.singular_values[a]));
-    let s_max = svd.singular_values[order[0]];
+    let hankel = Mat::from_fn(rows, l + 1, |r, j| y[r + j]);
+    // Singular values (non-increasing) and right singular vectors of the Hankel matrix.
+    let (sigma, v_all) = right_svd(hankel.as_ref())
+        .map_err(|e| Error::arg("samples", format!("Hankel SVD failed: {e:?}")))?;
+    let s_max = sigma[0];
     if s_max <= 0.0 {
         return Err(Error::arg("samples", "the record is identically zero"));
     }
-    let m = order
+    let m = sigma
         .iter()
-        .take_while(|&&k| svd.singular_values[k] > rel_tol * s_max)
+        .take_while(|&&s| s > rel_tol * s_max)
         .count()
         .clamp(1, max_order.max(1).min(l));
-    // Truncated V, (L + 1) × M.
-    let v = DMatrix::from_fn(l + 1, m, |r, c| v_t[(order[c], r)]);
-    let v1 = v.rows(0, l).into_owned();
-    let v2 = v.rows(1, l).into_owned();
-    let pencil = v1
-        .clone()
-        .pseudo_inverse(1e-14)
+    // Truncated V, (L + 1) × M; V₁ its first L rows, V₂ its last L rows.
+    let v1 = v_all.get(0..l, 0..m);
+    let v2 = v_all.get(1..l + 1, 0..m);
+    let pencil = pseudo_inverse(v1, PINV_TOLERANCE)
         .map_err(|e| Error::arg("samples", format!("pencil pseudo-inverse failed: {e}")))?
         * v2;
-    let z: Vec<Complex<f64>> = pencil.complex_eigenvalues().iter().copied().collect();
+    let z: Vec<Complex<f64>> = pencil
+        .eigenvalues()
+        .map_err(|e| Error::arg("samples", format!("pencil eigenvalues failed: {e:?}")))?;
     // Amplitudes: least squares of y_k = Σ c_i z_i^k over all samples.
-    let vander = DMatrix::from_fn(n, z.len(), |k, i| z[i].powu(k as u32));
-    let rhs = DVector::from_fn(n, |k, _| Complex::new(y[k], 0.0));
-    let c = vander
-        .clone()
-        .pseudo_inverse(1e-14)
+    let vander = Mat::from_fn(n, z.len(), |k, i| z[i].powu(k as u32));
+    let rhs = Col::from_fn(n, |k| Complex::new(y[k], 0.0));
+    let c = pseudo_inverse(vander.as_ref(), PINV_TOLERANCE)
         .map_err(|e| Error::arg("samples", format!("amplitude fit failed: {e}")))?
         * rhs;
     let two_pi_dt = 2.0 * std::f64::consts::PI * dt;
@@ -115,6 +117,64 @@ pub fn resonances(y: &[f64], dt: f64, max_order: usize, rel_tol: f64) -> Result<
         .collect();
     out.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
     Ok(out)
+}
+
+/// Singular values below this are treated as zero by the pseudo-inverses of the
+/// pencil and of the amplitude fit.
+const PINV_TOLERANCE: f64 = 1e-14;
+
+/// The singular values `σ` (non-increasing) and the thin right singular vectors `V`
+/// of `a = U Σ Vᴴ` (faer's bidiagonal SVD; U is not formed).
+fn right_svd(a: MatRef<'_, f64>) -> std::result::Result<(Vec<f64>, Mat<f64>), svd::SvdError> {
+    let k = a.nrows().min(a.ncols());
+    let par = faer::get_global_parallelism();
+    let mut s = faer::diag::Diag::<f64>::zeros(k);
+    let mut v = Mat::<f64>::zeros(a.ncols(), k);
+    let mut buf = MemBuffer::new(svd::svd_scratch::<f64>(
+        a.nrows(),
+        a.ncols(),
+        ComputeSvdVectors::No,
+        ComputeSvdVectors::Thin,
+        par,
+        Default::default(),
+    ));
+    svd::svd(
+        a,
+        s.as_mut(),
+        None,
+        Some(v.as_mut()),
+        par,
+        MemStack::new(&mut buf),
+        Default::default(),
+    )?;
+    Ok((s.column_vector().iter().copied().collect(), v))
+}
+
+/// The Moore–Penrose pseudo-inverse `A⁺ = V Σ⁺ Uᴴ` from the thin SVD of `a`, with
+/// `Σ⁺_ii = 1/σ_i` for `σ_i > tol` and 0 otherwise (an absolute threshold).
+fn pseudo_inverse<T: ComplexField<Real = f64>>(
+    a: MatRef<'_, T>,
+    tol: f64,
+) -> std::result::Result<Mat<T>, String> {
+    let svd = a.thin_svd().map_err(|e| format!("{e:?}"))?;
+    let par = faer::get_global_parallelism();
+    let mut pinv = Mat::<T>::zeros(a.ncols(), a.nrows());
+    let mut buf = MemBuffer::new(svd::pseudoinverse_from_svd_scratch::<T>(
+        a.nrows(),
+        a.ncols(),
+        par,
+    ));
+    svd::pseudoinverse_from_svd_with_tolerance(
+        pinv.as_mut(),
+        svd.S(),
+        svd.U(),
+        svd.V(),
+        tol,
+        0.0,
+        par,
+        MemStack::new(&mut buf),
+    );
+    Ok(pinv)
 }
 
 #[cfg(test)]

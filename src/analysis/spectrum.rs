@@ -3,7 +3,7 @@
 use crate::maxwell::CurlOperators;
 use crate::operator::sparse_to_dense;
 use crate::stepper::skew_defect;
-use faer::{Mat, Side};
+use faer::Side;
 use num_complex::Complex;
 use serde::Serialize;
 
@@ -77,7 +77,7 @@ impl LeapfrogSpectrum {
             } else {
                 g.transpose() * &g
             };
-            let eig = to_faer(&gram).self_adjoint_eigenvalues(Side::Lower);
+            let eig = gram.self_adjoint_eigenvalues(Side::Lower);
             return LeapfrogSpectrum {
                 converged: eig.is_ok(),
                 // A Gram matrix is positive semi-definite: negative eigenvalues are
@@ -96,7 +96,7 @@ impl LeapfrogSpectrum {
         } else {
             -(&b * &a)
         };
-        let eig = to_faer(&k).eigenvalues();
+        let eig = k.eigenvalues();
         LeapfrogSpectrum {
             converged: eig.is_ok(),
             eigenvalues: eig.unwrap_or_default(),
@@ -166,9 +166,4 @@ impl LeapfrogSpectrum {
             })
             .fold(0.0, f64::max)
     }
-}
-
-/// A dense matrix as faer's column-major `Mat`.
-fn to_faer(m: &nalgebra::DMatrix<f64>) -> Mat<f64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
 }
