@@ -97,6 +97,22 @@ fn missing_domain_table() {
 }
 
 #[test]
+fn toml_syntax_errors_are_one_line_naming_the_line() {
+    let duplicate = edit("dx = 0.05", "dx = 0.05\ndx = 0.1");
+    let unclosed = edit("[kernel]", "[kernel");
+    assert_scene_error(
+        &duplicate,
+        "<top level>",
+        &["duplicate key at `dx`", "line 7"],
+    );
+    assert_scene_error(&unclosed, "<top level>", &["expected `]`", "line 7"]);
+    for text in [duplicate, unclosed] {
+        let shown = error_of(&text).to_string();
+        assert_eq!(shown.lines().count(), 1, "not one line: {shown}");
+    }
+}
+
+#[test]
 fn missing_domain_dx() {
     assert_scene_error(&edit("dx = 0.05", ""), "domain", &["missing field `dx`"]);
 }

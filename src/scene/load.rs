@@ -19,17 +19,31 @@ pub fn parse_scene_with(
     base_dir: &Path,
     adjust: impl FnOnce(&mut Scene),
 ) -> Result<Scene> {
-    let de = toml::Deserializer::new(text);
+    let located = |message: &str, span: Option<std::ops::Range<usize>>| match span {
+        Some(span) => {
+            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
+            format!("{} ({origin}, line {line})", message.trim())
+        }
+        None => format!("{} ({origin})", message.trim()),
+    };
+    // A syntax error is found before any key is read: it belongs to the top level. Its
+    // message does not quote the text (e.g. `duplicate key`): the span's text is added.
+    let de = toml::Deserializer::parse(text).map_err(|e| {
+        let quoted = e
+            .span()
+            .and_then(|s| text.get(s))
+            .map(str::trim)
+            .filter(|s| !s.is_empty() && !s.contains('\n') && s.chars().count() <= 40);
+        let message = match quoted {
+            Some(q) => format!("{} at `{q}`", e.message().trim()),
+            None => e.message().to_string(),
+        };
+        Error::scene("<top level>", located(&message, e.span()))
+    })?;
     let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let mut reason = inner.message().trim().to_string();
-        if let Some(span) = inner.span() {
-            let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
-            reason = format!("{reason} ({origin}, line {line})");
-        } else {
-            reason = format!("{reason} ({origin})");
-        }
+        let reason = located(inner.message(), inner.span());
         let key = if path == "." || path.is_empty() {
             "<top level>".to_string()
         } else {
