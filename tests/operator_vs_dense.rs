@@ -12,7 +12,7 @@
 //! drop tolerance and the shared pattern of the axes are checked exactly.
 
 use faer::Mat;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sph_op::kernel::{CubicSpline, Gaussian, SmoothingKernel};
 use sph_op::neighbours::brute_force_pairs;
@@ -100,9 +100,9 @@ fn jittered_yee(cells: usize, dx: f64, frac: f64) -> (ParticleSet, ParticleSet, 
 fn random_set(n: usize, dim: usize, seed: u64) -> ParticleSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let coords = (0..dim)
-        .map(|_| (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect())
+        .map(|_| (0..n).map(|_| rng.random_range(-1.0..1.0)).collect())
         .collect();
-    let volumes = (0..n).map(|_| rng.gen_range(0.01..0.05)).collect();
+    let volumes = (0..n).map(|_| rng.random_range(0.01..0.05)).collect();
     ParticleSet::new(coords, volumes)
 }
 

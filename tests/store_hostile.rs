@@ -486,7 +486,7 @@ fn truncation_at_every_section_boundary() {
 
 #[test]
 fn truncation_at_every_offset_of_the_1d_file_and_random_offsets_of_the_2d_file() {
-    use rand::{Rng, SeedableRng};
+    use rand::{RngExt, SeedableRng};
     let s = Scratch::new();
     let fx = fx1();
     for len in 0..fx.bytes.len() {
@@ -495,7 +495,7 @@ fn truncation_at_every_offset_of_the_1d_file_and_random_offsets_of_the_2d_file()
     let fx = fx2();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
     for _ in 0..400 {
-        check_truncation(&s, fx, rng.gen_range(0..fx.bytes.len()));
+        check_truncation(&s, fx, rng.random_range(0..fx.bytes.len()));
     }
 }
 

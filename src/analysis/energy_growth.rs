@@ -3,7 +3,8 @@
 use crate::error::Error;
 use crate::stepper::Stepper;
 use crate::units::ETA0;
-use rand::{Rng, SeedableRng};
+use rand::distr::{Distribution, Uniform};
+use rand::SeedableRng;
 use serde::Serialize;
 
 /// Result of [`measure_energy_growth`].
@@ -25,14 +26,22 @@ pub struct EnergyGrowth {
 /// Sets E and H of `st` to seeded random values (E uniform in [−1, 1] V/m, H uniform
 /// in [−1, 1]/η0 A/m), which excite every mode of the pair, including the fastest one
 /// that decides stability.
+///
+/// The values are draws of rand's `Uniform::new_inclusive(−1, 1)` on ChaCha8 seeded by
+/// `seed_from_u64(seed)`, the draws of rand 0.8's `gen_range(−1.0..=1.0)` (see
+/// [`crate::particles::jitter`] for the formula), so the measured energy growth is that
+/// of earlier releases.
 pub fn randomize_fields(st: &mut Stepper, seed: u64) {
+    let mut draw = unit_draws(seed);
+    st.e_mut().iter_mut().for_each(|v| *v = draw());
+    st.h_mut().iter_mut().for_each(|v| *v = draw() / ETA0);
+}
+
+/// The seeded stream of uniform values in [−1, 1] behind [`randomize_fields`].
+fn unit_draws(seed: u64) -> impl FnMut() -> f64 {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    st.e_mut()
-        .iter_mut()
-        .for_each(|v| *v = rng.gen_range(-1.0..=1.0));
-    st.h_mut()
-        .iter_mut()
-        .for_each(|v| *v = rng.gen_range(-1.0..=1.0) / ETA0);
+    let unit = Uniform::new_inclusive(-1.0, 1.0).expect("finite, non-empty range");
+    move || unit.sample(&mut rng)
 }
 
 /// Steps `st` `steps` times (≥ 8) recording the discrete energy
@@ -84,5 +93,25 @@ pub fn measure_energy_growth(st: &mut Stepper, steps: usize) -> EnergyGrowth {
         per_1000,
         max_relative_change: if finite { max_rel } else { f64::INFINITY },
         finite,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// The draws [`super::randomize_fields`] makes for seed 3, as rand 0.8.8 +
+    /// rand_chacha 0.3.1 drew them with `gen_range(-1.0..=1.0)`.
+    #[test]
+    fn field_draws_are_those_of_rand_0_8() {
+        let want: [f64; 4] = [
+            0.2459349278865155,
+            -0.8373966055740856,
+            -0.35438867429465215,
+            -0.8327244758608536,
+        ];
+        let mut draw = super::unit_draws(3);
+        for w in want {
+            let g = draw();
+            assert_eq!(g.to_bits(), w.to_bits(), "{g:e} vs {w:e}");
+        }
     }
 }

@@ -9,7 +9,7 @@ use crate::particles::{Arrangement, Layout, Polarization};
 use crate::scan::SmoothingLength;
 use crate::simulation::weights;
 use crate::stepper::{OperatorStorage, Stepper};
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -225,10 +225,10 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     st.e_mut()
         .iter_mut()
-        .for_each(|v| *v = rng.gen_range(-1.0..1.0));
+        .for_each(|v| *v = rng.random_range(-1.0..1.0));
     st.h_mut()
         .iter_mut()
-        .for_each(|v| *v = rng.gen_range(-1.0..1.0) * 2.6e-3);
+        .for_each(|v| *v = rng.random_range(-1.0..1.0) * 2.6e-3);
     // Rough cost at 8 GB/s decides the steps per repeat.
     let steps = ((seconds * 8e9 / bytes) as usize).clamp(3, 2000);
     let build_peak = peak_rss_bytes();

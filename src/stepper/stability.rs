@@ -21,7 +21,7 @@
 use super::{SpmvKernel, StencilOperator};
 use crate::maxwell::CurlOperators;
 use crate::operator::SparseMatrix;
-use rand::{Rng, SeedableRng};
+use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -181,10 +181,14 @@ fn dt_from_lambda(dt: f64, lambda: f64) -> f64 {
     }
 }
 
-/// The seeded random start vector of the iterations (reproducible dt_max).
+/// The seeded random start vector of the iterations (reproducible dt_max): uniform in
+/// [−1, 1) on ChaCha8 seeded by `seed_from_u64(0x5eed)`, each entry
+/// `u·2 − 1` with `u = f64::from_bits((next_u64 >> 12) | 1.0f64.to_bits()) − 1` — the
+/// draw of rand 0.8's `gen_range(-1.0..1.0)` and of `random_range` in rand ≥ 0.9 (on
+/// this range rand 0.8's rejection of results ≥ 1 never fires, as `u ≤ 1 − 2⁻⁵²`).
 fn random_start(n: usize) -> Vec<f64> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed);
-    (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect()
+    (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()
 }
 
 /// The side of the leapfrog pair that is iterated: `K = −Q P` on vectors of length
@@ -558,4 +562,26 @@ fn power_max(apply: &mut impl FnMut(&[f64], &mut [f64]), start: Vec<f64>) -> (f6
     }
     let tail = &history[history.len() - 20..];
     (tail.iter().copied().fold(0.0, f64::max), 2000)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::random_start;
+
+    /// The first entries of the start vector as rand 0.8.8 + rand_chacha 0.3.1 drew
+    /// them: the dt_max estimates (and the numbers computed from them) do not move.
+    #[test]
+    fn start_vector_is_that_of_rand_0_8() {
+        let want: [f64; 6] = [
+            0.20167229839873269,
+            0.7922818688766142,
+            -0.17764345264370718,
+            -0.781627439021376,
+            0.8147150691477982,
+            0.05540112709132483,
+        ];
+        for (g, w) in random_start(want.len()).iter().zip(want) {
+            assert_eq!(g.to_bits(), w.to_bits(), "{g:e} vs {w:e}");
+        }
+    }
 }
