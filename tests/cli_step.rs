@@ -252,7 +252,7 @@ fn png_pixels(path: &Path) -> Vec<[u8; 3]> {
         std::fs::File::open(path).expect("png"),
     ));
     let mut reader = decoder.read_info().expect("png header");
-    let mut buf = vec![0; reader.output_buffer_size()];
+    let mut buf = vec![0; reader.output_buffer_size().expect("png size")];
     let info = reader.next_frame(&mut buf).expect("png frame");
     assert_eq!(info.color_type, png::ColorType::Rgb);
     buf[..info.buffer_size()]
