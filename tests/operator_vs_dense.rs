@@ -12,8 +12,8 @@
 //! drop tolerance and the shared pattern of the axes are checked exactly. The curl
 //! assembly, which has its own pair loop, is checked against the builder term by term.
 
-use nalgebra::DMatrix;
-use rand::{Rng, SeedableRng};
+use faer::Mat;
+use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use sph_op::kernel::{CubicSpline, Gaussian, SmoothingKernel};
 use sph_op::neighbours::brute_force_pairs;
@@ -30,11 +30,11 @@ fn dense_reference(
     b: f64,
     target: &ParticleSet,
     source: &ParticleSet,
-) -> (Vec<DMatrix<f64>>, DMatrix<f64>) {
+) -> (Vec<Mat<f64>>, Mat<f64>) {
     let dim = target.dim();
     let (n, m) = (target.len(), source.len());
-    let mut g = vec![DMatrix::zeros(n, m); dim];
-    let mut w = DMatrix::zeros(n, m);
+    let mut g = vec![Mat::zeros(n, m); dim];
+    let mut w = Mat::zeros(n, m);
     for i in 0..n {
         for j in 0..m {
             let (p, q) = (target.position(i), source.position(j));
@@ -54,11 +54,15 @@ fn dense_reference(
 }
 
 /// max |a − b| ≤ tol · max |b| (the largest entry sets the scale of round-off).
-fn assert_close(a: &DMatrix<f64>, b: &DMatrix<f64>, tol: f64, what: &str) {
-    assert_eq!(a.shape(), b.shape(), "{what}: shapes");
-    let scale = b.amax();
+fn assert_close(a: &Mat<f64>, b: &Mat<f64>, tol: f64, what: &str) {
+    assert_eq!(
+        (a.nrows(), a.ncols()),
+        (b.nrows(), b.ncols()),
+        "{what}: shapes"
+    );
+    let scale = b.norm_max();
     assert!(scale > 0.0, "{what}: reference is zero");
-    let err = (a - b).amax();
+    let err = (a - b).norm_max();
     assert!(
         err <= tol * scale,
         "{what}: max error {err:e} vs scale {scale:e}"
@@ -97,9 +101,9 @@ fn jittered_yee(cells: usize, dx: f64, frac: f64) -> (ParticleSet, ParticleSet, 
 fn random_set(n: usize, dim: usize, seed: u64) -> ParticleSet {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let coords = (0..dim)
-        .map(|_| (0..n).map(|_| rng.gen_range(-1.0..1.0)).collect())
+        .map(|_| (0..n).map(|_| rng.random_range(-1.0..1.0)).collect())
         .collect();
-    let volumes = (0..n).map(|_| rng.gen_range(0.01..0.05)).collect();
+    let volumes = (0..n).map(|_| rng.random_range(0.01..0.05)).collect();
     ParticleSet::new(coords, volumes)
 }
 
@@ -214,7 +218,7 @@ fn drop_tolerance_drops_exactly_the_small_entries() {
             // The tol = 0 operator holds the builder's own values of every nonzero pair
             // (checked against the formula above); apply the drop rule to it by hand.
             let full = builder.gradient(&target, &source, &axes);
-            let dense: Vec<DMatrix<f64>> = full.matrices.iter().map(sparse_to_dense).collect();
+            let dense: Vec<Mat<f64>> = full.matrices.iter().map(sparse_to_dense).collect();
             let pairs = brute_force_pairs(&target, &source, k.support() * b);
             for tol in [1e-3, 0.05, 0.3] {
                 let op = OperatorBuilder::new(k.as_ref(), b)
