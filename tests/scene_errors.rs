@@ -372,3 +372,12 @@ fn grading_of_a_periodic_axis() {
     let text = graded("{ axis = \"z\", ratio = 2.0 }", "") + "\n[boundary]\nz = \"periodic\"\n";
     assert_scene_error(&text, "domain.grading", &["periodic"]);
 }
+
+#[test]
+fn steps_above_the_largest_toml_integer() {
+    assert_scene_error(
+        &edit("steps = 10", "steps = 18446744073709551615"),
+        "time.steps",
+        &["2^63"],
+    );
+}

@@ -361,6 +361,14 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
                 "must be at least 1 (a run of 0 steps computes nothing)",
             ))
         }
+        // TOML integers are 64-bit signed (TOML 1.0); the toml crate also reads larger
+        // u64 values, which no scene can mean.
+        (Some(n), None) if n as u128 > i64::MAX as u128 => {
+            return Err(Error::scene(
+                "time.steps",
+                format!("{n} is above the largest TOML integer, 2^63 − 1"),
+            ))
+        }
         (Some(_), None) => {}
     }
     positive("time.courant", t.courant)?;
