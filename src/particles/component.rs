@@ -97,6 +97,15 @@ impl Polarization {
         }
     }
 
+    /// Every component, the E ones then the H ones, in storage order.
+    pub fn components(self) -> Vec<Component> {
+        self.e_components()
+            .iter()
+            .chain(self.h_components())
+            .copied()
+            .collect()
+    }
+
     /// The H components in storage order.
     pub fn h_components(self) -> &'static [Component] {
         match self {

@@ -86,12 +86,7 @@ pub fn component_of(name: &str, pol: Polarization, key: &str) -> Result<Componen
             format!("unknown component `{name}` (expected Ex, Ey, Ez, Hx, Hy or Hz)"),
         )
     })?;
-    let all: Vec<Component> = pol
-        .e_components()
-        .iter()
-        .chain(pol.h_components())
-        .copied()
-        .collect();
+    let all: Vec<Component> = pol.components();
     if !all.contains(&c) {
         let names: Vec<&str> = all.iter().map(|c| c.name()).collect();
         return Err(Error::scene(
@@ -136,6 +131,25 @@ fn inside(scene: &Scene, p: &[f64], key: &str) -> Result<()> {
     Ok(())
 }
 
+/// The index of the axis named `name` (`x`, `y`, `z`; `z` in 1-D) of the scene; the
+/// error names `key` and lists the scene's axes.
+fn axis_index(scene: &Scene, name: &str, key: &str) -> Result<usize> {
+    let dim = scene.dim();
+    let names: Vec<&str> = (0..dim)
+        .map(|a| crate::maxwell::axis_name(dim, a))
+        .collect();
+    names.iter().position(|n| *n == name).ok_or_else(|| {
+        Error::scene(
+            key,
+            format!(
+                "`{}` is not an axis of this {dim}-D scene (its axes: {})",
+                name.escape_debug(),
+                names.join(", ")
+            ),
+        )
+    })
+}
+
 /// The grading map of `domain.grading` (none without the key), checked: an axis of the
 /// scene, a ratio in [1/8, 8], a generated lattice (not a particle file) and not a
 /// periodic axis.
@@ -143,20 +157,7 @@ pub fn grading(scene: &Scene) -> Result<Option<crate::particles::Grading>> {
     let Some(g) = &scene.domain.grading else {
         return Ok(None);
     };
-    let dim = scene.dim();
-    let names: Vec<&str> = (0..dim)
-        .map(|a| crate::maxwell::axis_name(dim, a))
-        .collect();
-    let axis = names.iter().position(|n| *n == g.axis).ok_or_else(|| {
-        Error::scene(
-            "domain.grading.axis",
-            format!(
-                "`{}` is not an axis of this {dim}-D scene (its axes: {})",
-                g.axis.escape_debug(),
-                names.join(", ")
-            ),
-        )
-    })?;
+    let axis = axis_index(scene, &g.axis, "domain.grading.axis")?;
     if !(g.ratio.is_finite() && (0.125..=8.0).contains(&g.ratio)) {
         return Err(Error::scene(
             "domain.grading.ratio",
@@ -192,20 +193,7 @@ pub fn grading(scene: &Scene) -> Result<Option<crate::particles::Grading>> {
 
 /// The axis index of `output.slice`, checked against the scene's axes and box.
 pub fn slice_axis(scene: &Scene, slice: &super::spec::SliceSpec) -> Result<usize> {
-    let dim = scene.dim();
-    let names: Vec<&str> = (0..dim)
-        .map(|a| crate::maxwell::axis_name(dim, a))
-        .collect();
-    let axis = names.iter().position(|n| *n == slice.axis).ok_or_else(|| {
-        Error::scene(
-            "output.slice.axis",
-            format!(
-                "`{}` is not an axis of this {dim}-D scene (its axes: {})",
-                slice.axis.escape_debug(),
-                names.join(", ")
-            ),
-        )
-    })?;
+    let axis = axis_index(scene, &slice.axis, "output.slice.axis")?;
     let (lo, hi) = scene.bounds();
     let x = slice.position;
     if !(x.is_finite() && x >= lo[axis] && x <= hi[axis]) {

@@ -66,11 +66,7 @@ impl DftAccumulator {
         let mut channels: Vec<DftChannel> = Vec::new();
         for (k, d) in scene.dfts.iter().enumerate() {
             let comps: Vec<Component> = if d.components.is_empty() {
-                pol.e_components()
-                    .iter()
-                    .chain(pol.h_components())
-                    .copied()
-                    .collect()
+                pol.components()
             } else {
                 d.components
                     .iter()

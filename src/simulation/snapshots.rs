@@ -15,11 +15,7 @@ impl Simulation {
     pub fn snapshot_components(&self) -> Vec<Component> {
         let pol = self.scene.domain.polarization;
         if self.scene.output.components.is_empty() {
-            pol.e_components()
-                .iter()
-                .chain(pol.h_components())
-                .copied()
-                .collect()
+            pol.components()
         } else {
             self.scene
                 .output
