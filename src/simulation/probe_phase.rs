@@ -25,12 +25,11 @@ impl PhaseSamples {
         }
     }
 
-    /// Adds one sample per kept probe, `sample(p)` = (time, value), up to
-    /// [`MAX_PHASE_SAMPLES`].
-    pub(super) fn push(&mut self, probes: &[Probe], sample: impl Fn(&Probe) -> (f64, f64)) {
-        for ((p, r), &k) in probes.iter().zip(self.records.iter_mut()).zip(&self.keep) {
+    /// Adds the kept probes' entries of `samples` (time, value; one per probe) up to
+    /// [`MAX_PHASE_SAMPLES`] each.
+    pub(super) fn push(&mut self, samples: &[(f64, f64)]) {
+        for ((&(t, v), r), &k) in samples.iter().zip(self.records.iter_mut()).zip(&self.keep) {
             if k && r.t.len() < MAX_PHASE_SAMPLES {
-                let (t, v) = sample(p);
                 r.t.push(t);
                 r.v.push(v);
             }

@@ -95,6 +95,8 @@ impl Simulation {
             }
         }
         let mut phase_samples = PhaseSamples::new(self);
+        // (time, value) of every probe at the current step, reused across steps.
+        let mut samples: Vec<(f64, f64)> = Vec::with_capacity(self.probes.len());
         let mut last_snapshot: Option<PathBuf> = None;
         let mut snapshot_count = 0usize;
         let bar = StepProgress::new(steps, opts.progress);
@@ -134,10 +136,11 @@ impl Simulation {
                 let (e, h) = (self.stepper.e(), self.stepper.h());
                 let (te, th) = (self.stepper.time_e(), self.stepper.time_h());
                 let time = |p: &Probe| if p.component.is_electric() { te } else { th };
-                phase_samples.push(&self.probes, |p| (time(p), p.read(e, h)));
+                samples.clear();
+                samples.extend(self.probes.iter().map(|p| (time(p), p.read(e, h))));
+                phase_samples.push(&samples);
                 if let Some(w) = stream.as_mut() {
-                    let row = self.probes.iter().map(|p| (time(p), p.read(e, h)));
-                    if let Err(e) = w.row(done, row) {
+                    if let Err(e) = w.row(done, samples.iter().copied()) {
                         failure = Some(e);
                         break;
                     }
