@@ -292,3 +292,105 @@ fn stencil_storage_drops_the_csr_it_replaces_and_gives_it_back_bitwise() {
         assert_eq!(st.stepper.operator_bytes_held(), (ce, ch));
     }
 }
+
+/// A 3-D PEC box rung by a dipole on Ex.
+const SCENE_3D: &str = r#"
+name = "modes_3d"
+[domain]
+polarization = "3d"
+size = [1.2, 1.0, 0.8]
+dx = 0.05
+[kernel]
+b = "auto"
+[boundary]
+x = "pec"
+y = "pec"
+z = "pec"
+[time]
+steps = 40
+active_set = ACTIVE
+operator_values = "VALUES"
+[[source]]
+component = "Ex"
+type = "current"
+position = [0.41, 0.52, 0.37]
+profile = { kind = "ricker", frequency = 6.0e8 }
+"#;
+
+/// TMz on a Yee arrangement jittered by 20 %, cubic kernel b = 0.8 Δx, with the
+/// global correction (irregular rows, CSR storage).
+const SCENE_JITTERED: &str = r#"
+name = "modes_jittered"
+[domain]
+polarization = "tmz"
+layout = "yee"
+jitter = 0.2
+size = [4.0, 4.0]
+dx = 0.1
+[kernel]
+name = "cubic"
+b = 0.8
+correction = "global"
+[time]
+steps = 50
+active_set = ACTIVE
+operator_values = "VALUES"
+[[source]]
+component = "Ez"
+type = "current"
+position = [2.0, 2.0]
+profile = { kind = "ricker", frequency = 3.0e8 }
+"#;
+
+/// Runs `scene` (active set off, `values` storage) with the fused step on or off;
+/// returns the fields and the number of fused steps taken.
+fn run_fused(scene: &str, values: &str, fused: bool) -> (Vec<u64>, Vec<u64>, usize) {
+    let text = scene.replace("ACTIVE", "false").replace("VALUES", values);
+    let scene = parse_scene(&text, "<test>", Path::new(".")).unwrap();
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.stepper.set_fused(fused);
+    sim.run(&RunOptions::default()).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    (
+        bits(sim.stepper.e()),
+        bits(sim.stepper.h()),
+        sim.stepper.fused_steps(),
+    )
+}
+
+/// The fused leapfrog (both products and the E drives in one tiled pass) gives
+/// bitwise the fields of the plain two-pass step: TMz with a current source, 1-D with
+/// a hard (imposed) source, 3-D in a PEC box, a jittered set with the global
+/// correction, on CSR and stencil storage; and where the step needs E-side PML rows
+/// (the PML scenes) it falls back to the plain step with the same result.
+#[test]
+fn fused_step_gives_bitwise_the_plain_step_fields() {
+    for (label, scene, fuses) in [
+        ("tmz", SCENE, true),
+        ("1d hard source", SCENE_1D, true),
+        ("3d pec box", SCENE_3D, true),
+        ("jittered global", SCENE_JITTERED, true),
+        ("tez pml/pmc/material", SCENE_TEZ_PML_WALL_MATERIAL, false),
+        ("tmz pml/material", SCENE_TMZ_PML_MATERIAL, false),
+    ] {
+        for values in ["csr", "stencil"] {
+            if label == "jittered global" && values == "stencil" {
+                continue;
+            }
+            let (ep, hp, plain_fused) = run_fused(scene, values, false);
+            assert_eq!(plain_fused, 0, "{label} {values}: fused while off");
+            assert!(
+                ep.iter().any(|&v| f64::from_bits(v) != 0.0),
+                "{label}: nothing propagated"
+            );
+            let (ef, hf, fused_steps) = run_fused(scene, values, true);
+            if fuses {
+                assert!(fused_steps > 0, "{label} {values}: no fused step taken");
+            } else {
+                assert_eq!(fused_steps, 0, "{label} {values}");
+            }
+            assert!(ep == ef, "{label} {values}: E differs");
+            assert!(hp == hf, "{label} {values}: H differs");
+        }
+    }
+}

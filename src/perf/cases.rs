@@ -29,7 +29,8 @@ pub struct Case {
     /// `nearest` (Yee-equivalent, first (9) root) or `wide`.
     pub width: String,
     /// Operator storage in the stepping kernel: `csr`, `stencil`, `f32` or
-    /// `dictionary`.
+    /// `dictionary`; `stencil-unfused` is the stencil storage stepped in two passes
+    /// (the fused step off, see [`Stepper::set_fused`]).
     pub storage: String,
 }
 
@@ -37,11 +38,17 @@ impl Case {
     /// The stepper's storage mode for [`Case::storage`].
     pub fn storage_mode(&self) -> OperatorStorage {
         match self.storage.as_str() {
-            "stencil" => OperatorStorage::Stencil,
+            "stencil" | "stencil-unfused" => OperatorStorage::Stencil,
             "f32" => OperatorStorage::F32,
             "dictionary" => OperatorStorage::Dictionary,
             _ => OperatorStorage::Csr,
         }
+    }
+
+    /// Whether the case takes the fused step where it applies (all but
+    /// `stencil-unfused`).
+    pub fn fused(&self) -> bool {
+        self.storage != "stencil-unfused"
     }
 
     /// Whether the case steps plain CSR (the scipy and MEEP comparisons run on those).
@@ -163,6 +170,13 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
                 storage: "stencil".into(),
                 ..c.clone()
             }];
+            if c.cells.len() >= 2 {
+                v.push(Case {
+                    name: format!("{}-stencil-unfused", c.name),
+                    storage: "stencil-unfused".into(),
+                    ..c.clone()
+                });
+            }
             if c.cells.len() == 2 && c.cells[0] == largest {
                 for s in ["f32", "dictionary"] {
                     v.push(Case {
@@ -220,6 +234,7 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
             .sum::<u64>();
     let mut st = Stepper::new(ops, ew, hw);
     st.set_operator_storage(case.storage_mode());
+    st.set_fused(case.fused());
     let held = st.operator_bytes_held();
     let bytes = traffic_f64 - st.value_bytes_saved();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

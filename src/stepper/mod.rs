@@ -1,7 +1,10 @@
 //! Leapfrog time stepping by sparse matrix–vector products.
 
 mod active_set;
+mod fused_schedule;
+mod fused_step;
 mod loss;
+mod shared_field;
 mod spmv;
 mod stability;
 mod state;
@@ -9,6 +12,7 @@ mod stencil;
 mod value_store;
 
 pub use active_set::{ActiveRows, ActiveSet};
+pub use fused_schedule::{FusedSchedule, TILE_NNZ};
 pub use loss::LossRows;
 pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
 pub use stability::{lambda_bounds, skew_defect, stable_dt, LambdaBounds, StabilityEstimate};

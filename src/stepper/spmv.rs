@@ -247,13 +247,47 @@ pub(super) fn split(
     a + b
 }
 
+/// Read access to the input vector of a product: a slice, or the fused step's view
+/// of a vector whose other parts other threads write ([`super::SharedField`]).
+pub(super) trait Gather: Sync {
+    /// Entries of the vector.
+    fn len(&self) -> usize;
+    /// Entry `j`; `j < len()` is the caller's promise (checked in debug builds).
+    fn at(&self, j: usize) -> f64;
+    /// Entries `j .. j + LANES`; `j + LANES <= len()` is the caller's promise
+    /// (checked in debug builds).
+    fn lanes(&self, j: usize) -> [f64; super::LANES];
+}
+
+impl Gather for [f64] {
+    #[inline(always)]
+    fn len(&self) -> usize {
+        <[f64]>::len(self)
+    }
+    #[inline(always)]
+    fn at(&self, j: usize) -> f64 {
+        debug_assert!(j < <[f64]>::len(self));
+        // SAFETY: every stored column index of a `SparseMatrix` is below its column
+        // count (checked when the matrix is built or loaded), and the callers assert
+        // `x.len() == a.cols()`.
+        unsafe { *self.get_unchecked(j) }
+    }
+    #[inline(always)]
+    fn lanes(&self, j: usize) -> [f64; super::LANES] {
+        debug_assert!(j + super::LANES <= <[f64]>::len(self));
+        // SAFETY: the run kernel checks once per run that every lane group it reads
+        // lies inside the vector (`run_add`).
+        unsafe { std::ptr::read_unaligned(self.as_ptr().add(j) as *const [f64; super::LANES]) }
+    }
+}
+
 /// Serial CSR rows `first..first + ys.len()`; returns the sum of the updated entries.
 #[inline]
-pub(super) fn rows_add<S: ValueSource + ?Sized>(
+pub(super) fn rows_add<S: ValueSource + ?Sized, X: Gather + ?Sized>(
     ptr: &[usize],
     idx: &[u32],
     values: &S,
-    x: &[f64],
+    x: &X,
     first: usize,
     ys: &mut [f64],
 ) -> f64 {
@@ -270,15 +304,10 @@ pub(super) fn rows_add<S: ValueSource + ?Sized>(
 /// `Σ_k val[k] · x[idx[k]]`, summed in index order (the same order as a plain loop,
 /// so results do not depend on this kernel).
 #[inline(always)]
-pub(super) fn row_dot<V: StoredValue>(idx: &[u32], val: &[V], x: &[f64]) -> f64 {
+pub(super) fn row_dot<V: StoredValue, X: Gather + ?Sized>(idx: &[u32], val: &[V], x: &X) -> f64 {
     let mut acc = 0.0;
     for (&j, &v) in idx.iter().zip(val) {
-        let v = v.widen();
-        debug_assert!((j as usize) < x.len());
-        // SAFETY: every stored column index of a `SparseMatrix` is below its column
-        // count (checked when the matrix is built or loaded), and the callers assert
-        // `x.len() == a.cols()`.
-        acc += v * unsafe { *x.get_unchecked(j as usize) };
+        acc += v.widen() * x.at(j as usize);
     }
     acc
 }

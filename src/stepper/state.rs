@@ -1,6 +1,8 @@
 //! The stepper: operators, field buffers and the fixed stage order of a step.
 
 use super::active_set::ActiveSet;
+use super::fused_schedule::FusedSchedule;
+use super::fused_step::{FusedPass, TileDrives};
 use super::loss::LossRows;
 use super::SpmvKernel;
 use super::{csr_bytes, OperatorStorage, ValueStore};
@@ -118,6 +120,12 @@ fn release_free_heap() {
 /// 5. the non-finite guard: the sums of the updated entries, computed inside the
 ///    products, must be finite.
 ///
+/// When nothing has to happen between stages 1 and 3 but the E drives (no E-side PML
+/// or loss, no energy wanted this step, no active set still tracking), stages 1–3 run
+/// as one fused pass over memory ([`Stepper::set_fused`], [`FusedSchedule`]): tile by
+/// tile, the E rows of a tile, their drives, then the H rows that depend only on
+/// tiles already done, with bitwise the fields of the plain order.
+///
 /// No file is touched per step, and nothing is allocated per step except, with an
 /// active set, the growth of its row lists.
 ///
@@ -150,6 +158,21 @@ pub struct Stepper {
     scratch: Vec<u32>,
     loss: (Option<LossRows>, Option<LossRows>),
     pml: (PmlStage, PmlStage),
+    fused: FusedState,
+}
+
+/// The fused step's plan, built on first use (see [`Stepper::set_fused`]).
+#[derive(Debug, Default)]
+struct FusedState {
+    /// Off: every step takes the plain two passes.
+    disabled: bool,
+    /// `None` before the first fused step; `Some(None)` when the operators are too
+    /// small to gain from fusing.
+    schedule: Option<Option<FusedSchedule>>,
+    drives: TileDrives,
+    acting: Vec<Option<f64>>,
+    /// Steps taken by the fused pass.
+    steps: usize,
 }
 
 impl Stepper {
@@ -181,7 +204,122 @@ impl Stepper {
             scratch: Vec::new(),
             loss: (None, None),
             pml: (PmlStage::default(), PmlStage::default()),
+            fused: FusedState::default(),
         }
+    }
+
+    /// Turns the fused step on (the default) or off. The fused step does both
+    /// products of a step and the E drives in one pass over memory, tile by tile
+    /// ([`FusedSchedule`]), with bitwise the fields of the plain step. It is taken
+    /// when the step needs nothing between the two products that it does not do
+    /// itself: no energy requested for this step, no PML or loss on E rows, no
+    /// active set still tracking, and CSR or stencil storage.
+    pub fn set_fused(&mut self, on: bool) {
+        self.fused.disabled = !on;
+    }
+
+    /// Steps taken by the fused pass so far.
+    pub fn fused_steps(&self) -> usize {
+        self.fused.steps
+    }
+
+    /// The fused step's plan, if one was built (after the first fused step).
+    pub fn fused_schedule(&self) -> Option<&FusedSchedule> {
+        self.fused.schedule.as_ref().and_then(Option::as_ref)
+    }
+
+    /// Whether this step can be fused (see [`Stepper::set_fused`]).
+    fn fusable(&self, energy: bool) -> bool {
+        !energy
+            && !self.fused.disabled
+            && self.values.0.has_rows_add()
+            && self.values.1.has_rows_add()
+            && self.pml.0.is_empty()
+            && self.loss.0.is_none()
+            && self.active.as_ref().is_none_or(|a| a.e.all && a.h.all)
+            && !matches!(self.fused.schedule, Some(None))
+    }
+
+    /// Builds the fused plan on first use; false if the operators are too small.
+    fn prepare_fused(&mut self) -> bool {
+        if self.fused.schedule.is_none() {
+            let (ve, vh) = (&self.values.0, &self.values.1);
+            let (ae, ah) = (&self.ops.c_eh, &self.ops.c_he);
+            let schedule = FusedSchedule::build(
+                &self.ops.e_blocks,
+                self.h.len(),
+                self.shapes[0].2,
+                4 * rayon::current_num_threads(),
+                |f| ve.for_each_entry(ae, f),
+                |f| vh.for_each_entry(ah, f),
+            );
+            self.fused.schedule = Some(schedule);
+        }
+        let Some(Some(schedule)) = &self.fused.schedule else {
+            return false;
+        };
+        if !self.fused.drives.made_for(self.drives.len()) {
+            self.fused.drives = TileDrives::new(schedule, &self.drives);
+        }
+        true
+    }
+
+    /// One fused step (see [`Stepper::set_fused`]); the same stages as
+    /// [`Stepper::advance`] without energy.
+    fn advance_fused(&mut self) -> Result<()> {
+        let dt = self.ops.dt;
+        let n = self.n;
+        self.fused.acting.clear();
+        self.fused.acting.extend(self.drives.iter().map(|d| {
+            let t = d.stage_time(n, dt);
+            (d.on_e && d.acts(t, n)).then_some(t)
+        }));
+        if let Some(l) = &mut self.loss.1 {
+            l.save(&self.h);
+        }
+        let schedule = self
+            .fused
+            .schedule
+            .as_ref()
+            .and_then(Option::as_ref)
+            .expect("fused plan prepared");
+        let pass = FusedPass {
+            schedule,
+            c_eh: (&self.values.0, &self.ops.c_eh),
+            c_he: (&self.values.1, &self.ops.c_he),
+            drives: &self.drives,
+            tile_drives: &self.fused.drives,
+            acting: &self.fused.acting,
+        };
+        let (se, sh) = pass.run(&mut self.e, &mut self.h);
+        self.pml.1.apply(&self.e, &mut self.h);
+        for d in self.drives.iter().filter(|d| !d.on_e) {
+            d.apply(&mut self.h, d.stage_time(n, dt), n);
+        }
+        if let Some(l) = &self.loss.1 {
+            l.apply(&mut self.h);
+        }
+        self.fused.steps += 1;
+        self.finish_step(se, sh)
+    }
+
+    /// Counts the step and applies the non-finite guard to the sums of the updated
+    /// entries.
+    fn finish_step(&mut self, se: f64, sh: f64) -> Result<()> {
+        let dt = self.ops.dt;
+        self.n += 1;
+        if !(se.is_finite() && sh.is_finite()) {
+            let ratio = match self.dt_max {
+                Some(m) => format!("; dt/dt_max = {:.4}", dt / m),
+                None => String::new(),
+            };
+            return Err(Error::NonFinite(format!(
+                "fields became non-finite at step {} (t = {:.6e} s){ratio}",
+                self.n,
+                self.n as f64 * dt
+            )));
+        }
+        Ok(())
     }
 
     /// Semi-implicit conductive loss on the rows of E and H that have one (see
@@ -472,6 +610,9 @@ impl Stepper {
             self.enable_active_set();
         }
         self.active_stale = false;
+        if self.fusable(energy) && self.prepare_fused() {
+            return self.advance_fused().map(|_| None);
+        }
         let dt = self.ops.dt;
         let n = self.n;
         if energy {
@@ -566,18 +707,7 @@ impl Stepper {
                 act.note_h_updated(&self.h, &self.scratch);
             }
         }
-        self.n += 1;
-        if !(se.is_finite() && sh.is_finite()) {
-            let ratio = match self.dt_max {
-                Some(m) => format!("; dt/dt_max = {:.4}", dt / m),
-                None => String::new(),
-            };
-            return Err(Error::NonFinite(format!(
-                "fields became non-finite at step {} (t = {:.6e} s){ratio}",
-                self.n,
-                self.n as f64 * dt
-            )));
-        }
+        self.finish_step(se, sh)?;
         Ok(u)
     }
 }

@@ -25,7 +25,7 @@
 //! column order, then add the sum to `y_i`), with no fused multiply–add, so the fields
 //! are bitwise equal to those of plain CSR stepping.
 
-use super::spmv::{listed, row_dot, rows_add, split};
+use super::spmv::{listed, row_dot, rows_add, split, Gather};
 use super::SpmvKernel;
 use crate::operator::SparseMatrix;
 use std::collections::HashMap;
@@ -398,28 +398,60 @@ impl StencilOperator {
     pub fn apply_add(&self, kernel: &SpmvKernel, x: &[f64], y: &mut [f64]) -> f64 {
         assert_eq!(x.len(), self.cols, "spmv: x length");
         assert_eq!(y.len(), self.rows, "spmv: y length");
-        let (ptr, idx, val) = (&self.rem_ptr[..], &self.rem_idx[..], &self.rem_val[..]);
         split(kernel.partition().bounds(), y, &|first, ys| {
-            let end = first + ys.len();
-            let mut p = self.pieces.partition_point(|p| p.end() <= first);
-            let mut sum = 0.0;
-            while p < self.pieces.len() && (self.pieces[p].start as usize) < end {
-                let piece = self.pieces[p];
-                let s = (piece.start as usize).max(first);
-                let e = piece.end().min(end);
-                let part = &mut ys[s - first..e - first];
-                sum += if piece.stencil == CSR_PIECE {
-                    let r = piece.first as usize + s - piece.start as usize;
-                    rows_add(&ptr[r..], idx, val, x, 0, part)
-                } else {
-                    let k = piece.stencil as usize;
-                    let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
-                    run_add(offs, &self.values, &self.value_start[s..e], x, s, part)
-                };
-                p += 1;
-            }
-            sum
+            self.rows_add(x, first, ys)
         })
+    }
+
+    /// Serial rows `first .. first + ys.len()` of `y ← y + A·x` (the pieces they
+    /// cross, each row summed in the CSR order); returns the sum of the updated
+    /// entries.
+    ///
+    /// # Panics
+    /// If `x` is not as long as the operator has columns or the rows pass its end.
+    pub(super) fn rows_add<X: Gather + ?Sized>(&self, x: &X, first: usize, ys: &mut [f64]) -> f64 {
+        assert_eq!(x.len(), self.cols, "spmv: x length");
+        let end = first + ys.len();
+        assert!(end <= self.rows, "spmv: rows past the end");
+        let (ptr, idx, val) = (&self.rem_ptr[..], &self.rem_idx[..], &self.rem_val[..]);
+        let mut p = self.pieces.partition_point(|p| p.end() <= first);
+        let mut sum = 0.0;
+        while p < self.pieces.len() && (self.pieces[p].start as usize) < end {
+            let piece = self.pieces[p];
+            let s = (piece.start as usize).max(first);
+            let e = piece.end().min(end);
+            let part = &mut ys[s - first..e - first];
+            sum += if piece.stencil == CSR_PIECE {
+                let r = piece.first as usize + s - piece.start as usize;
+                rows_add(&ptr[r..], idx, val, x, 0, part)
+            } else {
+                let k = piece.stencil as usize;
+                let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
+                run_add(offs, &self.values, &self.value_start[s..e], x, s, part)
+            };
+            p += 1;
+        }
+        sum
+    }
+
+    /// Calls `f(row, column)` for every stored entry, rows in order and each row's
+    /// columns in the CSR order.
+    pub fn for_each_entry(&self, mut f: impl FnMut(usize, usize)) {
+        for p in &self.pieces {
+            for i in p.start as usize..p.end() {
+                if p.stencil == CSR_PIECE {
+                    let r = p.first as usize + i - p.start as usize;
+                    for &j in &self.rem_idx[self.rem_ptr[r]..self.rem_ptr[r + 1]] {
+                        f(i, j as usize);
+                    }
+                } else {
+                    let k = p.stencil as usize;
+                    for &o in &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]] {
+                        f(i, (i as isize + o) as usize);
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -473,31 +505,59 @@ impl StencilOperator {
 /// `v_{i,k} = values[starts[i − first] + k]`, [`LANES`] rows at a time, each row
 /// summed in `k` order from 0 (the CSR order). Returns the sum of the updated entries.
 #[inline]
-fn run_add(
+fn run_add<X: Gather + ?Sized>(
     offs: &[isize],
     values: &[f64],
     starts: &[u32],
-    x: &[f64],
+    x: &X,
     first: usize,
     ys: &mut [f64],
 ) -> f64 {
     let w = offs.len();
+    // Every lane group read below, `x[i + o_k .. i + o_k + LANES]` for the rows of
+    // the full chunks, lies inside `x`: checked once here, so `Gather::lanes` need
+    // not check each read.
+    let full = ys.len() / LANES * LANES;
+    if full > 0 {
+        let (lo, hi) = (
+            offs.iter().copied().min().unwrap_or(0),
+            offs.iter().copied().max().unwrap_or(0),
+        );
+        assert!(
+            first as isize + lo >= 0 && (first + full) as isize + hi <= x.len() as isize,
+            "stencil columns past the input"
+        );
+    }
     let mut sums = [0.0f64; LANES];
     let mut chunks = ys.chunks_exact_mut(LANES);
     let mut row = first;
     let mut st = starts.chunks_exact(LANES);
     for (yc, sc) in (&mut chunks).zip(&mut st) {
         let mut acc = [0.0f64; LANES];
-        let mut vrow = [&values[..0]; LANES];
-        for l in 0..LANES {
-            let s = sc[l] as usize;
-            vrow[l] = &values[s..s + w];
-        }
-        for (k, &o) in offs.iter().enumerate() {
-            let j = (row as isize + o) as usize;
-            let xs: &[f64; LANES] = x[j..j + LANES].try_into().expect("lane width");
+        if sc.iter().all(|&s| s == sc[0]) {
+            // One value row for the whole group (a uniform run): broadcast it, so
+            // the lanes are one vector operation per offset. Same products and sums
+            // in the same order as the general case.
+            let s = sc[0] as usize;
+            for (&o, &v) in offs.iter().zip(&values[s..s + w]) {
+                let j = (row as isize + o) as usize;
+                let xs = x.lanes(j);
+                for l in 0..LANES {
+                    acc[l] += v * xs[l];
+                }
+            }
+        } else {
+            let mut vrow = [&values[..0]; LANES];
             for l in 0..LANES {
-                acc[l] += vrow[l][k] * xs[l];
+                let s = sc[l] as usize;
+                vrow[l] = &values[s..s + w];
+            }
+            for (k, &o) in offs.iter().enumerate() {
+                let j = (row as isize + o) as usize;
+                let xs = x.lanes(j);
+                for l in 0..LANES {
+                    acc[l] += vrow[l][k] * xs[l];
+                }
             }
         }
         for l in 0..LANES {
@@ -511,7 +571,9 @@ fn run_add(
         let v = &values[s as usize..s as usize + w];
         let mut acc = 0.0;
         for (&o, &vk) in offs.iter().zip(v) {
-            acc += vk * x[(row as isize + o) as usize];
+            let j = (row as isize + o) as usize;
+            assert!(j < x.len(), "stencil column past the input");
+            acc += vk * x.at(j);
         }
         *y += acc;
         sum += *y;

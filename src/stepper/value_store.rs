@@ -11,7 +11,7 @@
 //! instead of 12 bytes per nonzero — with bitwise the same products, since the values
 //! are the same numbers summed in the same order.
 
-use super::spmv::ValueSource;
+use super::spmv::{rows_add, Gather, ValueSource};
 use super::{SpmvKernel, StencilOperator};
 use crate::operator::SparseMatrix;
 use std::collections::HashMap;
@@ -228,6 +228,58 @@ impl ValueStore {
             (ValueStore::F32(v), Some((r, c))) => kernel.apply_add_listed(a, &v[..], x, y, r, c),
             (ValueStore::Dictionary(d), None) => kernel.apply_add_values(a, d, x, y),
             (ValueStore::Dictionary(d), Some((r, c))) => kernel.apply_add_listed(a, d, x, y, r, c),
+        }
+    }
+}
+
+impl ValueStore {
+    /// Serial rows `first .. first + ys.len()` of `y ← y + A·x`, each row summed as
+    /// in [`ValueStore::apply`] (so the entries are bitwise those of a full
+    /// product); returns the sum of the updated entries. `None` for the storages the
+    /// fused step does not serve (f32 values, the dictionary).
+    pub(super) fn rows_add<X: Gather + ?Sized>(
+        &self,
+        a: &SparseMatrix,
+        x: &X,
+        first: usize,
+        ys: &mut [f64],
+    ) -> Option<f64> {
+        match self {
+            ValueStore::F64 => {
+                assert_eq!(x.len(), a.cols(), "spmv: x length");
+                assert!(first + ys.len() <= a.rows(), "spmv: rows past the end");
+                let ptr = a.indptr();
+                Some(rows_add(
+                    ptr.raw_storage(),
+                    a.indices(),
+                    a.data(),
+                    x,
+                    first,
+                    ys,
+                ))
+            }
+            ValueStore::Stencil(op) => Some(op.rows_add(x, first, ys)),
+            ValueStore::F32(_) | ValueStore::Dictionary(_) => None,
+        }
+    }
+
+    /// Whether [`ValueStore::rows_add`] serves this storage.
+    pub(super) fn has_rows_add(&self) -> bool {
+        matches!(self, ValueStore::F64 | ValueStore::Stencil(_))
+    }
+
+    /// Calls `f(row, column)` for every stored entry of the operator (`a` is the CSR
+    /// matrix, not read by the stencil storage).
+    pub(super) fn for_each_entry(&self, a: &SparseMatrix, mut f: impl FnMut(usize, usize)) {
+        match self {
+            ValueStore::Stencil(op) => op.for_each_entry(f),
+            _ => {
+                for (i, row) in a.outer_iterator().enumerate() {
+                    for &j in row.indices() {
+                        f(i, j as usize);
+                    }
+                }
+            }
         }
     }
 }
