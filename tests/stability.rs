@@ -295,6 +295,107 @@ fn three_d_energy_is_conserved_at_0_99_and_1_02_stops() {
     assert_nonfinite_with_ratio(&e, "1.0200");
 }
 
+/// A PEC box of `CUBE_CELLS`³ Yee cells (Δx = 0.05 m) holding a dielectric sphere
+/// (ε_r = 3, σ = `sigma`, radius 0.22 m at the centre: its surface cells are
+/// subpixel-averaged), rung by a Ricker current on Ez outside it and stepped at 0.99
+/// dt_max until the current has stopped.
+fn sphere_cavity_sim(sigma: f64) -> Simulation {
+    let side = CUBE_CELLS as f64 * 0.05;
+    let c = side / 2.0;
+    let f = C0 / 1.0;
+    let mut sim = simulation(&format!(
+        r#"
+[domain]
+polarization = "3d"
+size = [{side}, {side}, {side}]
+dx = 0.05
+[kernel]
+b = "auto"
+[boundary]
+x = "pec"
+y = "pec"
+z = "pec"
+[time]
+steps = 1
+[[source]]
+component = "Ez"
+type = "current"
+position = [{x}, {y}, {z}]
+profile = {{ kind = "ricker", frequency = {f:e} }}
+[[object]]
+shape = "sphere"
+center = [{c}, {c}, {c}]
+radius = 0.22
+eps_r = 3.0
+sigma = {sigma:?}
+"#,
+        x = c + 0.26,
+        y = c - 0.05,
+        z = c + 0.01,
+    ));
+    let until = sph_op::source::TimeProfile::Ricker {
+        frequency: f,
+        delay: None,
+        amplitude: 1.0,
+    }
+    .active_until();
+    let source_steps = (until / sim.stepper.dt()).ceil() as usize + 2;
+    for _ in 0..source_steps {
+        sim.stepper.step().expect("source phase");
+    }
+    sim
+}
+
+/// 3-D materials: with a lossless dielectric sphere in a PEC cavity the pair stays
+/// skew-adjoint in the ε-weighted energy and the discrete energy is conserved to
+/// round-off over 2000 steps at 0.99 dt_max (≤ 1e-12); with σ = 0.01 S/m in the
+/// sphere the energy never increases from one step to the next (1000 steps) and falls.
+#[test]
+fn three_d_dielectric_sphere_conserves_energy_and_a_lossy_one_loses_it() {
+    serial(|| {
+        let mut sim = sphere_cavity_sim(0.0);
+        assert!(
+            sim.stability.skew_defect <= 1e-12,
+            "{}",
+            sim.stability.skew_defect
+        );
+        let mut u0 = 0.0;
+        let mut worst = 0.0_f64;
+        for n in 0..2000 {
+            let u = sim.stepper.step_with_energy().expect("stable step");
+            if n == 0 {
+                u0 = u;
+            }
+            worst = worst.max(((u - u0) / u0).abs());
+        }
+        println!(
+            "3-D {CUBE_CELLS}³ PEC box with an ε_r = 3 sphere: max |U − U0|/U0 over 2000 steps \
+             at 0.99 dt_max = {worst:.3e}"
+        );
+        assert!(worst <= 1e-12, "energy drift {worst:e}");
+
+        let mut sim = sphere_cavity_sim(0.01);
+        let mut previous = sim.stepper.step_with_energy().expect("stable step");
+        let first = previous;
+        let mut largest_rise = f64::NEG_INFINITY;
+        for n in 1..1000 {
+            let u = sim.stepper.step_with_energy().expect("stable step");
+            largest_rise = largest_rise.max((u - previous) / first);
+            assert!(
+                u <= previous,
+                "step {n}: energy rose from {previous:e} to {u:e}"
+            );
+            previous = u;
+        }
+        println!(
+            "the same with σ = 0.01 S/m: U after 1000 steps / U0 = {:.4e}, largest step \
+             change / U0 = {largest_rise:+.3e}",
+            previous / first
+        );
+        assert!(previous < 0.9 * first, "U/U0 = {}", previous / first);
+    });
+}
+
 #[test]
 fn energy_is_conserved_to_1e_10_over_1e5_steps() {
     serial(|| {

@@ -1,13 +1,19 @@
 //! The 3-D polarization (Ex, Ey, Ez, Hx, Hy, Hz): resonances of a PEC cavity from a
-//! probe spectrum against the analytic and the discrete (Yee) values, and the errors a
-//! 3-D scene gets for 2-D keys, a slice outside the box and a size that does not fit.
+//! probe spectrum against the analytic and the discrete (Yee) values, of the cavity
+//! filled with a dielectric or magnetic `box` and loaded with a dielectric slab against
+//! their exact values, subpixel averages of a cut cube and PEC solids, and the errors a
+//! 3-D scene gets for 2-D keys and shapes, a slice outside the box and a size that does
+//! not fit.
 
 #[path = "common/python_modules.rs"]
 mod python_modules;
 use python_modules::python_can_import_or_fail;
 use sph_op::analysis::resonances;
-use sph_op::scene::parse_scene;
-use sph_op::simulation::Simulation;
+use sph_op::materials::MaterialMap;
+use sph_op::maxwell::ComponentBlock;
+use sph_op::particles::{Arrangement, Component, Layout, Polarization};
+use sph_op::scene::{parse_scene, ObjectSpec};
+use sph_op::simulation::{Model, Simulation};
 use sph_op::units::C0;
 use sph_op::Error;
 use std::f64::consts::PI;
@@ -43,6 +49,59 @@ fn yee(m: [usize; 3], dx: f64, dt: f64) -> f64 {
 /// all six components at a generic point; returns the probe sum sampled every
 /// `every` steps after the sources are off, the sample spacing and dt.
 fn cavity_record(dx: f64, every: usize, record: f64) -> (Vec<f64>, f64, f64) {
+    cavity_record_with(&CavityRun {
+        dx,
+        every,
+        record,
+        ..CavityRun::default()
+    })
+}
+
+/// A run of the `SIDES` cavity of [`cavity_record`] with objects in it.
+struct CavityRun<'a> {
+    /// Spacing (m).
+    dx: f64,
+    /// Steps per sample.
+    every: usize,
+    /// Recorded time after the sources are off (s, before `slow`).
+    record: f64,
+    /// `[[object]]` tables.
+    objects: &'a str,
+    /// Time scale: the source frequency is divided by it, its width, the quiet time
+    /// and the record are multiplied by it (with dt × slow too, every sample sees the
+    /// same source values as at slow = 1).
+    slow: f64,
+    /// Fixed time step (s), or 0.99 dt_max.
+    dt: Option<f64>,
+    /// Carrier of the modulated Gaussians (Hz, before `slow`).
+    frequency: f64,
+    /// Record the E probes only (else E + η0 H).
+    electric_only: bool,
+}
+
+impl Default for CavityRun<'_> {
+    fn default() -> Self {
+        CavityRun {
+            dx: 0.05,
+            every: 4,
+            record: 100e-9,
+            objects: "",
+            slow: 1.0,
+            dt: None,
+            frequency: 3.0e8,
+            electric_only: false,
+        }
+    }
+}
+
+/// [`cavity_record`] of `run`.
+fn cavity_record_with(run: &CavityRun) -> (Vec<f64>, f64, f64) {
+    let (dx, every, slow) = (run.dx, run.every, run.slow);
+    let profile = format!(
+        "profile = {{ kind = \"modulated_gaussian\", frequency = {:e}, width = {:e} }}",
+        run.frequency / slow,
+        4e-9 * slow
+    );
     let scene = format!(
         r#"
 name = "cavity"
@@ -58,27 +117,31 @@ y = "pec"
 z = "pec"
 [time]
 steps = 1
+{dt}
 [[source]]
 component = "Ex"
 type = "current"
 position = [0.31, 0.27, 0.19]
-profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
+{profile}
 [[source]]
 component = "Ey"
 type = "current"
 position = [0.63, 0.21, 0.41]
-profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
+{profile}
 [[source]]
 component = "Ez"
 type = "current"
 position = [0.22, 0.58, 0.33]
-profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
+{profile}
 {probes}
+{objects}
 "#,
+        dt = run.dt.map_or(String::new(), |dt| format!("dt = {dt:e}")),
+        objects = run.objects,
         a = SIDES[0],
         b = SIDES[1],
         d = SIDES[2],
-        probes = ["Ex", "Ey", "Ez", "Hx", "Hy", "Hz"]
+        probes = ["Ex", "Ey", "Ez", "Hx", "Hy", "Hz"][..if run.electric_only { 3 } else { 6 }]
             .iter()
             .map(|c| format!("[[probe]]\ncomponent = \"{c}\"\nposition = [0.71, 0.47, 0.23]\n"))
             .collect::<String>()
@@ -86,9 +149,9 @@ profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
     let scene = parse_scene(&scene, "<cavity>", Path::new(".")).expect("scene parses");
     let mut sim = Simulation::new(scene).expect("cavity builds");
     let dt = sim.stepper.dt();
-    let source_off = 40e-9;
+    let source_off = 40e-9 * slow;
     let quiet = (source_off / dt).ceil() as usize;
-    let samples = (record / (dt * every as f64)).ceil() as usize;
+    let samples = (run.record * slow / (dt * every as f64)).ceil() as usize;
     let mut y = Vec::with_capacity(samples);
     for n in 0..quiet + samples * every {
         sim.stepper.step().expect("stable cavity");
@@ -118,28 +181,27 @@ profile = {{ kind = "modulated_gaussian", frequency = 3.0e8, width = 4e-9 }}
 fn lowest_five(dx: f64) -> Vec<(f64, f64, f64)> {
     let (y, ts, dt) = cavity_record(dx, 4, 100e-9);
     let modes = resonances(&y, ts, 60, 1e-10).expect("modes");
-    let top = modes.iter().map(|m| m.amplitude).fold(0.0, f64::max);
     LOWEST
         .iter()
         .map(|&m| {
             let fa = analytic(m);
-            let found = modes
-                .iter()
-                .filter(|r| r.amplitude > 1e-4 * top)
-                .min_by(|p, q| {
-                    (p.frequency - fa)
-                        .abs()
-                        .total_cmp(&(q.frequency - fa).abs())
-                })
-                .expect("a mode");
+            let found = nearest_mode(&modes, fa);
             let fy = yee(m, dx, dt);
-            (
-                found.frequency,
-                (found.frequency - fa) / fa,
-                (found.frequency - fy) / fy,
-            )
+            (found, (found - fa) / fa, (found - fy) / fy)
         })
         .collect()
+}
+
+/// The frequency of the mode nearest to `f` among those of `modes` with at least 1e-4
+/// of the largest amplitude.
+fn nearest_mode(modes: &[sph_op::analysis::Resonance], f: f64) -> f64 {
+    let top = modes.iter().map(|m| m.amplitude).fold(0.0, f64::max);
+    modes
+        .iter()
+        .filter(|r| r.amplitude > 1e-4 * top)
+        .min_by(|p, q| (p.frequency - f).abs().total_cmp(&(q.frequency - f).abs()))
+        .expect("a mode")
+        .frequency
 }
 
 #[test]
@@ -174,6 +236,190 @@ fn pec_cavity_resonances_match_the_yee_cavity_and_converge_at_second_order() {
             LOWEST[k],
             f.1
         );
+    }
+}
+
+/// The lowest resonances of the `SIDES` cavity at Δx = 0.05 m with `objects` in it,
+/// stepped at `slow` × a fixed dt (and the sources `slow` times slower), from the E
+/// probes: the frequencies nearest to the discrete Yee ones of [`LOWEST`] divided by
+/// `slow`.
+fn lowest_five_filled(objects: &str, slow: f64) -> Vec<f64> {
+    let dx = 0.05;
+    // Below dt_max of the Yee box, which is at least Δx/(c√3).
+    let dt = 0.95 * dx / (C0 * 3f64.sqrt());
+    let (y, ts, _) = cavity_record_with(&CavityRun {
+        dx,
+        objects,
+        slow,
+        dt: Some(slow * dt),
+        electric_only: true,
+        ..CavityRun::default()
+    });
+    let modes = resonances(&y, ts, 60, 1e-10).expect("modes");
+    LOWEST
+        .iter()
+        .map(|&m| nearest_mode(&modes, yee(m, dx, dt) / slow))
+        .collect()
+}
+
+/// A cavity filled with ε_r (μ_r) rings at the vacuum frequencies over n = √(ε_r μ_r),
+/// exactly on the discrete level: with the box `box` larger than the domain every
+/// cell is uniform, C_EH ← C_EH/ε_r, C_HE ← C_HE/μ_r, and with dt' = n dt and the
+/// sources n times slower, E' = a E and H' = (a n/μ_r) H solve the filled leapfrog
+/// sample by sample (the amplification factors per step are the vacuum ones), so the
+/// E probe record is the vacuum one times a constant and every frequency is the vacuum
+/// one over n up to rounding. (With the same dt it would be `sin(π f' dt) =
+/// sin(π f dt)/n` instead, not f/n.)
+#[test]
+fn a_uniformly_filled_cavity_rings_at_the_vacuum_frequencies_over_the_index() {
+    let vacuum = lowest_five_filled("", 1.0);
+    for (eps, mu) in [(4.0f64, 1.0f64), (1.0, 2.25)] {
+        let n = (eps * mu).sqrt();
+        let objects = format!(
+            "[[object]]\nshape = \"box\"\ncenter = [0.5, 0.4, 0.3]\nsize = [2.0, 2.0, 2.0]\n\
+             eps_r = {eps:?}\nmu_r = {mu:?}\n"
+        );
+        let filled = lowest_five_filled(&objects, n);
+        for (k, (f, v)) in filled.iter().zip(&vacuum).enumerate() {
+            let rel = (f * n - v) / v;
+            println!(
+                "filled ε_r = {eps}, μ_r = {mu}: mode {:?} f = {f:.9e} Hz, n f / f_vacuum − 1 = \
+                 {rel:+.2e}",
+                LOWEST[k]
+            );
+            assert!(rel.abs() < 1e-12, "mode {:?}: {rel:e}", LOWEST[k]);
+        }
+    }
+}
+
+/// Relative permittivity and thickness (m, along x from the x = 0 wall) of the slab in
+/// the `SIDES` cavity of [`slab_loaded_cavity_converges_to_the_exact_lse_lsm_modes`].
+const SLAB: (f64, f64) = (4.0, 0.4);
+
+/// `cos(βL)` and `sin(βL)/β` as functions of β² (cosh, sinh/α for β² = −α² < 0: the
+/// field is evanescent in that layer).
+fn cos_sinc(beta2: f64, len: f64) -> (f64, f64) {
+    if beta2 > 0.0 {
+        let b = beta2.sqrt();
+        ((b * len).cos(), (b * len).sin() / b)
+    } else if beta2 < 0.0 {
+        let a = (-beta2).sqrt();
+        ((a * len).cosh(), (a * len).sinh() / a)
+    } else {
+        (1.0, len)
+    }
+}
+
+/// Characteristic function of the modes of the PEC box `SIDES` with the slab ε_r over
+/// 0 ≤ x ≤ t (vacuum over t ≤ x ≤ a), for the transverse wavenumber
+/// k_c² = (nπ/b)² + (pπ/d)² and β_1² = ε_r k0² − k_c², β_2² = k0² − k_c². By the
+/// transverse resonance along x (Harrington, *Time-Harmonic Electromagnetic Fields*,
+/// §4.7; Collin, *Field Theory of Guided Waves*, §6.4), two shorted line sections meet
+/// at x = t: `Z_1 tan(β_1 t) + Z_2 tan(β_2 (a − t)) = 0` with Z = ωμ/β for the modes
+/// TE to x (LSE, Ex = 0; (n, p) ≠ (0, 0)) and Z = β/(ωε) for TM to x (LSM, Hx = 0;
+/// n, p ≥ 1). Multiplied by cos·cos so that it has no poles:
+/// ```text
+/// LSE: S_1 C_2 + C_1 S_2 = 0,   LSM: (β_1²/ε_r) S_1 C_2 + β_2² C_1 S_2 = 0,
+/// ```
+/// C_i = cos(β_i L_i), S_i = sin(β_i L_i)/β_i (L_1 = t, L_2 = a − t). At ε_r = 1 these
+/// are sin(βa)/β and β sin(βa): the empty box.
+fn slab_characteristic(lsm: bool, k0: f64, kc2: f64) -> f64 {
+    let (eps, t) = SLAB;
+    let (b1, b2) = (eps * k0 * k0 - kc2, k0 * k0 - kc2);
+    let (c1, s1) = cos_sinc(b1, t);
+    let (c2, s2) = cos_sinc(b2, SIDES[0] - t);
+    if lsm {
+        b1 / eps * s1 * c2 + b2 * c1 * s2
+    } else {
+        s1 * c2 + c1 * s2
+    }
+}
+
+/// The exact resonances (Hz) below `f_max` of the slab-loaded cavity, ascending: the
+/// roots of [`slab_characteristic`] in k0 for n, p ≤ 3, bracketed on a grid of 20 000
+/// points and bisected to machine precision.
+fn slab_modes(f_max: f64) -> Vec<f64> {
+    let k_max = 2.0 * PI * f_max / C0;
+    let mut found = Vec::new();
+    for n in 0..=3usize {
+        for p in 0..=3usize {
+            let kc2 = (n as f64 * PI / SIDES[1]).powi(2) + (p as f64 * PI / SIDES[2]).powi(2);
+            for lsm in [false, true] {
+                // LSE needs (n, p) ≠ (0, 0), LSM n, p ≥ 1.
+                let exists = if lsm { n > 0 && p > 0 } else { n + p > 0 };
+                if !exists {
+                    continue;
+                }
+                let g = |k: f64| slab_characteristic(lsm, k, kc2);
+                let grid = 20_000;
+                let k_at = |i: usize| k_max * (i as f64 + 0.5) / grid as f64;
+                for i in 0..grid - 1 {
+                    let (mut lo, mut hi) = (k_at(i), k_at(i + 1));
+                    if g(lo) * g(hi) > 0.0 {
+                        continue;
+                    }
+                    for _ in 0..200 {
+                        let mid = 0.5 * (lo + hi);
+                        if mid <= lo || mid >= hi {
+                            break;
+                        }
+                        if g(lo) * g(mid) <= 0.0 {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    found.push(0.5 * (lo + hi) * C0 / (2.0 * PI));
+                }
+            }
+        }
+    }
+    found.sort_by(f64::total_cmp);
+    found
+}
+
+/// The cavity of [`SIDES`] with a dielectric slab (ε_r = 4, 0 ≤ x ≤ 0.4 m, the whole
+/// cross-section; a `box` reaching past the walls) against the exact LSE/LSM
+/// resonances of [`slab_modes`]: the interface x = 0.4 m lies on the Ey, Ez (and Hx)
+/// layer of both lattices, whose cells it halves (they get the arithmetic mean
+/// ⟨ε⟩ = 2.5: E tangential), while the Ex cells lie on one side. The five lowest
+/// modes converge to the exact ones at second order (measured 1.99–2.02; errors at
+/// Δx = 0.04 m from −5.1e-4 to −2.19e-3).
+#[test]
+fn slab_loaded_cavity_converges_to_the_exact_lse_lsm_modes() {
+    let exact = slab_modes(2.5e8);
+    assert!(exact.len() >= 5, "{exact:?}");
+    let objects = format!(
+        "[[object]]\nshape = \"box\"\ncenter = [{cx}, 0.4, 0.3]\nsize = [{sx}, 2.0, 2.0]\n\
+         eps_r = {eps:?}\n",
+        eps = SLAB.0,
+        cx = (SLAB.1 - 1.0) / 2.0,
+        sx = SLAB.1 + 1.0
+    );
+    let errors = |dx: f64| -> Vec<f64> {
+        let (y, ts, _) = cavity_record_with(&CavityRun {
+            dx,
+            objects: &objects,
+            frequency: 2.0e8,
+            ..CavityRun::default()
+        });
+        let modes = resonances(&y, ts, 60, 1e-10).expect("modes");
+        exact[..5]
+            .iter()
+            .map(|&f| (nearest_mode(&modes, f) - f) / f)
+            .collect()
+    };
+    let (h_coarse, h_fine) = (0.05, 0.04);
+    let (coarse, fine) = (errors(h_coarse), errors(h_fine));
+    for k in 0..5 {
+        let order = (coarse[k].abs() / fine[k].abs()).ln() / (h_coarse / h_fine).ln();
+        println!(
+            "slab-loaded cavity mode {k}: exact {:.6e} Hz; rel. error Δx = 0.05: {:+.3e}, \
+             Δx = 0.04: {:+.3e} (order {order:.2})",
+            exact[k], coarse[k], fine[k]
+        );
+        assert!(fine[k].abs() < 3e-3, "mode {k}: {:+e}", fine[k]);
+        assert!(order > 1.8, "mode {k}: order {order}");
     }
 }
 
@@ -228,11 +474,60 @@ fn two_d_keys_on_a_3d_scene_are_refused() {
          profile = { kind = \"ricker\", frequency = 3e8 }\n[reference]\nkind = \"line_current\"",
     ));
     assert_names(&e, "reference.kind", "2-D scene");
-    let e = error_of(&scene_3d(
-        "",
-        "[[object]]\nshape = \"circle\"\ncenter = [0.5, 0.5]\nradius = 0.2\neps_r = 2.0",
-    ));
-    assert_names(&e, "object[0]", "not available in 3-D");
+}
+
+/// The plane shapes on a 3-D scene: refused naming `object[k].shape`, with the 3-D
+/// shape to use.
+#[test]
+fn plane_shapes_on_a_3d_scene_are_refused() {
+    for (shape, keys, instead) in [
+        ("circle", "center = [0.5, 0.5]\nradius = 0.2", "sphere"),
+        ("rectangle", "center = [0.5, 0.5]\nsize = [0.2, 0.2]", "box"),
+        (
+            "polygon",
+            "vertices = [[0.1, 0.1], [0.5, 0.1], [0.3, 0.4]]",
+            "box",
+        ),
+    ] {
+        let e = error_of(&scene_3d(
+            "",
+            &format!(
+                "[[object]]\nshape = \"box\"\ncenter = [0.5, 0.5, 0.5]\nsize = [0.2, 0.2, 0.2]\n\
+                 [[object]]\nshape = \"{shape}\"\n{keys}\neps_r = 2.0"
+            ),
+        ));
+        assert_names(
+            &e,
+            "object[1].shape",
+            "is a 2-D shape and this is a 3-D scene",
+        );
+        assert!(e.to_string().contains(instead), "{e}");
+    }
+}
+
+/// The 3-D shapes on a 2-D (and a 1-D) scene: refused naming `object[k].shape`, with
+/// the plane shape to use.
+#[test]
+fn solid_shapes_on_a_2d_scene_are_refused() {
+    for (pol, size) in [("tmz", "[1.0, 1.0]"), ("1d", "[1.0]")] {
+        for (shape, keys, instead) in [
+            ("sphere", "center = [0.5, 0.5, 0.5]\nradius = 0.2", "circle"),
+            (
+                "box",
+                "center = [0.5, 0.5, 0.5]\nsize = [0.2, 0.2, 0.2]",
+                "rectangle",
+            ),
+        ] {
+            let e = error_of(&format!(
+                "name = \"bad\"\n[domain]\npolarization = \"{pol}\"\nsize = {size}\n\
+                 dx = 0.1\n[time]\nsteps = 2\n[[object]]\nshape = \"{shape}\"\n{keys}\n\
+                 eps_r = 2.0"
+            ));
+            assert_names(&e, "object[0].shape", "is a 3-D shape and this is a");
+            let instead = if pol == "1d" { "rectangle" } else { instead };
+            assert!(e.to_string().contains(instead), "{e}");
+        }
+    }
 }
 
 #[test]
@@ -586,4 +881,133 @@ profile = { kind = "ricker", frequency = 6e8 }
     let summary = sim.run(&Default::default()).expect("runs");
     let drift = summary.energy_drift.expect("source-free steps");
     assert!(drift.abs() < 1e-12, "energy drift {drift:e}");
+}
+
+/// The committed 3-D object scene loads, with its sphere.
+#[test]
+fn committed_sphere_scene_loads() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes/sphere_3d_dielectric.toml");
+    let scene = sph_op::scene::load_scene(&path).expect("scene loads");
+    let shapes = sph_op::scene::object_shapes(&scene).expect("shapes");
+    assert!(matches!(
+        shapes[..],
+        [sph_op::geometry::Shape::Sphere { .. }]
+    ));
+}
+
+/// A 3-D Yee lattice of 6³ cells of 0.1 m with the E and H blocks in storage order.
+fn lattice_3d() -> (Arrangement, Vec<ComponentBlock>, Vec<ComponentBlock>) {
+    let pol = Polarization::ThreeD;
+    let arr = Arrangement::lattice(Layout::Yee, pol, &[6, 6, 6], 0.1, &[0.0; 3]).expect("lattice");
+    let blocks = |cs: &[Component]| {
+        let mut offset = 0;
+        cs.iter()
+            .map(|&component| {
+                let set = arr.set_of(component);
+                let len = arr.sets[set].len();
+                let b = ComponentBlock {
+                    component,
+                    set,
+                    offset,
+                    len,
+                };
+                offset += len;
+                b
+            })
+            .collect::<Vec<_>>()
+    };
+    let (e, h) = (blocks(pol.e_components()), blocks(pol.h_components()));
+    (arr, e, h)
+}
+
+/// Subpixel averaging in 3-D, per component axis: a cube cut by a plane ⊥ axis a at
+/// 3/8 of its side (ε_r or μ_r = 4 below the plane) gives the component along a the
+/// harmonic mean 1/(3/8 · 1/4 + 5/8) and the two others the arithmetic mean
+/// 3/8 · 4 + 5/8, to rounding (the 8 sub-samples per axis resolve the cut exactly).
+#[test]
+fn subpixel_average_of_a_cut_cube_is_exact_per_axis() {
+    let dx = 0.1;
+    let (arr, e, h) = lattice_3d();
+    let mean = 3.0 / 8.0 * 4.0 + 5.0 / 8.0;
+    let harmonic = 1.0 / (3.0 / 8.0 / 4.0 + 5.0 / 8.0);
+    for normal_axis in 0..3 {
+        for (blocks, key) in [(&e, "eps_r"), (&h, "mu_r")] {
+            for b in blocks.iter() {
+                let set = &arr.sets[b.set];
+                let i = set.nearest([0.3, 0.3, 0.3]).expect("particle");
+                let mut point = set.position(i);
+                point[normal_axis] += -dx / 2.0 + 3.0 * dx / 8.0;
+                let mut normal = [0.0; 3];
+                normal[normal_axis] = 1.0;
+                let half: ObjectSpec = toml::from_str(&format!(
+                    "shape = \"halfspace\"\npoint = {point:?}\nnormal = {normal:?}\n{key} = 4.0"
+                ))
+                .expect("object table");
+                let m = MaterialMap::sample(&[half], 1.0, 1.0, &arr, &e, &h, true);
+                let got = if key == "eps_r" {
+                    m.eps_r[b.offset + i]
+                } else {
+                    m.mu_r[b.offset + i]
+                };
+                let want = if b.component.axis() == normal_axis {
+                    harmonic
+                } else {
+                    mean
+                };
+                assert!(
+                    (got - want).abs() <= 1e-15 * want,
+                    "{} with the plane ⊥ axis {normal_axis}: {got} vs {want}",
+                    b.component.name()
+                );
+            }
+        }
+    }
+}
+
+/// A PEC `box` in a 3-D scene: exactly the E entries whose particle lies inside it
+/// are PEC, their C_EH rows and C_HE columns are zero; a source inside a PEC sphere is
+/// refused naming its key.
+#[test]
+fn pec_solids_in_3d_are_staircased_and_hold_no_source() {
+    let text = scene_3d(
+        "",
+        "[[object]]\nshape = \"box\"\ncenter = [0.5, 0.5, 0.5]\nsize = [0.32, 0.32, 0.32]\npec = true",
+    );
+    let scene = parse_scene(&text, "<pec box>", Path::new(".")).expect("scene");
+    let m = Model::build(&scene).expect("model");
+    let map = m.materials.as_ref().expect("materials");
+    let ops = &m.operators;
+    let mut offset = 0;
+    let mut pec_count = 0;
+    for &c in Polarization::ThreeD.e_components() {
+        let set = m.arrangement.set(c);
+        for i in 0..set.len() {
+            let p = set.position(i);
+            let inside = p.iter().all(|x| (0.34..=0.66).contains(x));
+            let entry = offset + i;
+            assert_eq!(map.pec[entry], inside, "{} at {p:?}", c.name());
+            if inside {
+                pec_count += 1;
+                let row = ops.c_eh.outer_view(entry).expect("row");
+                assert!(
+                    row.data().iter().all(|&v| v == 0.0),
+                    "C_EH row of a PEC entry"
+                );
+            }
+        }
+        offset += set.len();
+    }
+    assert!(pec_count > 0, "no PEC entry");
+    for (v, (_, j)) in ops.c_he.iter() {
+        if map.pec[j as usize] {
+            assert_eq!(*v, 0.0, "C_HE column of a PEC entry");
+        }
+    }
+    let e = error_of(&scene_3d(
+        "",
+        "[[source]]\ncomponent = \"Ez\"\ntype = \"current\"\nposition = [0.8, 0.5, 0.5]\n\
+         profile = { kind = \"ricker\", frequency = 3e8 }\n\
+         [[object]]\nshape = \"sphere\"\ncenter = [0.5, 0.5, 0.5]\nradius = 0.35\npec = true",
+    ));
+    assert_names(&e, "source[0].position", "PEC object object[0]");
 }

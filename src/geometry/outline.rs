@@ -35,12 +35,15 @@ pub fn outline(shape: &Shape, lo: [f64; 2], hi: [f64; 2]) -> Vec<Vec<[f64; 2]>> 
             closed(vec![a, [b[0], a[1]], b, [a[0], b[1]]])
         }
         Shape::Polygon { vertices } => closed(vertices.clone()),
+        // Solids have no outline in the plane.
+        Shape::Sphere { .. } | Shape::Cuboid { .. } => return Vec::new(),
         Shape::HalfSpace { point, normal } => {
             // The boundary line, long enough to cross the whole box.
             let reach = (hi[0] - lo[0]).abs()
                 + (hi[1] - lo[1]).abs()
                 + (point[0] - lo[0]).abs()
                 + (point[1] - lo[1]).abs();
+            // A plane half-space (normal[2] = 0): its boundary line.
             let d = [-normal[1], normal[0]];
             vec![
                 [point[0] - reach * d[0], point[1] - reach * d[1]],
@@ -121,13 +124,13 @@ mod tests {
         assert_eq!(p.len(), CIRCLE_SEGMENTS + 1);
         assert_eq!(p.first(), p.last());
         for q in p {
-            assert!((c.signed_distance(*q)).abs() < 1e-12);
+            assert!((c.signed_distance([q[0], q[1], 0.0])).abs() < 1e-12);
         }
     }
 
     #[test]
     fn a_half_plane_is_its_boundary_line_across_the_box() {
-        let h = Shape::half_space([1.0, 0.0], [1.0, 0.0]);
+        let h = Shape::half_space([1.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
         let paths = outline(&h, [0.0, 0.0], [4.0, 2.0]);
         assert_eq!(paths.len(), 1);
         let (a, b) = (paths[0][0], paths[0][1]);

@@ -14,12 +14,19 @@
 //! `1/ε_aa = n_a² ⟨1/ε⟩ + (1 − n_a²)/⟨ε⟩`; the off-diagonal terms `n_a n_b (⟨1/ε⟩ −
 //! 1/⟨ε⟩)` would couple components that live on different particles and are dropped.
 //! μ is averaged the same way for the H components.
+//!
+//! The same formula serves every dimension, per axis of the component: in 3-D a cell
+//! is a cube and n̂ has three components, so Ex, Ey, Ez (Hx, Hy, Hz) each take
+//! `n_a²` of the harmonic mean ⟨1/ε⟩⁻¹ and `1 − n_a²` of the arithmetic mean ⟨ε⟩ (an
+//! interface ⊥ z: Ex, Ey arithmetic, Ez harmonic); in 2-D the out-of-plane Ez (Hz) is
+//! parallel to every interface and takes ⟨ε⟩; in 1-D both components do.
 
 use super::region::{Material, Region};
+use crate::geometry::Point;
 
-/// Sub-samples per axis of a cell: 8 × 8 midpoints in 2-D, 8 in 1-D, so a plane
-/// interface is resolved to Δx/8 and ⟨ε⟩ is exact when it cuts the cell at a multiple
-/// of 1/8.
+/// Sub-samples per axis of a cell: 8 × 8 × 8 midpoints in 3-D, 8 × 8 in 2-D, 8 in
+/// 1-D, so a plane interface is resolved to Δx/8 and ⟨ε⟩ is exact when it cuts the
+/// cell at a multiple of 1/8.
 pub const SUBPIXEL_SAMPLES: usize = 8;
 
 /// The material statistics of one particle's cell.
@@ -38,7 +45,7 @@ pub struct CellAverage {
     /// ⟨σ_m⟩ (Ω/m).
     pub sigma_m: f64,
     /// Unit normal of the interface through the cell; `None` for a uniform cell.
-    pub normal: Option<[f64; 2]>,
+    pub normal: Option<Point>,
     /// Whether any object owns part of the cell (or the particle position).
     pub touched: bool,
 }
@@ -58,9 +65,9 @@ impl CellAverage {
         }
     }
 
-    /// The averages over the cell of side `h` centred on `p` (`dim` = 1 or 2), each
-    /// sub-sample taking the material of the last region containing it, else
-    /// `background`.
+    /// The averages over the cell of side `h` centred on `p` (`dim` = 1, 2 or 3: an
+    /// interval along x, a square in the plane `z = p[2]`, a cube), each sub-sample
+    /// taking the material of the last region containing it, else `background`.
     ///
     /// PEC regions are left out of the averages (their samples are skipped: their
     /// effect is the staircase E = 0 of [`super::MaterialMap`]); a cell with only PEC
@@ -68,41 +75,55 @@ impl CellAverage {
     /// among those owning a sample of the cell, whose boundary passes nearest to `p`
     /// (so it is the boundary that actually splits the cell, even when the particle
     /// itself lies in a third, enclosing object).
+    ///
+    /// In 3-D a cell that lies wholly inside the last region meeting it (signed
+    /// distance of the centre ≤ −(√3/2) h, so every sub-sample is inside) is uniform
+    /// without sampling: the same result as sampling, at the cost of one distance.
     pub fn over_cell(
         regions: &[Region],
         background: Material,
-        p: [f64; 2],
+        p: Point,
         h: f64,
         dim: usize,
     ) -> CellAverage {
         let half = h / 2.0;
-        let (lo, hi) = if dim == 1 {
-            ([p[0] - half, p[1]], [p[0] + half, p[1]])
-        } else {
-            ([p[0] - half, p[1] - half], [p[0] + half, p[1] + half])
-        };
+        let reach = |a: usize| if a < dim { half } else { 0.0 };
+        let lo: Point = std::array::from_fn(|a| p[a] - reach(a));
+        let hi: Point = std::array::from_fn(|a| p[a] + reach(a));
         let near: Vec<usize> = (0..regions.len())
             .filter(|&k| regions[k].shape.intersects_box(lo, hi))
             .collect();
-        if near.is_empty() {
+        let Some(&last) = near.last() else {
             return CellAverage::uniform(background, false);
+        };
+        if dim == 3 && regions[last].shape.signed_distance(p) <= -(3f64.sqrt() * half) {
+            let m = regions[last].material;
+            return CellAverage::uniform(if m.pec { background } else { m }, true);
         }
         let n = SUBPIXEL_SAMPLES;
         let offsets: Vec<f64> = (0..n)
             .map(|k| h * ((k as f64 + 0.5) / n as f64 - 0.5))
             .collect();
-        let (ny, y_off): (usize, &[f64]) = if dim == 1 { (1, &[0.0]) } else { (n, &offsets) };
-        // Owner of every sample (index into `regions`; None = background).
-        let mut owners: Vec<Option<usize>> = Vec::with_capacity(n * ny);
-        for &dy in &y_off[..ny] {
-            for &dx in &offsets {
-                let q = [p[0] + dx, p[1] + dy];
-                owners.push(
-                    near.iter()
-                        .rev()
-                        .copied()
-                        .find(|&k| regions[k].shape.contains(q)),
-                );
+        let across = |a: usize| -> &[f64] {
+            if a < dim {
+                &offsets
+            } else {
+                &[0.0]
+            }
+        };
+        // Owner of every sample (index into `regions`; None = background), x fastest.
+        let mut owners: Vec<Option<usize>> = Vec::with_capacity(n.pow(dim as u32));
+        for &dz in across(2) {
+            for &dy in across(1) {
+                for &dx in &offsets {
+                    let q = [p[0] + dx, p[1] + dy, p[2] + dz];
+                    owners.push(
+                        near.iter()
+                            .rev()
+                            .copied()
+                            .find(|&k| regions[k].shape.contains(q)),
+                    );
+                }
             }
         }
         let touched = owners.iter().any(Option::is_some);
@@ -146,10 +167,10 @@ impl CellAverage {
         }
     }
 
-    /// The effective diagonal entry for a field component along in-plane axis `axis`
-    /// (`None`: out of plane, or the 1-D transverse component, which is parallel to
-    /// every interface): `1/x_aa = n_a² ⟨1/x⟩ + (1 − n_a²)/⟨x⟩`, or `⟨x⟩` when the
-    /// component is parallel to the interface. `electric` chooses ε or μ.
+    /// The effective diagonal entry for a field component along axis `axis` (0, 1, 2;
+    /// `None`: the 2-D out-of-plane component or the 1-D transverse one, which are
+    /// parallel to every interface): `1/x_aa = n_a² ⟨1/x⟩ + (1 − n_a²)/⟨x⟩`, or `⟨x⟩`
+    /// when the component is parallel to the interface. `electric` chooses ε or μ.
     pub fn effective(&self, electric: bool, axis: Option<usize>) -> f64 {
         let (mean, inv_mean) = if electric {
             (self.eps, self.inv_eps)

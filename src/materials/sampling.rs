@@ -7,13 +7,15 @@ use crate::maxwell::ComponentBlock;
 use crate::particles::{Arrangement, Component, Polarization};
 use crate::scene::ObjectSpec;
 
-/// The in-plane axis of a component, or `None` for a component parallel to every
-/// interface (Ez, Hz in 2-D; Ex, Hy in 1-D, transverse to the slab normal z).
+/// The axis of a component that an interface normal can have a part along, or `None`
+/// for a component parallel to every interface (Ez, Hz in 2-D; Ex, Hy in 1-D,
+/// transverse to the slab normal z). In 3-D every component has its own axis.
 fn in_plane_axis(pol: Polarization, c: Component) -> Option<usize> {
-    if pol == Polarization::OneD {
-        return None;
+    match pol {
+        Polarization::OneD => None,
+        Polarization::ThreeD => Some(c.axis()),
+        _ => Some(c.axis()).filter(|&a| a < 2),
     }
-    Some(c.axis()).filter(|&a| a < 2)
 }
 
 /// Per particle of a set: the cell statistics and the owner of the position.
@@ -28,10 +30,11 @@ impl MaterialMap {
     /// - `subpixel = false`: the material of the last object containing the particle
     ///   position.
     /// - `subpixel = true`: the averages of [`CellAverage::over_cell`] over the
-    ///   particle's cell, a square of side Δx on lattices and `V^{1/d}` for particles
-    ///   read from a file, on a [`super::SUBPIXEL_SAMPLES`]-per-axis sub-grid: a
-    ///   component along in-plane axis a gets `1/ε_aa = n_a² ⟨1/ε⟩ + (1 − n_a²)/⟨ε⟩`
-    ///   (Farjadpour et al., Opt. Lett. 31 (2006) 2972); out-of-plane components (Ez,
+    ///   particle's cell, a square (a cube in 3-D) of side Δx on lattices and
+    ///   `V^{1/d}` for particles read from a file, on a
+    ///   [`super::SUBPIXEL_SAMPLES`]-per-axis sub-grid: a component along axis a gets
+    ///   `1/ε_aa = n_a² ⟨1/ε⟩ + (1 − n_a²)/⟨ε⟩` (Farjadpour et al., Opt. Lett. 31
+    ///   (2006) 2972; in 3-D for all three axes); the 2-D out-of-plane components (Ez,
     ///   Hz) and the 1-D Ex, Hy are parallel to every interface and get `⟨ε⟩`, `⟨μ⟩`.
     ///   σ and σ_m are arithmetic means.
     /// - PEC (both modes, staircase): an E entry is PEC when the last object containing
@@ -71,8 +74,8 @@ impl MaterialMap {
             let s = &arr.sets[set];
             let v: SetStats = (0..s.len())
                 .map(|i| {
-                    let x = s.position(i);
-                    let p = [x[0], if dim == 1 { 0.0 } else { x[1] }];
+                    // Padded with zeros: [x, 0, 0] in 1-D, [x, y, 0] in 2-D.
+                    let p = s.position(i);
                     let owner = regions.iter().rposition(|r| r.shape.contains(p));
                     let cell = if subpixel {
                         let h = if arr.layout.is_some() {

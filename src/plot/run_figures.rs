@@ -3,7 +3,8 @@
 //!
 //! A component is drawn as `sph-op plot` draws its last snapshot
 //! ([`super::snapshot_figure`]): a map with a colour bar for a 2-D run (with the
-//! outlines of the scene's `[[object]]`s) or for the `output.slice` of a 3-D run, a
+//! outlines of the scene's `[[object]]`s) or for the `output.slice` of a 3-D run (with
+//! the outlines of the objects' sections by the slice plane), a
 //! line plot for a 1-D run (the objects' faces as vertical markers) or for a 2-D slice.
 //! A 3-D run without a slice is drawn on the mid plane of its domain (z = centre, the
 //! particles within Δx/2 of it, as MEEP's `plot2D` draws the cell's centre plane). The
@@ -15,7 +16,7 @@ use super::series::Series;
 use super::snapshot_figure::{snapshot_figure, SnapshotFigure};
 use super::LinePlot;
 use crate::error::{Error, Result};
-use crate::geometry::{outline, Shape};
+use crate::geometry::{outline, section, Shape};
 use crate::simulation::{read_probe_traces, Simulation, PLOTS_FOLDER};
 use rayon::prelude::*;
 use std::path::Path;
@@ -43,6 +44,12 @@ pub fn write_run_figures(sim: &Simulation, run_dir: &Path) -> Result<Vec<String>
         .collect();
     let shapes = crate::scene::object_shapes(scene)?;
     let (lo, hi) = scene.bounds();
+    // The plane a 3-D run is drawn on: its output.slice, else z = centre.
+    let plane = match &scene.output.slice {
+        Some(s) => Some((crate::scene::slice_axis(scene, s)?, s.position)),
+        None if dim == 3 => Some((2, 0.5 * (lo[2] + hi[2]))),
+        None => None,
+    };
     let step = sim.stepper.steps();
     // One picture per component, drawn in parallel (each is independent).
     let drawn: Vec<Option<String>> = sim
@@ -83,6 +90,22 @@ pub fn write_run_figures(sim: &Simulation, run_dir: &Path) -> Result<Vec<String>
                     let paths = shapes
                         .iter()
                         .flat_map(|s| outline(s, [lo[0], lo[1]], [hi[0], hi[1]]))
+                        .map(|p| p.into_iter().map(|q| (q[0], q[1])).collect())
+                        .collect();
+                    SnapshotFigure::Map(m.outlines(paths))
+                }
+                SnapshotFigure::Map(m) if dim == 3 && !shapes.is_empty() => {
+                    let (axis, position) = plane.expect("3-D runs are drawn on a plane");
+                    // The map's axes: the other two, ascending (as `section` gives them).
+                    let (u, v) = match axis {
+                        0 => (1, 2),
+                        1 => (0, 2),
+                        _ => (0, 1),
+                    };
+                    let paths = shapes
+                        .iter()
+                        .filter_map(|s| section(s, axis, position))
+                        .flat_map(|s| outline(&s, [lo[u], lo[v]], [hi[u], hi[v]]))
                         .map(|p| p.into_iter().map(|q| (q[0], q[1])).collect())
                         .collect();
                     SnapshotFigure::Map(m.outlines(paths))

@@ -15,8 +15,11 @@
 //! ```
 //! Shapes and their keys: `circle` {center, radius}, `rectangle` {center, size}
 //! (axis-aligned; in 1-D an interval, i.e. a slab), `polygon` {vertices = [[x, y], …],
-//! at least 3, simple}, `halfspace` {point, normal}. Circles and polygons need a 2-D
-//! scene; `sphere` and `box` are 3-D shapes and refused.
+//! at least 3, simple}, `halfspace` {point, normal}; in 3-D `sphere` {center = [x, y,
+//! z], radius}, `box` {center, size = [a, b, c]} (axis-aligned) and `halfspace`
+//! {point, normal} with three coordinates each. Circles and polygons need a 2-D scene;
+//! circles, rectangles and polygons are refused on 3-D scenes, spheres and boxes on
+//! 1-D and 2-D ones.
 //!
 //! Material keys: `eps_r` (default 1), `mu_r` (1), `sigma` (electric conductivity,
 //! S/m, 0), `sigma_m` (magnetic conductivity, Ω/m, 0), or `pec = true` alone.
@@ -26,7 +29,7 @@
 
 use super::Scene;
 use crate::error::{Error, Result};
-use crate::geometry::{polygon_problem, Shape};
+use crate::geometry::{polygon_problem, Point, Shape};
 use serde::{Deserialize, Serialize};
 
 /// One `[[object]]` table. Which of the shape keys are required depends on `shape`;
@@ -34,15 +37,16 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObjectSpec {
-    /// `"circle"`, `"rectangle"`, `"polygon"` or `"halfspace"`.
+    /// `"circle"`, `"rectangle"`, `"polygon"`, `"halfspace"`, or in 3-D `"sphere"`,
+    /// `"box"`, `"halfspace"`.
     pub shape: String,
-    /// Circle, rectangle: centre (m).
+    /// Circle, rectangle, sphere, box: centre (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub center: Option<Vec<f64>>,
-    /// Circle: radius (m).
+    /// Circle, sphere: radius (m).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub radius: Option<f64>,
-    /// Rectangle: side lengths (m) per axis.
+    /// Rectangle, box: side lengths (m) per axis.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub size: Option<Vec<f64>>,
     /// Polygon: vertices `[[x, y], …]` (m).
@@ -72,12 +76,25 @@ pub struct ObjectSpec {
 }
 
 /// The shape keys each shape takes.
-const SHAPE_KEYS: [(&str, &[&str]); 4] = [
+const SHAPE_KEYS: [(&str, &[&str]); 6] = [
     ("circle", &["center", "radius"]),
     ("rectangle", &["center", "size"]),
     ("polygon", &["vertices"]),
     ("halfspace", &["point", "normal"]),
+    ("sphere", &["center", "radius"]),
+    ("box", &["center", "size"]),
 ];
+
+/// The plane shapes (1-D and 2-D scenes) and the 3-D shape that replaces each on a
+/// 3-D scene.
+const PLANE_SHAPES: [(&str, &str); 3] = [
+    ("circle", "sphere"),
+    ("rectangle", "box"),
+    ("polygon", "box"),
+];
+
+/// The 3-D shapes and the plane shape that replaces each on a 1-D or 2-D scene.
+const SOLID_SHAPES: [(&str, &str); 2] = [("sphere", "circle"), ("box", "rectangle")];
 
 impl ObjectSpec {
     /// ε_r (default 1).
@@ -129,24 +146,43 @@ impl ObjectSpec {
         let allowed = match SHAPE_KEYS.iter().find(|(n, _)| *n == self.shape) {
             Some((_, k)) => *k,
             None => {
-                let reason = match self.shape.as_str() {
-                    "sphere" | "box" => format!(
-                        "`{}` is a 3-D shape; this solver is 1-D or 2-D (use {})",
-                        self.shape,
-                        if self.shape == "sphere" {
-                            "circle"
-                        } else {
-                            "rectangle"
-                        }
+                return Err(err(
+                    "shape",
+                    format!(
+                        "unknown shape `{}` (expected circle, rectangle, polygon or halfspace; \
+                         in 3-D sphere, box or halfspace)",
+                        self.shape.escape_debug()
                     ),
-                    other => format!(
-                        "unknown shape `{}` (expected circle, rectangle, polygon or halfspace)",
-                        other.escape_debug()
-                    ),
-                };
-                return Err(err("shape", reason));
+                ))
             }
         };
+        let name = self.shape.as_str();
+        if let Some((_, solid)) = PLANE_SHAPES.iter().find(|(n, _)| *n == name) {
+            if dim == 3 {
+                return Err(err(
+                    "shape",
+                    format!(
+                        "`{name}` is a 2-D shape and this is a 3-D scene (use {solid}; 3-D \
+                         scenes take sphere, box and halfspace)"
+                    ),
+                ));
+            }
+        }
+        if let Some((_, plane)) = SOLID_SHAPES.iter().find(|(n, _)| *n == name) {
+            if dim != 3 {
+                return Err(err(
+                    "shape",
+                    format!(
+                        "`{name}` is a 3-D shape and this is a {dim}-D scene (use {})",
+                        if dim == 1 {
+                            "rectangle (an interval) or halfspace"
+                        } else {
+                            plane
+                        }
+                    ),
+                ));
+            }
+        }
         for k in self.present_shape_keys() {
             if !allowed.contains(&k) {
                 return Err(err(
@@ -178,7 +214,7 @@ impl ObjectSpec {
                 ),
             )
         };
-        let coords = |field: &str, v: &Option<Vec<f64>>| -> Result<[f64; 2]> {
+        let coords = |field: &str, v: &Option<Vec<f64>>| -> Result<Point> {
             let v = v.as_ref().ok_or_else(|| missing(field))?;
             if v.len() != dim {
                 return Err(err(
@@ -189,7 +225,7 @@ impl ObjectSpec {
             if v.iter().any(|c| !c.is_finite()) {
                 return Err(err(field, "every coordinate must be finite".into()));
             }
-            Ok(if dim == 1 { [v[0], 0.0] } else { [v[0], v[1]] })
+            Ok([0, 1, 2].map(|a| v.get(a).copied().unwrap_or(0.0)))
         };
         let positive = |field: &str, v: f64| -> Result<()> {
             if v.is_finite() && v > 0.0 {
@@ -202,11 +238,29 @@ impl ObjectSpec {
             }
         };
         let shape = match self.shape.as_str() {
-            "circle" => {
+            "circle" | "sphere" => {
                 let center = coords("center", &self.center)?;
                 let radius = self.radius.ok_or_else(|| missing("radius"))?;
                 positive("radius", radius)?;
-                Shape::Circle { center, radius }
+                if dim == 3 {
+                    Shape::Sphere { center, radius }
+                } else {
+                    Shape::Circle {
+                        center: [center[0], center[1]],
+                        radius,
+                    }
+                }
+            }
+            "box" => {
+                let center = coords("center", &self.center)?;
+                let size = coords("size", &self.size)?;
+                for (a, v) in size.iter().enumerate() {
+                    positive(&format!("size[{a}]"), *v)?;
+                }
+                Shape::Cuboid {
+                    lo: [0, 1, 2].map(|a| center[a] - size[a] / 2.0),
+                    hi: [0, 1, 2].map(|a| center[a] + size[a] / 2.0),
+                }
             }
             "rectangle" => {
                 let center = coords("center", &self.center)?;
@@ -230,7 +284,8 @@ impl ObjectSpec {
                 let raw = self.vertices.as_ref().ok_or_else(|| missing("vertices"))?;
                 let mut vertices = Vec::with_capacity(raw.len());
                 for (k, v) in raw.iter().enumerate() {
-                    vertices.push(coords(&format!("vertices[{k}]"), &Some(v.clone()))?);
+                    let q = coords(&format!("vertices[{k}]"), &Some(v.clone()))?;
+                    vertices.push([q[0], q[1]]);
                 }
                 if let Some(problem) = polygon_problem(&vertices) {
                     return Err(err("vertices", problem));
@@ -240,7 +295,7 @@ impl ObjectSpec {
             _ => {
                 let point = coords("point", &self.point)?;
                 let normal = coords("normal", &self.normal)?;
-                if normal == [0.0, 0.0] {
+                if normal == [0.0; 3] {
                     return Err(err(
                         "normal",
                         "is the zero vector: give the direction pointing out of the material"
@@ -310,35 +365,25 @@ pub fn object_shapes(scene: &Scene) -> Result<Vec<Shape>> {
         .collect()
 }
 
-/// `p` (scene coordinates) as a point of the plane.
-fn planar(p: &[f64]) -> [f64; 2] {
-    [
-        p.first().copied().unwrap_or(0.0),
-        p.get(1).copied().unwrap_or(0.0),
-    ]
+/// `p` (scene coordinates, 1 to 3 of them) as a point of space (0 for the missing
+/// axes).
+fn spatial(p: &[f64]) -> Point {
+    [0, 1, 2].map(|a| p.get(a).copied().unwrap_or(0.0))
 }
 
 /// The index of the last object containing `p`, which owns the point.
-pub fn owner_of(shapes: &[Shape], p: [f64; 2]) -> Option<usize> {
+pub fn owner_of(shapes: &[Shape], p: Point) -> Option<usize> {
     shapes.iter().rposition(|s| s.contains(p))
 }
 
 /// Checks every `[[object]]` and that no source or probe sits in a PEC object (one
 /// whose material owns the point; a later non-PEC object over it frees the point).
 pub(super) fn validate_objects(scene: &Scene) -> Result<()> {
-    if scene.dim() == 3 && !scene.objects.is_empty() {
-        return Err(Error::scene(
-            "object[0]",
-            "objects (materials, PEC bodies) are not available in 3-D scenes yet: the shapes \
-             are 1-D and 2-D (circle, rectangle, polygon, halfspace); use the [medium] for a \
-             homogeneous 3-D scene",
-        ));
-    }
     for (i, o) in scene.objects.iter().enumerate() {
         o.check_material(&format!("object[{i}]"))?;
     }
     let shapes = object_shapes(scene)?;
-    let in_pec = |p: &[f64]| owner_of(&shapes, planar(p)).filter(|&k| scene.objects[k].is_pec());
+    let in_pec = |p: &[f64]| owner_of(&shapes, spatial(p)).filter(|&k| scene.objects[k].is_pec());
     for (kind, positions) in [
         (
             "source",
@@ -377,7 +422,7 @@ pub fn scene_warnings(scene: &Scene) -> Vec<String> {
         return Vec::new();
     };
     let (lo, hi) = scene.bounds();
-    let (lo, hi) = (planar(&lo), planar(&hi));
+    let (lo, hi) = (spatial(&lo), spatial(&hi));
     shapes
         .iter()
         .enumerate()
