@@ -358,20 +358,24 @@ fn run_fused(scene: &str, values: &str, fused: bool) -> (Vec<u64>, Vec<u64>, usi
     )
 }
 
-/// The fused leapfrog (both products and the E drives in one tiled pass) gives
-/// bitwise the fields of the plain two-pass step: TMz with a current source, 1-D with
-/// a hard (imposed) source, 3-D in a PEC box, a jittered set with the global
-/// correction, on CSR and stencil storage; and where the step needs E-side PML rows
-/// (the PML scenes) it falls back to the plain step with the same result.
+/// The fused leapfrog (both products and the E-side work between them in one tiled
+/// pass) gives bitwise the fields of the plain two-pass step: TMz with a current
+/// source, 1-D with a hard (imposed) source, 3-D in a PEC box, a jittered set with the
+/// global correction, TEz with a PML, PMC walls and a dielectric, TMz with PMLs on
+/// both axes and a dielectric, and the same with a lossy dielectric (E loss), on CSR
+/// and stencil storage.
 #[test]
 fn fused_step_gives_bitwise_the_plain_step_fields() {
-    for (label, scene, fuses) in [
-        ("tmz", SCENE, true),
-        ("1d hard source", SCENE_1D, true),
-        ("3d pec box", SCENE_3D, true),
-        ("jittered global", SCENE_JITTERED, true),
-        ("tez pml/pmc/material", SCENE_TEZ_PML_WALL_MATERIAL, false),
-        ("tmz pml/material", SCENE_TMZ_PML_MATERIAL, false),
+    let lossy = SCENE_TMZ_PML_MATERIAL.replace("eps_r = 3.0", "eps_r = 3.0\nsigma = 0.02");
+    assert_ne!(lossy, SCENE_TMZ_PML_MATERIAL);
+    for (label, scene) in [
+        ("tmz", SCENE),
+        ("1d hard source", SCENE_1D),
+        ("3d pec box", SCENE_3D),
+        ("jittered global", SCENE_JITTERED),
+        ("tez pml/pmc/material", SCENE_TEZ_PML_WALL_MATERIAL),
+        ("tmz pml/material", SCENE_TMZ_PML_MATERIAL),
+        ("tmz pml/lossy material", &lossy),
     ] {
         for values in ["csr", "stencil"] {
             if label == "jittered global" && values == "stencil" {
@@ -384,11 +388,7 @@ fn fused_step_gives_bitwise_the_plain_step_fields() {
                 "{label}: nothing propagated"
             );
             let (ef, hf, fused_steps) = run_fused(scene, values, true);
-            if fuses {
-                assert!(fused_steps > 0, "{label} {values}: no fused step taken");
-            } else {
-                assert_eq!(fused_steps, 0, "{label} {values}");
-            }
+            assert!(fused_steps > 0, "{label} {values}: no fused step taken");
             assert!(ep == ef, "{label} {values}: E differs");
             assert!(hp == hf, "{label} {values}: H differs");
         }

@@ -189,9 +189,9 @@ pub fn build_cpml(
             medium.eps,
         ) {
             if electric {
-                e.terms.push(t);
+                e.push(t);
             } else {
-                h.terms.push(t);
+                h.push(t);
             }
         }
     }

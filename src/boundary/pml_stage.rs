@@ -28,49 +28,65 @@ pub struct PmlTerm {
     pub b: Vec<f64>,
     /// c per row.
     pub c: Vec<f64>,
-    psi: Vec<f64>,
 }
 
 impl PmlTerm {
-    /// A term with zero auxiliary field.
+    /// A term on `rows` with entries `d` and coefficients `b`, `c` per row.
     pub fn new(rows: Vec<u32>, d: SparseMatrix, b: Vec<f64>, c: Vec<f64>) -> Self {
         assert_eq!(rows.len(), d.rows(), "pml: rows");
         assert_eq!(rows.len(), b.len(), "pml: b");
         assert_eq!(rows.len(), c.len(), "pml: c");
-        let psi = vec![0.0; rows.len()];
-        PmlTerm { rows, d, b, c, psi }
+        PmlTerm { rows, d, b, c }
     }
 
-    /// The auxiliary field ψ per row.
-    pub fn psi(&self) -> &[f64] {
-        &self.psi
-    }
-
-    fn apply(&mut self, source: &[f64], target: &mut [f64]) {
-        let indptr = self.d.indptr();
-        let ptr = indptr.raw_storage();
-        let idx = self.d.indices();
-        let val = self.d.data();
-        for k in 0..self.rows.len() {
-            let mut s = 0.0;
-            for p in ptr[k]..ptr[k + 1] {
-                s += val[p] * source[idx[p] as usize];
-            }
-            let psi = self.b[k] * self.psi[k] + self.c[k] * s;
-            self.psi[k] = psi;
-            target[self.rows[k] as usize] += psi;
+    /// The new ψ of row `k`: `b ψ + c (D source)_k`, with `psi` the old value and
+    /// `source(j)` the entry j of the source vector; the caller adds it to the target
+    /// row `rows[k]`. [`PmlStage::apply`] and the fused step both use it, so their
+    /// arithmetic is the same.
+    #[inline]
+    pub fn advance_row(&self, k: usize, psi: f64, source: impl Fn(usize) -> f64) -> f64 {
+        let ptr = self.d.indptr();
+        let ptr = ptr.raw_storage();
+        let (a, b) = (ptr[k], ptr[k + 1]);
+        let mut s = 0.0;
+        for (&j, &v) in self.d.indices()[a..b].iter().zip(&self.d.data()[a..b]) {
+            s += v * source(j as usize);
         }
+        self.b[k] * psi + self.c[k] * s
     }
 }
 
-/// The PML terms of one field update (E or H).
+/// The PML terms of one field update (E or H) and their auxiliary fields.
 #[derive(Debug, Clone, Default)]
 pub struct PmlStage {
-    /// Terms, applied in order.
-    pub terms: Vec<PmlTerm>,
+    terms: Vec<PmlTerm>,
+    /// ψ per term and row, zero at the start.
+    psi: Vec<Vec<f64>>,
 }
 
 impl PmlStage {
+    /// Appends a term (applied after the earlier ones) with a zero auxiliary field.
+    pub fn push(&mut self, term: PmlTerm) {
+        self.psi.push(vec![0.0; term.rows.len()]);
+        self.terms.push(term);
+    }
+
+    /// The terms, in the order they are applied.
+    pub fn terms(&self) -> &[PmlTerm] {
+        &self.terms
+    }
+
+    /// The auxiliary field ψ of term `t`, per row.
+    pub fn psi(&self, t: usize) -> &[f64] {
+        &self.psi[t]
+    }
+
+    /// The terms and their auxiliary fields to update (the fused step, which advances
+    /// them tile by tile).
+    pub fn split_mut(&mut self) -> (&[PmlTerm], &mut [Vec<f64>]) {
+        (&self.terms, &mut self.psi)
+    }
+
     /// Whether there is nothing to do.
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
@@ -83,8 +99,11 @@ impl PmlStage {
 
     /// `ψ ← b ψ + c (D source)`, `target[row] += ψ` for every term.
     pub fn apply(&mut self, source: &[f64], target: &mut [f64]) {
-        for t in &mut self.terms {
-            t.apply(source, target);
+        for (t, psi) in self.terms.iter().zip(&mut self.psi) {
+            for (k, p) in psi.iter_mut().enumerate() {
+                *p = t.advance_row(k, *p, |j| source[j]);
+                target[t.rows[k] as usize] += *p;
+            }
         }
     }
 }

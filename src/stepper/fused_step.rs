@@ -1,17 +1,23 @@
-//! The two products of a leapfrog step and the E drives in one pass over memory, in
-//! the order of a [`FusedSchedule`].
+//! The two products of a leapfrog step and the E-side work between them in one pass
+//! over memory, in the order of a [`FusedSchedule`].
 //!
-//! Per thread, stage by stage: `E ← E + C_EH H` on the rows of tile k, the E drives
-//! on those rows, then `H ← H + C_HE E` on the H rows of stage k; after the threads
-//! join, the deferred H rows. Every row is summed by the same serial row kernel as
-//! the plain step's products ([`ValueStore::rows_add`]) and every drive entry is
-//! applied after its row's product and before any H row reads it, in the order of
-//! the drives, so the fields are bitwise those of the plain step.
+//! Per thread, stage by stage: `E ← E + C_EH H` on the rows of tile k, then on those
+//! rows the E PML auxiliary fields, the E drives and the E loss, then
+//! `H ← H + C_HE E` on the H rows of stage k; after the threads join, the deferred H
+//! rows. Every row is summed by the same serial row kernel as the plain step's
+//! products ([`ValueStore::rows_add`]), and the per-row work of the PML, the drives
+//! and the loss runs with the same arithmetic, after its row's product and before any
+//! H row reads it, in the plain step's order on that row; the PML terms read H only
+//! at entries of their E row's support, which the schedule counts as read by that
+//! row. So the fields are bitwise those of the plain step.
 
 use super::fused_schedule::{FusedSchedule, RowRange};
+use super::loss::LossRows;
 use super::shared_field::SharedField;
+use super::spmv::Gather;
 use super::state::{Drive, DriveMode};
 use super::ValueStore;
+use crate::boundary::{PmlStage, PmlTerm};
 use crate::operator::SparseMatrix;
 use rayon::prelude::*;
 
@@ -19,27 +25,29 @@ use rayon::prelude::*;
 /// step from (see [`ValueStore::apply`]).
 pub(super) type StoredOperator<'a> = (&'a ValueStore, &'a SparseMatrix);
 
-/// The E drive entries of each tile, in the order the plain step applies them.
+/// Per-row work of the E stage grouped by the tile of its row: pairs `(a, b)` naming
+/// the work (a drive and its entry, a PML term and its row, a lossy row), each tile's
+/// in the order the plain step does them.
 #[derive(Debug, Clone, Default)]
-pub(super) struct TileDrives {
-    /// `(drive index, entry index)` of tile k: `entries[ptr[k] .. ptr[k + 1]]`.
+pub(super) struct TileEntries {
+    /// Pairs of tile k: `entries[ptr[k] .. ptr[k + 1]]`.
     ptr: Vec<usize>,
     entries: Vec<(u32, u32)>,
-    /// Number of drives the grouping was made for.
-    drives: usize,
 }
 
-impl TileDrives {
-    /// Groups the entries of the E drives among `drives` by the tile of their row.
-    pub(super) fn new(schedule: &FusedSchedule, drives: &[Drive]) -> Self {
+impl TileEntries {
+    /// Groups `(E row, a, b)` by the tile of the row; within a tile the pairs keep the
+    /// order of `items`.
+    pub(super) fn new(
+        schedule: &FusedSchedule,
+        items: impl IntoIterator<Item = (usize, u32, u32)>,
+    ) -> Self {
         let tiles = schedule.tiles();
-        let mut tagged: Vec<(usize, u32, u32)> = Vec::new();
-        for (d, drive) in drives.iter().enumerate().filter(|(_, d)| d.on_e) {
-            for (k, &(i, _, _)) in drive.entries.iter().enumerate() {
-                tagged.push((schedule.tile_of(i), d as u32, k as u32));
-            }
-        }
-        // Stable: within a tile, drives in order and each drive's entries in order.
+        let mut tagged: Vec<(usize, u32, u32)> = items
+            .into_iter()
+            .map(|(i, a, b)| (schedule.tile_of(i), a, b))
+            .collect();
+        // Stable: the order of `items` within a tile.
         tagged.sort_by_key(|t| t.0);
         let mut ptr = vec![0usize; tiles + 1];
         for t in &tagged {
@@ -48,21 +56,81 @@ impl TileDrives {
         for k in 0..tiles {
             ptr[k + 1] += ptr[k];
         }
-        TileDrives {
+        TileEntries {
             ptr,
             entries: tagged.into_iter().map(|t| (t.1, t.2)).collect(),
-            drives: drives.len(),
         }
     }
 
-    /// Whether the grouping was made for `drives` drives.
-    pub(super) fn made_for(&self, drives: usize) -> bool {
-        self.drives == drives && !self.ptr.is_empty()
+    /// The E drive entries, drive by drive and each drive's entries in order.
+    pub(super) fn of_drives(schedule: &FusedSchedule, drives: &[Drive]) -> Self {
+        Self::new(
+            schedule,
+            drives
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| d.on_e)
+                .flat_map(|(d, drive)| {
+                    drive
+                        .entries
+                        .iter()
+                        .enumerate()
+                        .map(move |(k, &(i, _, _))| (i, d as u32, k as u32))
+                }),
+        )
+    }
+
+    /// The rows of the E PML terms, term by term and each term's rows in order.
+    pub(super) fn of_pml(schedule: &FusedSchedule, pml: &PmlStage) -> Self {
+        Self::new(
+            schedule,
+            pml.terms().iter().enumerate().flat_map(|(t, term)| {
+                term.rows
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, &i)| (i as usize, t as u32, k as u32))
+            }),
+        )
+    }
+
+    /// The lossy E rows, in order.
+    pub(super) fn of_loss(schedule: &FusedSchedule, loss: Option<&LossRows>) -> Self {
+        let rows = loss.map_or(&[][..], LossRows::rows);
+        Self::new(
+            schedule,
+            rows.iter()
+                .enumerate()
+                .map(|(k, &i)| (i as usize, 0, k as u32)),
+        )
+    }
+
+    /// Whether the grouping was made for a plan (it is empty before).
+    pub(super) fn is_made(&self) -> bool {
+        !self.ptr.is_empty()
     }
 
     fn of_tile(&self, k: usize) -> &[(u32, u32)] {
         &self.entries[self.ptr[k]..self.ptr[k + 1]]
     }
+}
+
+/// The per-row work of the E stage besides the product, by tile.
+#[derive(Debug, Clone, Default)]
+pub(super) struct TileWork {
+    pub drives: TileEntries,
+    pub pml: TileEntries,
+    pub loss: TileEntries,
+    /// Number of drives the drive grouping was made for.
+    pub drive_count: usize,
+}
+
+/// The vectors the threads share during the pass.
+#[derive(Clone, Copy)]
+struct Fields<'f, 'v> {
+    e: SharedField<'f>,
+    h: SharedField<'f>,
+    /// The auxiliary field of each E PML term.
+    psi: &'v [SharedField<'f>],
 }
 
 /// What the fused pass needs besides the fields.
@@ -71,9 +139,13 @@ pub(super) struct FusedPass<'a> {
     pub c_eh: StoredOperator<'a>,
     pub c_he: StoredOperator<'a>,
     pub drives: &'a [Drive],
-    pub tile_drives: &'a TileDrives,
     /// Per drive: `Some(stage time)` if it is an E drive acting in this step.
     pub acting: &'a [Option<f64>],
+    /// The E PML terms (their auxiliary fields are passed to [`FusedPass::run`]).
+    pub pml: &'a [PmlTerm],
+    /// The E loss, its old values saved before the pass.
+    pub loss: Option<&'a LossRows>,
+    pub work: &'a TileWork,
 }
 
 impl FusedPass<'_> {
@@ -83,14 +155,29 @@ impl FusedPass<'_> {
     /// # Panics
     /// If a storage is one [`ValueStore::rows_add`] does not serve, or the shapes do
     /// not match.
-    pub(super) fn run(&self, e: &mut [f64], h: &mut [f64]) -> (f64, f64) {
+    pub(super) fn run(&self, e: &mut [f64], h: &mut [f64], psi: &mut [Vec<f64>]) -> (f64, f64) {
+        assert_eq!(
+            psi.len(),
+            self.pml.len(),
+            "fused step: PML auxiliary fields"
+        );
         let stages = self.schedule.thread_stages();
         let (se, sh) = {
             // SAFETY: the schedule gives each thread disjoint rows to write and lets it
             // read only rows that no other thread writes meanwhile (see
             // `fused_schedule`); the deferred H rows are touched only after the join.
+            // A PML auxiliary entry belongs to one E row, so to one tile.
             let (ef, hf) = unsafe { (SharedField::new(e), SharedField::new(h)) };
-            self.threads(stages, ef, hf)
+            let psi: Vec<SharedField<'_>> = psi
+                .iter_mut()
+                .map(|p| unsafe { SharedField::new(p) })
+                .collect();
+            let fields = Fields {
+                e: ef,
+                h: hf,
+                psi: &psi,
+            };
+            self.threads(stages, &fields)
         };
         let e: &[f64] = e;
         // SAFETY: the deferred ranges are disjoint, and E is only read.
@@ -109,45 +196,60 @@ impl FusedPass<'_> {
     }
 
     /// The stage ranges `bounds[0] .. bounds[last]`, halved with `rayon::join`.
-    fn threads(&self, bounds: &[usize], ef: SharedField<'_>, hf: SharedField<'_>) -> (f64, f64) {
+    fn threads(&self, bounds: &[usize], fields: &Fields<'_, '_>) -> (f64, f64) {
         if bounds.len() == 2 {
-            return self.stages(bounds[0], bounds[1], ef, hf);
+            return self.stages(bounds[0], bounds[1], fields);
         }
         let mid = bounds.len() / 2;
         let (a, b) = rayon::join(
-            || self.threads(&bounds[..=mid], ef, hf),
-            || self.threads(&bounds[mid..], ef, hf),
+            || self.threads(&bounds[..=mid], fields),
+            || self.threads(&bounds[mid..], fields),
         );
         (a.0 + b.0, a.1 + b.1)
     }
 
-    /// Stages `from .. to` on one thread.
-    fn stages(
-        &self,
-        from: usize,
-        to: usize,
-        ef: SharedField<'_>,
-        hf: SharedField<'_>,
-    ) -> (f64, f64) {
+    /// Stages `from .. to` on one thread: per tile, the E product, the E PML, the E
+    /// drives and the E loss (the plain step's order on each row), then the H rows of
+    /// the stage.
+    fn stages(&self, from: usize, to: usize, fields: &Fields<'_, '_>) -> (f64, f64) {
+        let Fields { e: ef, h: hf, psi } = *fields;
         let (mut se, mut sh) = (0.0, 0.0);
         for k in from..to {
             for &(a, b) in self.schedule.e_rows(k) {
                 se += self.update(self.c_eh, &hf, ef, (a, b));
             }
-            for &(d, x) in self.tile_drives.of_tile(k) {
+            // SAFETY (this block): every row touched below is in tile k of this thread
+            // (TileEntries groups by tile), which no other thread reads or writes
+            // during the pass; H is read only at rows the E rows of tile k read, not
+            // yet updated (the schedule).
+            for &(t, x) in self.work.pml.of_tile(k) {
+                let (t, x) = (t as usize, x as usize);
+                let term = &self.pml[t];
+                let psi = &psi[t];
+                let new = term.advance_row(x, psi.at(x), |j| hf.at(j));
+                unsafe {
+                    psi.update(x, |_| new);
+                    ef.update(term.rows[x] as usize, |old| old + new);
+                }
+            }
+            for &(d, x) in self.work.drives.of_tile(k) {
                 let d = d as usize;
                 let Some(t) = self.acting[d] else { continue };
                 let drive = &self.drives[d];
                 let (i, amp, tau) = drive.entries[x as usize];
                 let v = amp * (drive.signal)(t - tau);
-                // SAFETY: row i is in tile k of this thread (TileDrives groups by tile),
-                // which no other thread reads or writes during the pass.
                 unsafe {
                     ef.update(i, |old| match drive.mode {
                         DriveMode::Impose => v,
                         DriveMode::Add => old + v,
                     })
                 };
+            }
+            if let Some(loss) = self.loss {
+                for &(_, x) in self.work.loss.of_tile(k) {
+                    let x = x as usize;
+                    unsafe { ef.update(loss.rows()[x] as usize, |plain| loss.lossy(x, plain)) };
+                }
             }
             for &(a, b) in self.schedule.h_rows(k) {
                 sh += self.update(self.c_he, &ef, hf, (a, b));
@@ -173,7 +275,7 @@ impl FusedPass<'_> {
 }
 
 /// Rows `first ..` of `op` on input `x`, through the storage's serial row kernel.
-fn rows<X: super::spmv::Gather + ?Sized>(
+fn rows<X: Gather + ?Sized>(
     (store, a): StoredOperator<'_>,
     x: &X,
     first: usize,

@@ -67,7 +67,19 @@ impl LossRows {
     pub fn apply(&self, field: &mut [f64]) {
         for (k, &i) in self.rows.iter().enumerate() {
             let f = &mut field[i as usize];
-            *f = self.gain[k] * *f + self.keep[k] * self.saved[k];
+            *f = self.lossy(k, *f);
         }
+    }
+
+    /// The field entry of lossy row `k` (the `k`-th of [`LossRows::rows`]) after the
+    /// semi-implicit loss, from its value `plain` after the plain update.
+    #[inline]
+    pub fn lossy(&self, k: usize, plain: f64) -> f64 {
+        self.gain[k] * plain + self.keep[k] * self.saved[k]
+    }
+
+    /// The lossy rows, ascending.
+    pub fn rows(&self) -> &[u32] {
+        &self.rows
     }
 }

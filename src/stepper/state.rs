@@ -2,7 +2,7 @@
 
 use super::active_set::ActiveSet;
 use super::fused_schedule::FusedSchedule;
-use super::fused_step::{FusedPass, TileDrives};
+use super::fused_step::{FusedPass, TileEntries, TileWork};
 use super::loss::LossRows;
 use super::SpmvKernel;
 use super::{csr_bytes, OperatorStorage, ValueStore};
@@ -120,11 +120,11 @@ fn release_free_heap() {
 /// 5. the non-finite guard: the sums of the updated entries, computed inside the
 ///    products, must be finite.
 ///
-/// When nothing has to happen between stages 1 and 3 but the E drives (no E-side PML
-/// or loss, no energy wanted this step, no active set still tracking), stages 1–3 run
-/// as one fused pass over memory ([`Stepper::set_fused`], [`FusedSchedule`]): tile by
-/// tile, the E rows of a tile, their drives, then the H rows that depend only on
-/// tiles already done, with bitwise the fields of the plain order.
+/// When no energy is wanted for the step and no active set is still tracking, stages
+/// 1–3 run as one fused pass over memory ([`Stepper::set_fused`], [`FusedSchedule`]):
+/// tile by tile, the E rows of a tile with their PML, drives and loss, then the H
+/// rows that depend only on tiles already done, with bitwise the fields of the plain
+/// order.
 ///
 /// No file is touched per step, and nothing is allocated per step except, with an
 /// active set, the growth of its row lists.
@@ -169,7 +169,8 @@ struct FusedState {
     /// `None` before the first fused step; `Some(None)` when the operators are too
     /// small to gain from fusing.
     schedule: Option<Option<FusedSchedule>>,
-    drives: TileDrives,
+    /// The E-side per-row work by tile (drives, PML rows, lossy rows).
+    work: TileWork,
     acting: Vec<Option<f64>>,
     /// Steps taken by the fused pass.
     steps: usize,
@@ -209,11 +210,10 @@ impl Stepper {
     }
 
     /// Turns the fused step on (the default) or off. The fused step does both
-    /// products of a step and the E drives in one pass over memory, tile by tile
-    /// ([`FusedSchedule`]), with bitwise the fields of the plain step. It is taken
-    /// when the step needs nothing between the two products that it does not do
-    /// itself: no energy requested for this step, no PML or loss on E rows, no
-    /// active set still tracking, and CSR or stencil storage.
+    /// products of a step and the E-side work between them (E PML, E drives, E loss)
+    /// in one pass over memory, tile by tile ([`FusedSchedule`]), with bitwise the
+    /// fields of the plain step. It is taken when no energy is requested for this
+    /// step, no active set is still tracking, and the storage is CSR or stencil.
     pub fn set_fused(&mut self, on: bool) {
         self.fused.disabled = !on;
     }
@@ -234,8 +234,6 @@ impl Stepper {
             && !self.fused.disabled
             && self.values.0.has_rows_add()
             && self.values.1.has_rows_add()
-            && self.pml.0.is_empty()
-            && self.loss.0.is_none()
             && self.active.as_ref().is_none_or(|a| a.e.all && a.h.all)
             && !matches!(self.fused.schedule, Some(None))
     }
@@ -245,21 +243,43 @@ impl Stepper {
         if self.fused.schedule.is_none() {
             let (ve, vh) = (&self.values.0, &self.values.1);
             let (ae, ah) = (&self.ops.c_eh, &self.ops.c_he);
+            let pml = &self.pml.0;
             let schedule = FusedSchedule::build(
                 &self.ops.e_blocks,
                 self.h.len(),
                 self.shapes[0].2,
                 4 * rayon::current_num_threads(),
-                |f| ve.for_each_entry(ae, f),
+                |f| {
+                    ve.for_each_entry(ae, &mut *f);
+                    // The E PML terms read H like their E row's product.
+                    for term in pml.terms() {
+                        for (k, row) in term.d.outer_iterator().enumerate() {
+                            for &j in row.indices() {
+                                f(term.rows[k] as usize, j as usize);
+                            }
+                        }
+                    }
+                },
                 |f| vh.for_each_entry(ah, f),
             );
+            self.fused.work = match &schedule {
+                Some(s) => TileWork {
+                    drives: TileEntries::default(),
+                    pml: TileEntries::of_pml(s, &self.pml.0),
+                    loss: TileEntries::of_loss(s, self.loss.0.as_ref()),
+                    drive_count: 0,
+                },
+                None => TileWork::default(),
+            };
             self.fused.schedule = Some(schedule);
         }
         let Some(Some(schedule)) = &self.fused.schedule else {
             return false;
         };
-        if !self.fused.drives.made_for(self.drives.len()) {
-            self.fused.drives = TileDrives::new(schedule, &self.drives);
+        let work = &mut self.fused.work;
+        if !work.drives.is_made() || work.drive_count != self.drives.len() {
+            work.drives = TileEntries::of_drives(schedule, &self.drives);
+            work.drive_count = self.drives.len();
         }
         true
     }
@@ -274,6 +294,9 @@ impl Stepper {
             let t = d.stage_time(n, dt);
             (d.on_e && d.acts(t, n)).then_some(t)
         }));
+        if let Some(l) = &mut self.loss.0 {
+            l.save(&self.e);
+        }
         if let Some(l) = &mut self.loss.1 {
             l.save(&self.h);
         }
@@ -283,15 +306,18 @@ impl Stepper {
             .as_ref()
             .and_then(Option::as_ref)
             .expect("fused plan prepared");
+        let (e_pml, e_psi) = self.pml.0.split_mut();
         let pass = FusedPass {
             schedule,
             c_eh: (&self.values.0, &self.ops.c_eh),
             c_he: (&self.values.1, &self.ops.c_he),
             drives: &self.drives,
-            tile_drives: &self.fused.drives,
             acting: &self.fused.acting,
+            pml: e_pml,
+            loss: self.loss.0.as_ref(),
+            work: &self.fused.work,
         };
-        let (se, sh) = pass.run(&mut self.e, &mut self.h);
+        let (se, sh) = pass.run(&mut self.e, &mut self.h, e_psi);
         self.pml.1.apply(&self.e, &mut self.h);
         for d in self.drives.iter().filter(|d| !d.on_e) {
             d.apply(&mut self.h, d.stage_time(n, dt), n);
@@ -326,6 +352,7 @@ impl Stepper {
     /// [`LossRows`]); the factors must have been made for the stepper's dt.
     pub fn set_loss(&mut self, e: Option<LossRows>, h: Option<LossRows>) {
         self.loss = (e, h);
+        self.fused.schedule = None;
     }
 
     /// Lossy rows `(E, H)`.
@@ -340,6 +367,7 @@ impl Stepper {
     /// coefficients must have been made for the stepper's dt.
     pub fn set_pml(&mut self, e: PmlStage, h: PmlStage) {
         self.pml = (e, h);
+        self.fused.schedule = None;
     }
 
     /// The PML stages `(E, H)`.
