@@ -86,7 +86,123 @@ fn dt_max_is_never_above_the_dense_value_and_within_1e_4() {
         assert_eq!(m.stability.method, "lanczos", "{what}");
         assert!(bounds.lower <= bounds.upper && bounds.upper <= bounds.norm_bound);
         assert_certified(m.stability.dt_max, exact, what);
+        // The compression of K to a patch of a third of the side: its Ritz values are
+        // Rayleigh quotients of K, never above the exact λ_max.
+        let lambda_exact = (2.0 * m.operators.dt / exact).powi(2);
+        let rows = m.operators.e_len().min(m.operators.h_len()) / 3;
+        let (theta, iterations) = sph_op::stepper::patch_lambda_lower(&m.operators, &ew, &hw, rows);
+        println!(
+            "{what}: patch of {rows} rows: θ {theta:.12e} ({:.2e} below λ_max), {iterations} iterations",
+            1.0 - theta / lambda_exact
+        );
+        assert!(theta > 0.0, "{what}: patch θ {theta:e}");
+        assert!(
+            theta <= lambda_exact * (1.0 + 1e-12),
+            "{what}: patch θ {theta:e} above the exact λ_max {lambda_exact:e}"
+        );
     }
+}
+
+/// dt_max of the TMz Yee lattice of `cells`² cells (spacing 1, vacuum) with nearest
+/// neighbours (b = "auto"). The Ez nodes form an N × N grid, N = cells + 1, with Hx,
+/// Hy on the edges between them, and the operators are Yee's central differences:
+/// K on Ez is `(c dt)²` times the Laplacian of the grid graph, whose eigenvalues are
+/// sums of those of the path graph on N nodes, `2 − 2 cos(π k / N)`, k = 0..N − 1
+/// (the free-end second difference). So `λ_max = (c dt)² · 2 (2 + 2 cos(π/N))` and
+/// `dt_max = 2 dt / √λ_max = 1 / (c √2 cos(π / 2N))`. The SPH entries are those
+/// differences to the residual of condition (9) at the automatic b (bisected to 1e-12
+/// in b/Δx; about 1e-11 relative, as `sph-op build` reports), which bounds the
+/// agreement with the assembled operators.
+fn yee_tmz_dt_max(cells: usize) -> f64 {
+    let n = (cells + 1) as f64;
+    1.0 / (sph_op::units::C0 * 2f64.sqrt() * (std::f64::consts::PI / (2.0 * n)).cos())
+}
+
+#[test]
+fn yee_tmz_closed_form_is_the_dense_dt_max() {
+    let b = SmoothingLength::Auto
+        .ratio(KernelKind::Cubic, Layout::Yee, 2)
+        .expect("auto b");
+    for cells in [6, 11] {
+        let m = lattice_model(Polarization::TMz, Layout::Yee, &[cells, cells], b);
+        let (ew, hw) = m.energy_weights();
+        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
+        let dense = spec.summary().dt_max.expect("real spectrum");
+        let closed = yee_tmz_dt_max(cells);
+        println!("TMz {cells}²: dense {dense:.15e}, closed form {closed:.15e}");
+        assert!(
+            (dense - closed).abs() <= 1e-10 * closed,
+            "{cells}²: dense {dense:e}, closed form {closed:e}"
+        );
+    }
+}
+
+/// On a long lattice (TMz 512², 263 169 Ez entries: the patch is tried) the 2¹⁶-entry
+/// patch proves the norm bound: dt_max is taken from the norm bound, the lower bound
+/// lies within 2e-4 below it, and far fewer products of the patch than of the whole
+/// side were needed. dt_max is never above the closed-form exact value, within 1e-4
+/// of it and of the dt_max of the Lanczos enclosure on the whole side.
+#[test]
+fn a_patch_proves_the_norm_bound_on_a_long_lattice() {
+    let b = SmoothingLength::Auto
+        .ratio(KernelKind::Cubic, Layout::Yee, 2)
+        .expect("auto b");
+    let cells = 512;
+    let m = lattice_model(Polarization::TMz, Layout::Yee, &[cells, cells], b);
+    let (ew, hw) = m.energy_weights();
+    assert_eq!(m.operators.e_len(), (cells + 1) * (cells + 1));
+    let bounds = sph_op::stepper::lambda_bounds(&m.operators, &ew, &hw);
+    println!(
+        "TMz {cells}²: lower {:.12e}, upper {:.12e}, gap {:.2e}, {} iterations",
+        bounds.lower,
+        bounds.upper,
+        bounds.relative_gap(),
+        bounds.iterations
+    );
+    assert!(
+        bounds.residual.is_infinite(),
+        "the patch path was not taken"
+    );
+    assert_eq!(bounds.upper.to_bits(), bounds.norm_bound.to_bits());
+    assert!(bounds.lower <= bounds.upper);
+    assert!(
+        bounds.relative_gap() <= 2e-4,
+        "gap {:e}",
+        bounds.relative_gap()
+    );
+    assert!(bounds.iterations < 300);
+    let (theta, iterations) = sph_op::stepper::patch_lambda_lower(&m.operators, &ew, &hw, 1 << 16);
+    assert_eq!(
+        (theta.to_bits(), iterations),
+        (bounds.lower.to_bits(), bounds.iterations)
+    );
+    // dt_max of the model is the one of the norm bound.
+    assert_eq!(
+        m.stability.lambda_max.to_bits(),
+        bounds.norm_bound.to_bits()
+    );
+    assert_eq!(m.stability.iterations, bounds.iterations);
+    assert_certified(m.stability.dt_max, yee_tmz_dt_max(cells), "TMz 512², patch");
+    // The lower bound of the patch is below the exact λ_max.
+    let lambda_exact = (2.0 * m.operators.dt / yee_tmz_dt_max(cells)).powi(2);
+    assert!(
+        theta <= lambda_exact * (1.0 + 1e-12),
+        "patch θ {theta:e} above the exact λ_max {lambda_exact:e}"
+    );
+    // The whole-side enclosure: the same dt_max to 1e-4.
+    let whole = sph_op::stepper::whole_side_lambda_bounds(&m.operators, &ew, &hw);
+    let dt_whole = 2.0 * m.operators.dt / whole.upper.sqrt();
+    println!(
+        "whole side: lower {:.12e}, upper {:.12e}, {} iterations; dt_max {dt_whole:.12e} \
+         vs patch {:.12e}",
+        whole.lower, whole.upper, whole.iterations, m.stability.dt_max
+    );
+    assert_certified(dt_whole, yee_tmz_dt_max(cells), "TMz 512², whole side");
+    assert!(
+        (m.stability.dt_max - dt_whole).abs() <= 1e-4 * dt_whole,
+        "patch dt_max {:e}, whole side {dt_whole:e}",
+        m.stability.dt_max
+    );
 }
 
 #[test]

@@ -71,11 +71,13 @@ impl AssemblyReport {
 /// Each curl term `sign · ∂_a S` of a target component T (see [`e_terms`], [`h_terms`])
 /// contributes the block `sign/ε · G_a(T ← S)` (or `/μ`) with
 /// `G_a[i, j] = V_j ∂W(x_i − x_j, b)/∂x_{i,a}` (see
-/// [`OperatorBuilder`](crate::operator::OperatorBuilder)). The rows are assembled
-/// directly into the final CSR arrays in two parallel passes (count, then fill), so
-/// the peak memory of the assembly is the operators themselves plus per-thread row
-/// buffers. In each row and term, entries with `|v| ≤ drop_tolerance · max|v|` are
-/// dropped (exact zeros always: the self pair and offsets orthogonal to the axis).
+/// [`OperatorBuilder`](crate::operator::OperatorBuilder)). The rows are assembled in
+/// one parallel pass over the neighbour pairs, chunks of rows into their own buffers,
+/// which are then copied (in parallel) into the final CSR arrays: the kernel
+/// gradients are evaluated once per pair, and the peak memory of the assembly is the
+/// operators plus one copy of the entries of the operator being assembled. In each row
+/// and term, entries with `|v| ≤ drop_tolerance · max|v|` are dropped (exact zeros
+/// always: the self pair and offsets orthogonal to the axis).
 ///
 /// Along the periodic axes of the arrangement ([`Arrangement::periodicity`]) the
 /// neighbours are found across the faces and `x_i − x_j` is the minimum-image
@@ -232,6 +234,19 @@ struct Context<'a, K: ?Sized> {
     drop_tolerance: f64,
 }
 
+/// The entries of one chunk of [`CHUNK_ROWS`] rows, in row order.
+#[derive(Default)]
+struct ChunkEntries {
+    /// Entries per row.
+    counts: Vec<usize>,
+    /// Columns.
+    indices: Vec<u32>,
+    /// Values.
+    data: Vec<f64>,
+    /// Neighbour pairs examined (inside the support).
+    pairs: usize,
+}
+
 /// One term of a row block: source set, column offset, axis and factor sign·scale.
 struct RowTerm {
     set: usize,
@@ -275,63 +290,51 @@ impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
         let rows: usize = row_blocks.iter().map(|b| b.len).sum();
         let cols: usize = col_blocks.iter().map(|b| b.len).sum();
         let chunks = rows.div_ceil(CHUNK_ROWS);
-        // Pass 1: entries per row.
+        // One pass over the pairs: every chunk of rows into its own buffers.
         let t0 = Instant::now();
-        let counted: Vec<(Vec<usize>, usize, usize)> = (0..chunks)
+        let assembled: Vec<ChunkEntries> = (0..chunks)
             .into_par_iter()
             .map(|c| {
                 let mut buf = Vec::new();
-                let mut counts = Vec::with_capacity(CHUNK_ROWS);
-                let (mut pairs, mut kept) = (0, 0);
+                let mut out = ChunkEntries::default();
                 for i in c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows) {
-                    pairs += self.row(&plan, i, &mut buf);
-                    counts.push(buf.len());
-                    kept += buf.len();
+                    out.pairs += self.row(&plan, i, &mut buf);
+                    out.counts.push(buf.len());
+                    out.indices.extend(buf.iter().map(|e| e.0));
+                    out.data.extend(buf.iter().map(|e| e.1));
                 }
-                (counts, pairs, kept)
+                out
             })
             .collect();
         let mut indptr = Vec::with_capacity(rows + 1);
         indptr.push(0usize);
-        for (counts, pairs, kept) in &counted {
-            for n in counts {
+        for chunk in &assembled {
+            for n in &chunk.counts {
                 indptr.push(indptr.last().expect("non-empty") + n);
             }
-            stats.pairs += pairs;
-            stats.dropped += pairs - kept;
+            stats.pairs += chunk.pairs;
+            stats.dropped += chunk.pairs - chunk.indices.len();
         }
-        drop(counted);
         let nnz = *indptr.last().expect("non-empty");
         stats.nnz += nnz;
         stats.search_seconds += t0.elapsed().as_secs_f64();
-        // Pass 2: fill the final arrays, each chunk into its own slice.
+        // The chunks' entries into the final arrays, each chunk into its own slice.
         let t1 = Instant::now();
         let mut indices = vec![0u32; nnz];
         let mut data = vec![0.0f64; nnz];
         let mut slices = Vec::with_capacity(chunks);
         let (mut irest, mut drest) = (&mut indices[..], &mut data[..]);
-        for c in 0..chunks {
-            let (a, b) = (
-                indptr[c * CHUNK_ROWS],
-                indptr[((c + 1) * CHUNK_ROWS).min(rows)],
-            );
-            let (ih, it) = std::mem::take(&mut irest).split_at_mut(b - a);
-            let (dh, dtail) = std::mem::take(&mut drest).split_at_mut(b - a);
+        for chunk in assembled {
+            let len = chunk.indices.len();
+            let (ih, it) = std::mem::take(&mut irest).split_at_mut(len);
+            let (dh, dtail) = std::mem::take(&mut drest).split_at_mut(len);
             irest = it;
             drest = dtail;
-            slices.push((c, ih, dh));
+            slices.push((chunk, ih, dh));
         }
-        slices.into_par_iter().for_each(|(c, is, ds)| {
-            let mut buf = Vec::new();
-            let mut k = 0;
-            for i in c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows) {
-                self.row(&plan, i, &mut buf);
-                for &(j, v) in &buf {
-                    is[k] = j;
-                    ds[k] = v;
-                    k += 1;
-                }
-            }
+        slices.into_par_iter().for_each(|(chunk, is, ds)| {
+            is.copy_from_slice(&chunk.indices);
+            ds.copy_from_slice(&chunk.data);
         });
         stats.fill_seconds += t1.elapsed().as_secs_f64();
         SparseMatrix::new((rows, cols), indptr, indices, data)

@@ -2,6 +2,7 @@
 
 mod active_set;
 mod loss;
+mod patch_bound;
 mod spmv;
 mod stability;
 mod state;
@@ -11,7 +12,10 @@ mod value_store;
 pub use active_set::{ActiveRows, ActiveSet};
 pub use loss::LossRows;
 pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
-pub use stability::{lambda_bounds, skew_defect, stable_dt, LambdaBounds, StabilityEstimate};
+pub use stability::{
+    lambda_bounds, patch_lambda_lower, skew_defect, stable_dt, whole_side_lambda_bounds,
+    LambdaBounds, StabilityEstimate,
+};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use stencil::{StencilOperator, LANES, MIN_RUN};
 pub use value_store::{csr_bytes, csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};

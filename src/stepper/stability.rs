@@ -13,11 +13,14 @@
 //! its side, and λ_max is enclosed from both sides ([`lambda_bounds`]): the top Lanczos
 //! Ritz value θ from below, and from above the smaller of an unconditional norm bound
 //! and the residual bound θ + ‖r‖. dt_max is taken from the **upper** bound, so it errs
-//! on the stable side. Otherwise K is not symmetric: its spectral radius is estimated by
+//! on the stable side. On long vectors the lower bound comes first from a patch of the
+//! set ([`patch_lambda_lower`]), at a few percent of the cost of the whole iteration.
+//! Otherwise K is not symmetric: its spectral radius is estimated by
 //! power iteration (a lower estimate of the radius, so that dt_max is not certified),
 //! and complex eigenvalues (which make leapfrog grow for every dt) are not detected by
 //! this estimate.
 
+use super::patch_bound::PatchCompression;
 use super::{SpmvKernel, StencilOperator};
 use crate::maxwell::CurlOperators;
 use crate::operator::SparseMatrix;
@@ -264,12 +267,20 @@ impl<'a> Side<'a> {
     /// *Matrix Analysis*, 2nd ed., Thms. 8.1.18, 8.1.26). It equals the Gershgorin row
     /// bound of K when no products cancel; on a nearest-neighbour (Yee) lattice it is
     /// the unbounded-lattice λ_max, within O(1/N²) of the exact value.
-    fn norm_bound(&self) -> f64 {
+    ///
+    /// Returned with the middle one, in index order, of the entries where the row sum
+    /// is within 1e-9 of the maximum: where the bound is attained, the seed of the
+    /// patch of [`patch_lower_bound`] (on a lattice numbered in cell order, a row near
+    /// the centre).
+    fn norm_bound(&self) -> (f64, usize) {
         let ones = vec![1.0; self.p.cols()];
         let pa = abs_product(self.p, &ones);
-        abs_product(self.q, &pa)
-            .into_par_iter()
-            .reduce(|| 0.0, f64::max)
+        let sums = abs_product(self.q, &pa);
+        let max = sums.par_iter().copied().reduce(|| 0.0, f64::max);
+        let near: Vec<usize> = (0..sums.len())
+            .filter(|&i| sums[i] >= (1.0 - 1e-9) * max)
+            .collect();
+        (max, near.get(near.len() / 2).copied().unwrap_or(0))
     }
 }
 
@@ -321,16 +332,124 @@ fn abs_product(a: &SparseMatrix, x: &[f64]) -> Vec<f64> {
 /// and the gap is at most 2e-4 (dt_max proven within 1e-4: on a large lattice the top
 /// of the spectrum is dense, θ creeps up as O(1/k²) and only the lower bound would
 /// improve), or after 300 iterations.
+///
+/// On sides of 262 144 entries or more, a patch of 65 536 entries around the row where
+/// the norm bound is attained is tried first (`patch_bound`): its top Ritz
+/// value is a Rayleigh quotient of K, hence also a lower bound on λ_max, and once it
+/// is within 2e-4 of the norm bound the result is `lower` = that value, `upper` = the
+/// norm bound (`residual` infinite: not computed), with `iterations` the products of
+/// the patch. Only when the patch cannot prove the norm bound does the whole side
+/// iterate. Either way dt_max comes from a proven upper bound; where the whole side
+/// also stops on the norm bound (large lattices, TMz 1000²) it is bitwise the same.
 pub fn lambda_bounds(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> LambdaBounds {
     let side = Side::smaller(ops, e_weights, h_weights);
-    let norm_bound = side.norm_bound();
+    let (norm_bound, seed) = side.norm_bound();
+    if side.len() >= PATCH_FROM {
+        let patch = PatchCompression::around(side.p, side.q, side.w, seed, PATCH_ROWS);
+        let (theta, iterations) = patch_lower_bound(&patch, norm_bound);
+        if proves_norm_bound(theta, norm_bound) {
+            return LambdaBounds {
+                lower: theta,
+                residual: f64::INFINITY,
+                norm_bound,
+                upper: norm_bound,
+                iterations,
+            };
+        }
+    }
+    whole_side_bounds(&side, norm_bound)
+}
+
+/// [`lambda_bounds`] without the patch: the Lanczos enclosure on the whole smaller
+/// side, whatever its length (the reference the patch path is checked against).
+pub fn whole_side_lambda_bounds(
+    ops: &CurlOperators,
+    e_weights: &[f64],
+    h_weights: &[f64],
+) -> LambdaBounds {
+    let side = Side::smaller(ops, e_weights, h_weights);
+    let (norm_bound, _) = side.norm_bound();
+    whole_side_bounds(&side, norm_bound)
+}
+
+/// The Lanczos enclosure of [`lambda_bounds`] on the whole of `side`.
+fn whole_side_bounds(side: &Side<'_>, norm_bound: f64) -> LambdaBounds {
     let mut apply = side.product();
     lanczos_bounds(&mut apply, side.w, random_start(side.len()), norm_bound)
 }
 
-/// `Σ w_i a_i b_i`, parallel and reproducible ([`ordered_sums`]).
-fn weighted_dot(a: &[f64], b: &[f64], w: &[f64]) -> f64 {
-    ordered_sums(a.len(), |i| [a[i] * b[i] * w[i]])[0]
+/// True when the lower bound `theta` is within [`TARGET_GAP`] (relative) of a positive
+/// norm bound: dt_max from the norm bound is then proven within 1e-4.
+fn proves_norm_bound(theta: f64, norm_bound: f64) -> bool {
+    norm_bound > 0.0 && norm_bound - theta <= TARGET_GAP * norm_bound
+}
+
+/// A lower bound on λ_max of K from a patch: the top Lanczos Ritz value of the
+/// compression of K to the `rows` entries of the smaller side first reached by a
+/// breadth-first search through the pattern of K from the entry where the norm bound
+/// is attained (`patch_bound`), and the iterations taken, with the stopping
+/// rule of the patch in [`lambda_bounds`] (which uses it with 65 536 rows on long
+/// vectors). For a skew-adjoint pair (as [`lambda_bounds`]).
+pub fn patch_lambda_lower(
+    ops: &CurlOperators,
+    e_weights: &[f64],
+    h_weights: &[f64],
+    rows: usize,
+) -> (f64, usize) {
+    let side = Side::smaller(ops, e_weights, h_weights);
+    if side.len() == 0 {
+        return (0.0, 0);
+    }
+    let (norm_bound, seed) = side.norm_bound();
+    let patch = PatchCompression::around(side.p, side.q, side.w, seed, rows);
+    patch_lower_bound(&patch, norm_bound)
+}
+
+/// Entries of the patch of [`patch_lower_bound`]: 256² in 2-D, where a patch that
+/// size misses λ_max of a lattice by about (π / 512)² ≈ 4e-5 relative.
+const PATCH_ROWS: usize = 1 << 16;
+
+/// Vector length from which the patch is tried first (the patch is then at most a
+/// quarter of the side, and a failed attempt costs little next to the full Lanczos).
+const PATCH_FROM: usize = 4 * PATCH_ROWS;
+
+/// The top Lanczos Ritz value θ of the compression of K to a patch
+/// (`patch_bound`) and the iterations taken: a Rayleigh quotient of K, so
+/// `θ ≤ λ_max(K)` (see `patch_bound`). Stops once `θ ≥ (1 − 2e-4) · norm_bound`
+/// (dt_max from the norm bound is then proven within 1e-4 of the exact value), when θ
+/// has converged to 1e-6 relative over 10 iterations below that (the patch is too
+/// small to prove the norm bound; the caller falls back to the whole K), at an
+/// invariant subspace, or after 300 iterations.
+fn patch_lower_bound(patch: &PatchCompression, norm_bound: f64) -> (f64, usize) {
+    let mut apply = patch.product();
+    let mut thetas: Vec<f64> = Vec::new();
+    let last = lanczos(
+        &mut apply,
+        patch.weights(),
+        random_start(patch.len()),
+        MAX_LANCZOS,
+        false,
+        |step| {
+            let k = step.iteration;
+            thetas.push(step.theta);
+            let converged = k >= STALL_WINDOW
+                && (step.theta - thetas[k - STALL_WINDOW]).abs()
+                    <= RITZ_TOLERANCE * step.theta.abs();
+            proves_norm_bound(step.theta, norm_bound) || converged || step.invariant
+        },
+    );
+    last.map_or((0.0, 0), |s| (s.theta, s.iteration + 1))
+}
+
+/// `Σ w_i a_i b_i`, reproducible ([`ordered_sums`]; serial with the same blocks and
+/// so the same value when not `parallel`).
+fn weighted_dot(a: &[f64], b: &[f64], w: &[f64], parallel: bool) -> f64 {
+    let term = |i: usize| [a[i] * b[i] * w[i]];
+    if parallel {
+        ordered_sums(a.len(), term)[0]
+    } else {
+        block_sums((0..a.len().div_ceil(SUM_BLOCK)).map(|blk| block_sum(blk, a.len(), &term)))[0]
+    }
 }
 
 /// Terms summed per block in [`ordered_sums`].
@@ -345,16 +464,24 @@ const SUM_BLOCK: usize = 4096;
 fn ordered_sums<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
     let partial: Vec<[f64; K]> = (0..n.div_ceil(SUM_BLOCK))
         .into_par_iter()
-        .map(|block| {
-            let mut acc = [0.0; K];
-            for i in block * SUM_BLOCK..((block + 1) * SUM_BLOCK).min(n) {
-                for (a, t) in acc.iter_mut().zip(f(i)) {
-                    *a += t;
-                }
-            }
-            acc
-        })
+        .map(|block| block_sum(block, n, &f))
         .collect();
+    block_sums(partial.into_iter())
+}
+
+/// The partial sum of block `block` of [`ordered_sums`].
+fn block_sum<const K: usize>(block: usize, n: usize, f: &impl Fn(usize) -> [f64; K]) -> [f64; K] {
+    let mut acc = [0.0; K];
+    for i in block * SUM_BLOCK..((block + 1) * SUM_BLOCK).min(n) {
+        for (a, t) in acc.iter_mut().zip(f(i)) {
+            *a += t;
+        }
+    }
+    acc
+}
+
+/// The block partial sums of [`ordered_sums`] added in block order.
+fn block_sums<const K: usize>(partial: impl Iterator<Item = [f64; K]>) -> [f64; K] {
     let mut total = [0.0; K];
     for p in partial {
         for (a, t) in total.iter_mut().zip(p) {
@@ -364,9 +491,84 @@ fn ordered_sums<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) 
     total
 }
 
+/// What a stopping rule of [`lanczos`] sees after each iteration.
+#[derive(Debug, Clone, Copy)]
+struct LanczosStep {
+    /// Index of the iteration (0 for the first product).
+    iteration: usize,
+    /// Top Ritz value θ of the tridiagonal so far.
+    theta: f64,
+    /// `β_{k+1} |s_k|`: the residual of the top Ritz pair.
+    residual: f64,
+    /// The Krylov space is invariant (β_{k+1} below 1e-14 θ).
+    invariant: bool,
+}
+
 /// Lanczos in the inner product `⟨u, v⟩ = Σ w_i u_i v_i` (without
 /// reorthogonalisation; extremal Ritz values converge first and spurious copies do not
-/// affect the largest one), with the bounds and stopping rule of [`lambda_bounds`].
+/// affect the largest one), calling `stop` after each iteration until it returns true
+/// or `max_iter` iterations are done; returns the last step (none for an empty or
+/// zero-iteration run).
+fn lanczos(
+    apply: &mut impl FnMut(&[f64], &mut [f64]),
+    w: &[f64],
+    start: Vec<f64>,
+    max_iter: usize,
+    parallel: bool,
+    mut stop: impl FnMut(&LanczosStep) -> bool,
+) -> Option<LanczosStep> {
+    let n = start.len();
+    let dot = |a: &[f64], b: &[f64]| weighted_dot(a, b, w, parallel);
+    let mut v = start;
+    let nv = dot(&v, &v).sqrt();
+    update(parallel, &mut v, &[], |x, _| *x /= nv);
+    let mut v_prev = vec![0.0; n];
+    let mut u = vec![0.0; n];
+    let mut alphas = Vec::new();
+    let mut betas: Vec<f64> = Vec::new();
+    let mut beta = 0.0;
+    let mut last = None;
+    // An empty side has no spectrum.
+    let max_iter = if n == 0 { 0 } else { max_iter };
+    for k in 0..max_iter {
+        apply(&v, &mut u);
+        update(parallel, &mut u, &v_prev, |x, p| *x -= beta * p);
+        let alpha = dot(&u, &v);
+        update(parallel, &mut u, &v, |x, q| *x -= alpha * q);
+        alphas.push(alpha);
+        let b = dot(&u, &u).sqrt();
+        let theta = tridiagonal_max(&alphas, &betas);
+        let step = LanczosStep {
+            iteration: k,
+            theta,
+            residual: b * top_eigenvector_last(&alphas, &betas, theta).abs(),
+            invariant: b <= 1e-14 * theta.abs().max(1e-300),
+        };
+        last = Some(step);
+        if stop(&step) {
+            break;
+        }
+        betas.push(b);
+        std::mem::swap(&mut v_prev, &mut v);
+        update(parallel, &mut v, &u, |x, r| *x = r / b);
+        beta = b;
+    }
+    last
+}
+
+/// `f(x_i, y_i)` for every entry of `x` (`y_i = 0` past the end of `y`), in parallel
+/// or not: the same values either way.
+fn update(parallel: bool, x: &mut [f64], y: &[f64], f: impl Fn(&mut f64, f64) + Sync + Send) {
+    let at = |i: usize| y.get(i).copied().unwrap_or(0.0);
+    if parallel {
+        x.par_iter_mut().enumerate().for_each(|(i, e)| f(e, at(i)));
+    } else {
+        x.iter_mut().enumerate().for_each(|(i, e)| f(e, at(i)));
+    }
+}
+
+/// [`lanczos`] on the whole side with the bounds and stopping rule of
+/// [`lambda_bounds`].
 fn lanczos_bounds(
     apply: &mut impl FnMut(&[f64], &mut [f64]),
     w: &[f64],
@@ -374,45 +576,18 @@ fn lanczos_bounds(
     norm_bound: f64,
 ) -> LambdaBounds {
     let n = start.len();
-    let mut v = start;
-    let nv = weighted_dot(&v, &v, w).sqrt();
-    v.par_iter_mut().for_each(|x| *x /= nv);
-    let mut v_prev = vec![0.0; n];
-    let mut u = vec![0.0; n];
-    let mut alphas = Vec::new();
-    let mut betas: Vec<f64> = Vec::new();
     let mut thetas: Vec<f64> = Vec::new();
     let mut gaps: Vec<f64> = Vec::new();
-    let mut beta = 0.0;
-    let mut bounds = LambdaBounds {
-        lower: 0.0,
-        residual: f64::INFINITY,
+    let bounds_of = |s: &LanczosStep| LambdaBounds {
+        lower: s.theta,
+        residual: s.residual,
         norm_bound,
-        upper: norm_bound,
-        iterations: 0,
+        upper: norm_bound.min(s.theta + s.residual).max(s.theta),
+        iterations: s.iteration + 1,
     };
-    // An empty side has no spectrum: the bounds stay as initialised.
-    let max_iter = if n == 0 { 0 } else { MAX_LANCZOS };
-    for k in 0..max_iter {
-        apply(&v, &mut u);
-        u.par_iter_mut()
-            .zip(v_prev.par_iter())
-            .for_each(|(x, p)| *x -= beta * p);
-        let alpha = weighted_dot(&u, &v, w);
-        u.par_iter_mut()
-            .zip(v.par_iter())
-            .for_each(|(x, q)| *x -= alpha * q);
-        alphas.push(alpha);
-        let b = weighted_dot(&u, &u, w).sqrt();
-        let theta = tridiagonal_max(&alphas, &betas);
-        let residual = b * top_eigenvector_last(&alphas, &betas, theta).abs();
-        bounds = LambdaBounds {
-            lower: theta,
-            residual,
-            norm_bound,
-            upper: norm_bound.min(theta + residual).max(theta),
-            iterations: k + 1,
-        };
+    let last = lanczos(apply, w, start, MAX_LANCZOS, true, |s| {
+        let bounds = bounds_of(s);
+        let (k, theta) = (s.iteration, s.theta);
         let gap = bounds.relative_gap();
         thetas.push(theta);
         gaps.push(gap);
@@ -422,19 +597,20 @@ fn lanczos_bounds(
                 && gap > BOUND_PROGRESS * g_old
                 && gap <= TARGET_GAP
         };
-        let invariant = b <= 1e-14 * theta.abs().max(1e-300);
-        let certified = n >= LONG_VECTORS && gap <= TARGET_GAP && theta + residual >= norm_bound;
-        if gap <= CLOSED_GAP || stalled || invariant || certified {
-            return bounds;
-        }
-        betas.push(b);
-        std::mem::swap(&mut v_prev, &mut v);
-        v.par_iter_mut()
-            .zip(u.par_iter())
-            .for_each(|(x, r)| *x = r / b);
-        beta = b;
-    }
-    bounds
+        let certified = n >= LONG_VECTORS && gap <= TARGET_GAP && theta + s.residual >= norm_bound;
+        gap <= CLOSED_GAP || stalled || s.invariant || certified
+    });
+    // An empty side has no spectrum: the bounds stay at the norm bound.
+    last.as_ref().map_or(
+        LambdaBounds {
+            lower: 0.0,
+            residual: f64::INFINITY,
+            norm_bound,
+            upper: norm_bound,
+            iterations: 0,
+        },
+        bounds_of,
+    )
 }
 
 /// Last entry of the unit eigenvector of the symmetric tridiagonal matrix T (diagonal
