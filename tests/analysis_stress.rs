@@ -205,6 +205,51 @@ fn a_patch_proves_the_norm_bound_on_a_long_lattice() {
     );
 }
 
+/// Where the patch cannot prove the norm bound (3-D Yee 45³, 279 450 entries on the
+/// smaller side, where the norm bound lies about 25 % above λ_max, so that no lower
+/// bound comes within 2e-4 of it), the whole side iterates: the enclosure is bitwise
+/// that of [`whole_side_lambda_bounds`](sph_op::stepper::whole_side_lambda_bounds),
+/// and the patch's lower bound lies below its upper bound.
+#[test]
+fn without_a_proof_from_the_patch_the_whole_side_iterates() {
+    let b = SmoothingLength::Auto
+        .ratio(KernelKind::Cubic, Layout::Yee, 3)
+        .expect("auto b");
+    let m = lattice_model(Polarization::ThreeD, Layout::Yee, &[45, 45, 45], b);
+    let (ew, hw) = m.energy_weights();
+    let side = m.operators.e_len().min(m.operators.h_len());
+    assert!(side >= 4 << 16, "{side} entries: the patch is not tried");
+    let (theta, patch_iterations) =
+        sph_op::stepper::patch_lambda_lower(&m.operators, &ew, &hw, 1 << 16);
+    let bounds = sph_op::stepper::lambda_bounds(&m.operators, &ew, &hw);
+    let whole = sph_op::stepper::whole_side_lambda_bounds(&m.operators, &ew, &hw);
+    println!(
+        "3-D 45³ ({side} entries): patch θ {theta:.12e} ({:.2e} below the norm bound, \
+         {patch_iterations} iterations); whole side lower {:.12e}, upper {:.12e}, \
+         {} iterations",
+        1.0 - theta / bounds.norm_bound,
+        whole.lower,
+        whole.upper,
+        whole.iterations
+    );
+    assert!(theta < (1.0 - 2e-4) * bounds.norm_bound);
+    assert!(bounds.residual.is_finite(), "the patch path was taken");
+    assert_eq!(
+        (
+            bounds.lower.to_bits(),
+            bounds.upper.to_bits(),
+            bounds.iterations
+        ),
+        (
+            whole.lower.to_bits(),
+            whole.upper.to_bits(),
+            whole.iterations
+        )
+    );
+    assert!(theta <= bounds.upper);
+    assert_eq!(m.stability.lambda_max.to_bits(), whole.upper.to_bits());
+}
+
 #[test]
 fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
     for (pol, layout, cells, b) in [
