@@ -4,6 +4,7 @@ mod active_set;
 mod fused_schedule;
 mod fused_step;
 mod loss;
+mod patch_bound;
 mod shared_field;
 mod spmv;
 mod stability;
@@ -15,7 +16,10 @@ pub use active_set::{ActiveRows, ActiveSet};
 pub use fused_schedule::{FusedSchedule, TILE_NNZ};
 pub use loss::LossRows;
 pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
-pub use stability::{lambda_bounds, skew_defect, stable_dt, LambdaBounds, StabilityEstimate};
+pub use stability::{
+    lambda_bounds, patch_lambda_lower, skew_defect, stable_dt, whole_side_lambda_bounds,
+    LambdaBounds, StabilityEstimate,
+};
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use stencil::{StencilOperator, LANES, MIN_RUN};
 pub use value_store::{csr_bytes, csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};
