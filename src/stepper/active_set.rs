@@ -6,7 +6,7 @@
 //! light cone (plus the kernel support per step). The tracker keeps, for E and for H,
 //! which entries have ever been non-zero and which rows read at least one of them,
 //! using the transposed patterns to go from a new non-zero entry to the rows that
-//! read it. Rows only ever join the set; once a sixteenth of the rows of a vector are
+//! read it. Rows only ever join the set; once a 64th of the rows of a vector are
 //! active its tracking stops and it is updated in full ([`FULL_FRACTION`]).
 //!
 //! The fields are the same as with full stepping (up to the sign of zero: a skipped
@@ -16,10 +16,14 @@ use crate::operator::SparseMatrix;
 
 /// Active fraction of a vector's rows from which it is updated in full: a listed
 /// product with its tracking costs about 8–16× a full product per row on the stencil
-/// storage (measured on the default TMz scene and the 3-D dipole: with the switch at
-/// one half, the active set made their stepping 6.6× and 2.6× slower than full
-/// stepping), so it pays only while the wave covers a small part of the domain.
-pub const FULL_FRACTION: usize = 16;
+/// storage, and a full step is one fused pass ([`super::FusedSchedule`]) while a
+/// tracked one is two listed passes, so it pays only while the wave covers a small
+/// part of the domain. Measured with `sph-op step bench/scenes/tmz_n1000.toml --steps
+/// 1000` (with and without `--no-active-set`): with the switch at 1/16 the active set
+/// made the 1000 steps slower than full stepping (2.66–2.76 s against 2.68–3.14 s,
+/// end to end 4.23 s against 4.00 s, medians of 5), at 1/64 faster (2.47–2.51 s
+/// against 2.59–3.02 s).
+pub const FULL_FRACTION: usize = 64;
 
 /// Active rows of one operator (rows of `C_EH` for E, of `C_HE` for H).
 #[derive(Debug, Clone)]
