@@ -3,6 +3,9 @@
 //! conserved, dt_max from Lanczos holds), convergence on jittered 1-D particles with
 //! Voronoi volumes, and clear refusals of sets it cannot correct.
 
+#[path = "common/energy_drift.rs"]
+mod energy_drift;
+use energy_drift::max_energy_drift;
 use sph_op::maxwell::{all_terms, term_residual_stats};
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{Model, RunOptions, RunSummary, Simulation};
@@ -263,15 +266,7 @@ width = 0.5
     pool.install(|| {
         let mut sim = Simulation::new(scene(&text(0.99))).expect("builds");
         assert_eq!(sim.stability.method, "lanczos");
-        let mut u0 = 0.0;
-        let mut worst = 0.0f64;
-        for n in 0..100_000 {
-            let u = sim.stepper.step_with_energy().expect("stable step");
-            if n == 0 {
-                u0 = u;
-            }
-            worst = worst.max(((u - u0) / u0).abs());
-        }
+        let worst = max_energy_drift(&mut sim.stepper, 100_000);
         println!("global correction, 20 % jitter, 0.99 dt_max: max |U − U0|/U0 over 1e5 steps = {worst:.3e}");
         assert!(worst <= 1e-12, "energy drift {worst:e}");
         let mut sim = Simulation::new(scene(&text(1.02))).expect("builds");

@@ -2,6 +2,9 @@
 //! a known cut, skew-adjointness of the material-scaled pair, the Fresnel reflection
 //! of a 1-D pulse at a dielectric half-space and energy conservation with a dielectric.
 
+#[path = "common/energy_drift.rs"]
+mod energy_drift;
+use energy_drift::max_energy_drift;
 use sph_op::materials::{MaterialMap, SUBPIXEL_SAMPLES};
 use sph_op::maxwell::ComponentBlock;
 use sph_op::operator::sparse_to_dense;
@@ -530,14 +533,7 @@ eps_r = 3.0
 mu_r = 1.7
 "#;
     let mut sim = Simulation::new(parse(text).expect("scene")).expect("simulation");
-    let (mut u0, mut worst) = (0.0, 0.0_f64);
-    for n in 0..6000 {
-        let u = sim.stepper.step_with_energy().expect("stable step");
-        if n == 0 {
-            u0 = u;
-        }
-        worst = worst.max(((u - u0) / u0).abs());
-    }
+    let worst = max_energy_drift(&mut sim.stepper, 6000);
     println!("slab: max |U − U0|/U0 over 6000 steps = {worst:.3e}");
     assert!(worst <= 1e-12, "energy drift {worst:e}");
 }

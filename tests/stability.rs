@@ -15,6 +15,9 @@
 //! |z| ≈ 1.49 per step at q = 1.02), so rounding noise in that mode overflows within a
 //! few thousand steps.
 
+#[path = "common/energy_drift.rs"]
+mod energy_drift;
+use energy_drift::max_energy_drift;
 use sph_op::io::read_npy_f64;
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{RunOptions, Simulation};
@@ -273,15 +276,7 @@ fn three_d_energy_is_conserved_at_0_99_and_1_02_stops() {
         let mut sim = cube_sim(0.99);
         assert_eq!(sim.stability.method, "lanczos");
         assert!(sim.stability.skew_defect <= 1e-12);
-        let mut u0 = 0.0;
-        let mut worst = 0.0_f64;
-        for n in 0..10_000 {
-            let u = sim.stepper.step_with_energy().expect("stable step");
-            if n == 0 {
-                u0 = u;
-            }
-            worst = worst.max(((u - u0) / u0).abs());
-        }
+        let worst = max_energy_drift(&mut sim.stepper, 10_000);
         println!(
             "3-D {CUBE_CELLS}³ Yee: dt_max c/dx = {:.6}, max |U − U0|/U0 over 1e4 steps at 0.99 \
              dt_max = {worst:.3e}",
@@ -359,15 +354,7 @@ fn three_d_dielectric_sphere_conserves_energy_and_a_lossy_one_loses_it() {
             "{}",
             sim.stability.skew_defect
         );
-        let mut u0 = 0.0;
-        let mut worst = 0.0_f64;
-        for n in 0..2000 {
-            let u = sim.stepper.step_with_energy().expect("stable step");
-            if n == 0 {
-                u0 = u;
-            }
-            worst = worst.max(((u - u0) / u0).abs());
-        }
+        let worst = max_energy_drift(&mut sim.stepper, 2000);
         println!(
             "3-D {CUBE_CELLS}³ PEC box with an ε_r = 3 sphere: max |U − U0|/U0 over 2000 steps \
              at 0.99 dt_max = {worst:.3e}"
@@ -407,15 +394,7 @@ fn energy_is_conserved_to_1e_10_over_1e5_steps() {
                 "uniform particles should give a skew-adjoint pair, defect {:e}",
                 sim.stability.skew_defect
             );
-            let mut u0 = 0.0;
-            let mut worst = 0.0_f64;
-            for n in 0..100_000 {
-                let u = sim.stepper.step_with_energy().expect("stable step");
-                if n == 0 {
-                    u0 = u;
-                }
-                worst = worst.max(((u - u0) / u0).abs());
-            }
+            let worst = max_energy_drift(&mut sim.stepper, 100_000);
             println!("1-D b = {b}: max |U − U0|/U0 over 1e5 steps = {worst:.3e}");
             assert!(worst <= 1e-10, "energy drift {worst:e}");
         }
