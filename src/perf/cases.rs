@@ -159,8 +159,10 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             storage: "csr".into(),
         });
     }
-    // Stencil storage on every case; f32 and the dictionary on the second 2-D size
-    // (1000², or 400² with `quick`).
+    // Stencil storage on every case; its unfused A/B on the nearest-neighbour 2-D and
+    // 3-D cases up to 4 M cells (not the 200³ cube, whose assembly alone takes
+    // minutes); f32 and the dictionary on the second 2-D size (1000², or 400² with
+    // `quick`).
     let largest = sizes[sizes.len().min(2) - 1];
     let variants: Vec<Case> = out
         .iter()
@@ -170,7 +172,8 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
                 storage: "stencil".into(),
                 ..c.clone()
             }];
-            if c.cells.len() >= 2 {
+            let cells: usize = c.cells.iter().product();
+            if c.cells.len() >= 2 && c.width == "nearest" && cells <= 4_000_000 {
                 v.push(Case {
                     name: format!("{}-stencil-unfused", c.name),
                     storage: "stencil-unfused".into(),
