@@ -357,6 +357,10 @@ fn bad_boundaries_plane_waves_and_dfts_name_their_key() {
             "source[0].total_field_box",
         ),
         (
+            plane_wave_scene(0.1).replace("[[3.0, 3.0], [9.0, 9.0]]", "[[-1.0, 3.0], [13.0, 9.0]]"),
+            "source[0].total_field_box",
+        ),
+        (
             plane_wave_scene(0.1).replace("total_field_box = [[3.0, 3.0], [9.0, 9.0]]", ""),
             "source[0].total_field_box",
         ),

@@ -95,8 +95,20 @@ pub fn pml_free_box(scene: &Scene) -> (Vec<f64>, Vec<f64>) {
     (lo, hi)
 }
 
+/// Whether the total-field box `[lo, hi]` spans the whole of axis `a` (both faces
+/// at or inside it) and that axis has no PML face. No operator entry then crosses the
+/// box along `a`, and the total field reaches the faces: the wave must be one the
+/// faces leave alone (a TEM wave between walls, a wave along a periodic axis).
+fn spans_axis(scene: &Scene, a: usize, lo: f64, hi: f64) -> bool {
+    let dim = scene.dim();
+    let (dom_lo, dom_hi) = scene.bounds();
+    let faces = scene.boundary.faces(dim, a);
+    !faces.contains(&FaceKind::Pml) && lo <= dom_lo[a] && hi >= dom_hi[a]
+}
+
 /// Checks plane-wave sources: reference component, finite angle, a total-field box
-/// inside the domain and clear of the PML layers.
+/// that on each axis lies inside the domain and clear of the PML layers, or spans the
+/// whole axis if it has no PML face.
 pub fn check_plane_waves(scene: &Scene) -> Result<()> {
     let dim = scene.dim();
     let pol = scene.domain.polarization;
@@ -149,12 +161,14 @@ pub fn check_plane_waves(scene: &Scene) -> Result<()> {
                     "the first corner must be below the second on every axis",
                 ));
             }
-            if bx[0][a] <= free_lo[a] || bx[1][a] >= free_hi[a] {
+            let spans = spans_axis(scene, a, bx[0][a], bx[1][a]);
+            if !spans && (bx[0][a] <= free_lo[a] || bx[1][a] >= free_hi[a]) {
                 return Err(Error::scene(
                     key("total_field_box"),
                     format!(
                         "the box must lie strictly inside the domain and clear of the PML \
-                         layers: axis {} allows ({}, {}) m",
+                         layers, or span the whole of an axis without PML: axis {} allows \
+                         ({}, {}) m",
                         crate::maxwell::axis_name(dim, a),
                         show_number(free_lo[a]),
                         show_number(free_hi[a])

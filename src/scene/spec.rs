@@ -348,7 +348,9 @@ pub struct SourceSpec {
     /// Plane wave: direction of travel in degrees from +x (default 0).
     #[serde(default)]
     pub angle: f64,
-    /// Plane wave: the total-field region `[[min...], [max...]]` (m).
+    /// Plane wave: the total-field region `[[min...], [max...]]` (m), strictly inside
+    /// the domain and clear of the PML on each axis, or spanning the whole of an axis
+    /// without PML.
     #[serde(default)]
     pub total_field_box: Option<Vec<Vec<f64>>>,
 }
