@@ -518,7 +518,9 @@ fn run_add<X: Gather + ?Sized>(
     // the full chunks, lies inside `x`: checked once here, so `Gather::lanes` need
     // not check each read.
     let full = ys.len() / LANES * LANES;
-    if full > 0 {
+    // An empty pattern (rows without entries, e.g. a kernel that underflows to zero)
+    // reads nothing, whatever the row numbers.
+    if full > 0 && w > 0 {
         let (lo, hi) = (
             offs.iter().copied().min().unwrap_or(0),
             offs.iter().copied().max().unwrap_or(0),
@@ -680,6 +682,29 @@ mod tests {
         assert_eq!(y_csr, y_st);
         let refused = StencilOperator::build_from(op.to_csr(), |_| false).expect_err("refused");
         assert_eq!(refused.nnz(), op.nnz());
+    }
+
+    /// Rows without entries past the column count (more rows than columns, as C_HE of
+    /// a pair with more H than E particles when the kernel underflows to zero) form a
+    /// run of the empty pattern; it reads nothing and leaves y as it is.
+    #[test]
+    fn empty_rows_past_the_column_count_are_a_harmless_run() {
+        let (rows, cols) = (64, 20);
+        let mut t = TriMatI::<f64, u32>::new((rows, cols));
+        for i in 0..10 {
+            t.add_triplet(i, i, 0.5);
+            t.add_triplet(i, i + 1, -0.5);
+        }
+        let a: SparseMatrix = t.to_csr();
+        let op = StencilOperator::build(&a);
+        assert!(op.run_rows() > 40, "{} run rows", op.run_rows());
+        let x: Vec<f64> = (0..cols).map(|i| (i as f64 * 0.37).sin()).collect();
+        let kernel = SpmvKernel::new(&a);
+        let mut y_csr: Vec<f64> = (0..rows).map(|i| i as f64 * 1e-3).collect();
+        let mut y_st = y_csr.clone();
+        kernel.apply_add(&a, &x, &mut y_csr);
+        op.apply_add(&kernel, &x, &mut y_st);
+        assert_eq!(y_csr, y_st);
     }
 
     #[test]
