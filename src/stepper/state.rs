@@ -318,6 +318,15 @@ impl Stepper {
             work: &self.fused.work,
         };
         let (se, sh) = pass.run(&mut self.e, &mut self.h, e_psi);
+        self.after_h_product();
+        self.fused.steps += 1;
+        self.finish_step(se, sh)
+    }
+
+    /// Stage 3's PML of H and stage 4 (H drives, magnetic loss), after `H ← H + C_HE E`
+    /// of step `n`; the same for the plain and the fused step.
+    fn after_h_product(&mut self) {
+        let (n, dt) = (self.n, self.ops.dt);
         self.pml.1.apply(&self.e, &mut self.h);
         for d in self.drives.iter().filter(|d| !d.on_e) {
             d.apply(&mut self.h, d.stage_time(n, dt), n);
@@ -325,8 +334,6 @@ impl Stepper {
         if let Some(l) = &self.loss.1 {
             l.apply(&mut self.h);
         }
-        self.fused.steps += 1;
-        self.finish_step(se, sh)
     }
 
     /// Counts the step and applies the non-finite guard to the sums of the updated
@@ -715,13 +722,7 @@ impl Stepper {
             .values
             .1
             .apply(&self.kh, &self.ops.c_he, &self.e, &mut self.h, listed);
-        self.pml.1.apply(&self.e, &mut self.h);
-        for d in self.drives.iter().filter(|d| !d.on_e) {
-            d.apply(&mut self.h, d.stage_time(n, dt), n);
-        }
-        if let Some(l) = &self.loss.1 {
-            l.apply(&mut self.h);
-        }
+        self.after_h_product();
         if let Some(act) = &mut self.active {
             if !act.e.all {
                 // Only the driven entries need collecting; the updated rows are
