@@ -4,8 +4,8 @@
 use super::{peak_rss_bytes, reset_peak_rss, step_throughput, traffic_bytes_per_step, Throughput};
 use crate::error::Result;
 use crate::kernel::KernelKind;
-use crate::maxwell::{assemble_curl, CurlOperators, Medium};
-use crate::particles::{Arrangement, Layout, Polarization};
+use crate::maxwell::{assemble_curl, correct_curl_global, CurlOperators, Medium};
+use crate::particles::{jitter, Arrangement, Layout, Polarization};
 use crate::scan::SmoothingLength;
 use crate::simulation::weights;
 use crate::stepper::{OperatorStorage, Stepper};
@@ -32,6 +32,9 @@ pub struct Case {
     /// `dictionary`; `stencil-unfused` is the stencil storage stepped in two passes
     /// (the fused step off, see [`Stepper::set_fused`]).
     pub storage: String,
+    /// Particle jitter as a fraction of Δx (0: the lattice); a jittered case gets the
+    /// global correction of degree 1 (`kernel.correction = "global"`).
+    pub jitter: f64,
 }
 
 impl Case {
@@ -109,6 +112,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         b_over_dx: nearest(cubic, Layout::Staggered, 1)?,
         width: "nearest".into(),
         storage: "csr".into(),
+        jitter: 0.0,
     });
     out.push(Case {
         name: format!("1d-{n1}-wide"),
@@ -118,6 +122,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         b_over_dx: 1.0,
         width: "wide".into(),
         storage: "csr".into(),
+        jitter: 0.0,
     });
     let sizes: &[usize] = if quick {
         &[200, 400]
@@ -133,6 +138,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             b_over_dx: nearest(cubic, Layout::Yee, 2)?,
             width: "nearest".into(),
             storage: "csr".into(),
+            jitter: 0.0,
         });
         out.push(Case {
             name: format!("tmz-{n}-wide"),
@@ -143,6 +149,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             b_over_dx: 0.902892,
             width: "wide".into(),
             storage: "csr".into(),
+            jitter: 0.0,
         });
     }
     // 3-D Yee cubes (six components), nearest neighbours: the 200³ (48 M unknowns)
@@ -157,8 +164,22 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             b_over_dx: nearest(cubic, Layout::Yee, 3)?,
             width: "nearest".into(),
             storage: "csr".into(),
+            jitter: 0.0,
         });
     }
+    // A 20 %-jittered Yee set with the global correction (cubic, b = 0.8 Δx, the
+    // irregular validation scene's operator), on the first 2-D size.
+    let n = sizes[0];
+    out.push(Case {
+        name: format!("tmz-{n}-jitter20-global"),
+        polarization: Polarization::TMz,
+        cells: vec![n, n],
+        kernel: cubic,
+        b_over_dx: 0.8,
+        width: "global".into(),
+        storage: "csr".into(),
+        jitter: 0.2,
+    });
     // Stencil storage on every case; its unfused A/B on the nearest-neighbour 2-D and
     // 3-D cases up to 4 M cells (not the 200³ cube, whose assembly alone takes
     // minutes); f32 and the dictionary on the second 2-D size (1000², or 400² with
@@ -216,16 +237,32 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
         Layout::Yee
     };
     let dim = case.polarization.dim();
-    let arr = Arrangement::lattice(layout, case.polarization, &case.cells, 1.0, &vec![0.0; dim])?;
+    let mut arr =
+        Arrangement::lattice(layout, case.polarization, &case.cells, 1.0, &vec![0.0; dim])?;
+    for (n, set) in arr.sets.iter_mut().enumerate() {
+        *set = jitter(set, case.jitter, 1.0, 7 + n as u64);
+    }
     let medium = Medium::vacuum();
     let kernel = case.kernel.kernel();
     let t0 = Instant::now();
     let (mut ops, report) = assemble_curl(&arr, kernel.as_ref(), case.b_over_dx, medium, 0.0);
+    let ew = weights(&arr, &ops.e_blocks, medium.eps);
+    let hw = weights(&arr, &ops.h_blocks, medium.mu);
+    if case.jitter > 0.0 {
+        correct_curl_global(
+            &mut ops,
+            &arr,
+            kernel.as_ref(),
+            case.b_over_dx,
+            medium.eps,
+            &ew,
+            &hw,
+            1,
+        )?;
+    }
     let assembly_s = t0.elapsed().as_secs_f64();
     let dt = 0.9 * safe_dt(&ops);
     ops.set_dt(dt);
-    let ew = weights(&arr, &ops.e_blocks, medium.eps);
-    let hw = weights(&arr, &ops.h_blocks, medium.mu);
     let nnz = ops.nnz();
     let unknowns = ops.e_len() + ops.h_len();
     let traffic_f64 = traffic_bytes_per_step(&ops);
