@@ -76,6 +76,21 @@ width = 0.5
 /// blow-up above dt_max) does not depend on the size.
 const SQUARE_CELLS: usize = 140;
 
+/// Steps `sim` until its Ricker source of centre frequency `f` (default delay) has
+/// stopped, plus two steps.
+fn step_past_ricker(sim: &mut Simulation, f: f64) {
+    let until = sph_op::source::TimeProfile::Ricker {
+        frequency: f,
+        delay: None,
+        amplitude: 1.0,
+    }
+    .active_until();
+    let source_steps = (until / sim.stepper.dt()).ceil() as usize + 2;
+    for _ in 0..source_steps {
+        sim.stepper.step().expect("source phase");
+    }
+}
+
 /// A Yee lattice of `cells` cells per axis in `dim` dimensions (Δx = 0.05 m; TMz in
 /// 2-D, all six components in 3-D) excited by a Ricker current on Ez at the centre
 /// (λ = 1 m at the peak frequency: 20 particles per wavelength). Returns the
@@ -109,16 +124,7 @@ profile = {{ kind = "ricker", frequency = {f:e} }}
         centre = list(side / 2.0),
         unstable = courant >= 1.0
     ));
-    let until = sph_op::source::TimeProfile::Ricker {
-        frequency: f,
-        delay: None,
-        amplitude: 1.0,
-    }
-    .active_until();
-    let source_steps = (until / sim.stepper.dt()).ceil() as usize + 2;
-    for _ in 0..source_steps {
-        sim.stepper.step().expect("source phase");
-    }
+    step_past_ricker(&mut sim, f);
     sim
 }
 
@@ -328,16 +334,7 @@ sigma = {sigma:?}
         y = c - 0.05,
         z = c + 0.01,
     ));
-    let until = sph_op::source::TimeProfile::Ricker {
-        frequency: f,
-        delay: None,
-        amplitude: 1.0,
-    }
-    .active_until();
-    let source_steps = (until / sim.stepper.dt()).ceil() as usize + 2;
-    for _ in 0..source_steps {
-        sim.stepper.step().expect("source phase");
-    }
+    step_past_ricker(&mut sim, f);
     sim
 }
 
