@@ -13,7 +13,7 @@ use crate::maxwell::{
     ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
 use crate::operator::sph_volumes_periodic;
-use crate::particles::{jitter, voronoi_volumes, Arrangement, VolumeRule};
+use crate::particles::{jitter, quadrature_volumes, voronoi_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
 use crate::scene::{ObjectSpec, Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
@@ -171,6 +171,17 @@ impl Model {
                     ));
                 }
                 *set = voronoi_volumes(set);
+            }
+        }
+        if scene.domain.volumes == VolumeRule::Quadrature {
+            if arrangement.periodicity.any() {
+                return Err(Error::scene(
+                    "domain.volumes",
+                    "\"quadrature\" volumes are not implemented on a periodic axis; use \"nominal\" or \"sph\"",
+                ));
+            }
+            for set in arrangement.sets.iter_mut() {
+                *set = quadrature_volumes(set, scene.kernel.correction_degree)?;
             }
         }
         if scene.domain.volumes == VolumeRule::Sph {

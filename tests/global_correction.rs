@@ -175,6 +175,96 @@ fn jittered_1d_pulse_converges_at_second_order_with_voronoi_volumes() {
     }
 }
 
+/// The 1-D pulse with the degree-3 correction: Wendland C2 at b = 2.2 Δx, volumes from
+/// the degree-5 quadrature, and a fixed step `c·dt/Δx = cfl` (the scene
+/// `data/scenes/irregular_1d_pulse_global3.toml` at other spacings and steps).
+fn pulse_1d_degree3(dx: f64, jitter: f64, cfl: f64) -> String {
+    let dt = cfl * dx / C0;
+    format!(
+        r#"
+[domain]
+polarization = "1d"
+layout = "staggered"
+size = [60.0]
+dx = {dx}
+jitter = {jitter}
+volumes = "quadrature"
+[kernel]
+name = "wendland-c2"
+b = 2.2
+correction = "global"
+correction_degree = 3
+[time]
+duration = 1.0006922855944561e-7
+dt = {dt:e}
+[initial]
+center = 15.0
+width = 1.0
+direction = 1.0
+amplitude = 1.0
+[reference]
+kind = "pulse_1d"
+"#
+    )
+}
+
+/// Degree 3 with quadrature volumes: fourth order in space on 20 %-jittered particles,
+/// the same error as on the lattice, and below Yee's at 20 ppw once the time step is
+/// small enough for the spatial error to show (c·dt/Δx = 0.1).
+#[test]
+fn degree_three_is_fourth_order_in_space_on_jittered_particles() {
+    let mut previous: Option<f64> = None;
+    for dx in [0.1, 0.05, 0.025] {
+        let s = run(&pulse_1d_degree3(dx, 0.2, 0.1));
+        let lattice = run(&pulse_1d_degree3(dx, 0.0, 0.1));
+        let yee = run(&pulse_1d(dx, 0.0, "\"auto\"", "nominal", "none"));
+        let e = s.error.as_ref().expect("reference").rel_l2;
+        let e_lattice = lattice.error.as_ref().expect("reference").rel_l2;
+        let e_yee = yee.error.as_ref().expect("reference").rel_l2;
+        let report = s
+            .global_correction
+            .as_ref()
+            .expect("global correction report");
+        println!(
+            "dx {dx}: degree 3, 20 % jitter rel L2 {e:.4e} (lattice {e_lattice:.4e}; Yee at \
+             Courant 0.9 {e_yee:.4e}), c dt_max/dx {:.4} (lattice {:.4}), nnz/unknown {:.2}, \
+             residuals {:.1e} / {:.1e}, ridged blocks {}",
+            C0 * s.dt_max / dx,
+            C0 * lattice.dt_max / dx,
+            s.nnz as f64 / s.unknowns as f64,
+            report.row_residual,
+            report.column_residual,
+            report.ridged_blocks
+        );
+        assert!(e <= 1.2 * e_lattice, "jittered {e} vs lattice {e_lattice}");
+        assert!(
+            report.row_residual <= 1e-6 && report.column_residual <= 1e-6,
+            "constraints not met: {} / {}",
+            report.row_residual,
+            report.column_residual
+        );
+        if dx <= 0.05 {
+            assert!(e < e_yee, "degree 3 at 20 % jitter {e} vs Yee {e_yee}");
+        }
+        if dx == 0.05 {
+            // The committed scene is this case.
+            let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("data/scenes/irregular_1d_pulse_global3.toml");
+            let committed = sph_op::scene::load_scene(&path).expect("committed scene loads");
+            let mut sim = Simulation::new(committed).expect("simulation builds");
+            let c = sim.run(&RunOptions::default()).expect("run succeeds");
+            let e_committed = c.error.as_ref().expect("reference").rel_l2;
+            assert!((e_committed - e).abs() <= 1e-9 * e, "{e_committed} vs {e}");
+        }
+        if let Some(coarse) = previous {
+            let order = (coarse / e).log2();
+            println!("  observed order {order:.3}");
+            assert!(order >= 3.5, "order {order}");
+        }
+        previous = Some(e);
+    }
+}
+
 /// The 1-D pulse on a lattice graded 2× along z (`domain.grading`), Voronoi volumes,
 /// cubic b = 1.6 Δx, global correction: both directions consistent, second order.
 #[test]
@@ -285,6 +375,44 @@ width = 0.5
 }
 
 #[test]
+fn degree_three_pair_conserves_energy_for_1e5_steps() {
+    // A closed line: 200 cells, 30 % jitter, quadrature volumes, Wendland C2 b = 2.2 Δx.
+    let text = r#"
+[domain]
+polarization = "1d"
+size = [10.0]
+dx = 0.05
+jitter = 0.3
+volumes = "quadrature"
+[kernel]
+name = "wendland-c2"
+b = 2.2
+correction = "global"
+correction_degree = 3
+[time]
+steps = 100000
+courant = 0.99
+[initial]
+center = 5.0
+width = 0.5
+"#;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    pool.install(|| {
+        let mut sim = Simulation::new(scene(text)).expect("builds");
+        assert_eq!(sim.stability.method, "lanczos");
+        let worst = max_energy_drift(&mut sim.stepper, 100_000);
+        println!(
+            "degree-3 global correction, 30 % jitter, 0.99 dt_max: max |U − U0|/U0 over 1e5 \
+             steps = {worst:.3e}"
+        );
+        assert!(worst <= 1e-12, "energy drift {worst:e}");
+    });
+}
+
+#[test]
 fn too_narrow_a_support_is_refused_naming_the_particle() {
     // b = 0.6 Δx on a 30 %-jittered Yee patch: the support holds about one H particle
     // per E row, too few for three conditions.
@@ -300,11 +428,17 @@ fn too_narrow_a_support_is_refused_naming_the_particle() {
 }
 
 #[test]
-fn voronoi_volumes_are_refused_in_2d_and_a_bad_degree_names_its_key() {
-    let text = patch_2d(0.1, "1.0").replace("seed = 7", "seed = 7\nvolumes = \"voronoi\"");
-    match Model::build(&scene(&text)) {
-        Err(Error::Scene { key, .. }) => assert_eq!(key, "domain.volumes"),
-        other => panic!("expected a domain.volumes error, got {other:?}"),
+fn voronoi_and_quadrature_volumes_are_refused_in_2d_and_a_bad_degree_names_its_key() {
+    for rule in ["voronoi", "quadrature"] {
+        let text =
+            patch_2d(0.1, "1.0").replace("seed = 7", &format!("seed = 7\nvolumes = \"{rule}\""));
+        match Model::build(&scene(&text)) {
+            Err(Error::Scene { key, reason }) => {
+                assert_eq!(key, "domain.volumes");
+                assert!(reason.contains("1-D only"), "{reason}");
+            }
+            other => panic!("expected a domain.volumes error for {rule}, got {other:?}"),
+        }
     }
     let text = patch_2d(0.1, "1.0").replace(
         "correction = \"global\"",

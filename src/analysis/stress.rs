@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::maxwell::Medium;
 use crate::operator::sph_volumes;
-use crate::particles::{jitter, voronoi_volumes, Arrangement, VolumeRule};
+use crate::particles::{jitter, quadrature_volumes, voronoi_volumes, Arrangement, VolumeRule};
 use crate::simulation::{Model, RunOptions, Simulation};
 use crate::stepper::Stepper;
 use crate::units::C0;
@@ -203,6 +203,10 @@ pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Ar
             VolumeRule::Voronoi if dim == 1 => *set = voronoi_volumes(set),
             VolumeRule::Voronoi => {
                 return Err(Error::arg("--variants", "voronoi volumes are 1-D only"))
+            }
+            VolumeRule::Quadrature => {
+                *set = quadrature_volumes(set, case.variant.correction_degree)
+                    .map_err(|e| Error::arg("--variants", e.to_string()))?
             }
             VolumeRule::Nominal => {}
         }

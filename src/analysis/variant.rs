@@ -50,6 +50,7 @@ impl OperatorVariant {
                 "plain" | "" => {}
                 "sph" => v.volumes = VolumeRule::Sph,
                 "voronoi" => v.volumes = VolumeRule::Voronoi,
+                "quadrature" => v.volumes = VolumeRule::Quadrature,
                 "linear" => v.correction = Correction::Linear,
                 "global" | "global1" => {
                     v.correction = Correction::Global;
@@ -97,6 +98,7 @@ impl OperatorVariant {
         match self.volumes {
             VolumeRule::Sph => parts.push("sph".into()),
             VolumeRule::Voronoi => parts.push("voronoi".into()),
+            VolumeRule::Quadrature => parts.push("quadrature".into()),
             VolumeRule::Nominal => {}
         }
         if self.drop_tolerance > 0.0 {

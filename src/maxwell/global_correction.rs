@@ -86,7 +86,25 @@ pub struct GlobalCorrectionReport {
     pub column_residual: f64,
     /// ‖G − G⁰‖ / ‖G⁰‖ (Frobenius) over all blocks.
     pub relative_change: f64,
+    /// Blocks whose system was singular to working precision and was solved with the
+    /// relative ridge 1e-14 on its diagonal (see [`correct_curl_global`]).
+    pub ridged_blocks: usize,
 }
+
+/// Relative ridge `μ = RIDGE · max_m S_mm` added to the diagonal of a constraint system
+/// that the plain Cholesky factorisation refuses (a non-positive pivot). The systems
+/// carry near-null vectors: for every polynomial Φ(x, y) of degree ≤ p the multipliers
+/// `α_i(d) = V_i Φ(x_i, x_i + d)` on E rows and `β_k(d) = −W_k Φ(y_k − d, y_k)` on H rows
+/// cancel on every entry whose E and H rows are both constrained
+/// (`α_i(d_ik) + (V_i/W_k) β_k(d_ik) = 0`), so only the free edge rows keep them from
+/// being null. For p ≥ 2 their eigenvalues fall below rounding on sets of a few
+/// hundred particles. The ridge solves `(S + μ I) λ = r` instead, i.e. imposes the
+/// constraints in the least-squares sense with weight 1/μ (Tikhonov). Along those
+/// directions the right-hand side is `Σ_i V_i ∂_yΦ(x_i, x_i) + Σ_k W_k ∂_xΦ(y_k, y_k)`,
+/// a boundary term when both quadratures are exact
+/// ([`crate::particles::quadrature_volumes`]). The residuals actually reached are
+/// reported (`row_residual`, `column_residual`).
+pub const RIDGE: f64 = 1e-14;
 
 /// Exponent tuples of the monomials of degree ≤ `degree` in `dim` variables, degree 0
 /// first; the index of `x_a` (degree 1 on axis a) is `1 + a`.
@@ -162,6 +180,10 @@ struct Block {
 /// every E←H term of `ops` and rebuilds `C_HE = −M_H⁻¹ C_EHᵀ M_E` from the result
 /// (`e_weights = ε V_E`, `h_weights = μ V_H`). `kernel` and `b` give the weights ω of
 /// the least-squares distance; `eps` is the permittivity folded into the E rows.
+///
+/// A system the plain Cholesky factorisation refuses is solved again with the relative
+/// ridge `RIDGE` = 1e-14 on its diagonal (its near-null vectors are described there) and
+/// counted in [`GlobalCorrectionReport::ridged_blocks`].
 ///
 /// Errors name the row that makes the constraint system infeasible (too few
 /// neighbours or a degenerate spread of them) with its position and neighbour count.
@@ -267,7 +289,13 @@ pub fn correct_curl_global(
             *r -= a;
         }
         report.multipliers += n;
-        let lambda = system.solve_direct(&rhs).map_err(|e| {
+        let lambda = system
+            .solve_direct(&rhs, 0.0)
+            .or_else(|_| {
+                report.ridged_blocks += 1;
+                system.solve_direct(&rhs, RIDGE)
+            })
+            .map_err(|e| {
             Error::scene(
                 "kernel.correction",
                 format!(
@@ -633,17 +661,21 @@ impl System {
 
     /// Solves `S λ = b` by faer's sparse Cholesky factorisation (lower triangle; AMD
     /// ordering, supernodal).
-    fn solve_direct(&self, b: &[f64]) -> std::result::Result<Vec<f64>, String> {
+    ///
+    /// `ridge` > 0 adds `ridge · max_m S_mm` to the diagonal (see `RIDGE`).
+    fn solve_direct(&self, b: &[f64], ridge: f64) -> std::result::Result<Vec<f64>, String> {
         let q = self.q;
         let n = self.len();
         let mut triplets: Vec<Triplet<usize, usize, f64>> = Vec::new();
+        let largest = (0..n).map(|m| self.diag[m * q + m % q]).fold(0.0, f64::max);
         for g in 0..n / q {
             for s in 0..q {
                 for u in 0..=s {
+                    let shift = if s == u { ridge * largest } else { 0.0 };
                     triplets.push(Triplet::new(
                         g * q + s,
                         g * q + u,
-                        self.diag[(g * q + s) * q + u],
+                        self.diag[(g * q + s) * q + u] + shift,
                     ));
                 }
             }

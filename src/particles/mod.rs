@@ -8,6 +8,7 @@ mod layout;
 mod morton;
 mod particle_set;
 mod periodicity;
+mod quadrature_volumes;
 mod support_ball;
 mod volumes;
 
@@ -19,5 +20,6 @@ pub use layout::Layout;
 pub use morton::{inverse_permutation, morton_order};
 pub use particle_set::ParticleSet;
 pub use periodicity::Periodicity;
+pub use quadrature_volumes::quadrature_volumes;
 pub use support_ball::ball_inside;
 pub use volumes::{voronoi_volumes, VolumeRule};

@@ -18,6 +18,10 @@ pub enum VolumeRule {
     /// The Voronoi (nearest-particle) cell of every particle within its own set, clipped
     /// to the set's extent (see [`voronoi_volumes`]); 1-D only.
     Voronoi,
+    /// The weights of a sliding-window quadrature exact for polynomials of degree
+    /// 2p − 1, p = `kernel.correction_degree` (see [`super::quadrature_volumes`]); 1-D
+    /// only. For p = 1 they are the Voronoi cells.
+    Quadrature,
 }
 
 impl VolumeRule {
@@ -27,6 +31,7 @@ impl VolumeRule {
             VolumeRule::Nominal => "nominal",
             VolumeRule::Sph => "sph",
             VolumeRule::Voronoi => "voronoi",
+            VolumeRule::Quadrature => "quadrature",
         }
     }
 }

@@ -85,9 +85,12 @@ pub struct DomainSpec {
     /// [`crate::particles::Grading`]); applied before the jitter. Default: none.
     #[serde(default)]
     pub grading: Option<GradingSpec>,
-    /// Particle volumes: `"nominal"` (Δx^d, default) or `"sph"`
+    /// Particle volumes: `"nominal"` (Δx^d, default), `"sph"`
     /// (`V_i = 1/Σ_j W(x_i − x_j, b_V)` over the particle's own set, after the jitter;
-    /// see [`crate::operator::sph_volumes`]).
+    /// see [`crate::operator::sph_volumes`]), `"voronoi"` (1-D cell lengths, see
+    /// [`crate::particles::voronoi_volumes`]) or `"quadrature"` (1-D weights exact for
+    /// degree 2p − 1, p = `kernel.correction_degree`, see
+    /// [`crate::particles::quadrature_volumes`]).
     #[serde(default)]
     pub volumes: VolumeRule,
     /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).
