@@ -308,6 +308,31 @@ fn graded_1d_pulse_converges_at_second_order() {
     }
 }
 
+/// The same graded set with the degree-3 correction and quadrature volumes, at a fixed
+/// c·dt/Δx_min = 0.1 (Δx_min = 0.69 Δx): fourth order in space.
+#[test]
+fn graded_1d_pulse_is_fourth_order_with_degree_three() {
+    let mut previous: Option<f64> = None;
+    for dx in [0.1, 0.05, 0.025] {
+        let text = pulse_1d_degree3(dx, 0.0, 0.069).replace(
+            "jitter = 0",
+            "jitter = 0\ngrading = { axis = \"z\", ratio = 2.0 }",
+        );
+        let s = run(&text);
+        let e = s.error.as_ref().expect("reference").rel_l2;
+        println!(
+            "dx {dx}: graded 2x, degree 3, rel L2 {e:.4e}, c dt_max/dx {:.4}",
+            C0 * s.dt_max / dx
+        );
+        if let Some(coarse) = previous {
+            let order = (coarse / e).log2();
+            println!("  observed order {order:.3}");
+            assert!(order >= 3.5, "order {order}");
+        }
+        previous = Some(e);
+    }
+}
+
 #[test]
 fn plain_sph_on_the_same_jittered_particles_does_not_converge() {
     let coarse = run(&pulse_1d(0.1, 0.2, "1.6", "voronoi", "none"));
