@@ -1,5 +1,6 @@
 //! Assembly of the curl operators C_EH and C_HE from an arrangement and a kernel.
 
+use super::lattice_offsets::snap_lattice_offset;
 use super::{
     e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
 };
@@ -358,13 +359,18 @@ impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
         let p = target.position(i - rb.offset);
         let r2max = self.radius * self.radius;
         let periodic = self.arr.periodicity;
+        let half = 0.5 * self.arr.dx;
         let mut pairs = 0;
         for rt in rts {
             let source = &self.arr.sets[rt.set];
             let vol = source.volumes();
             let start = out.len();
             self.cells[rt.set].for_each_candidate(p, |j| {
-                let dx = periodic.displacement(p, source.position(j as usize), dim);
+                let dx = snap_lattice_offset(
+                    periodic.displacement(p, source.position(j as usize), dim),
+                    dim,
+                    half,
+                );
                 let r2: f64 = dx[..dim].iter().map(|d| d * d).sum();
                 if r2 < r2max {
                     pairs += 1;

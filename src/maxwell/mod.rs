@@ -6,6 +6,7 @@ mod correction;
 mod curl_operators;
 mod curl_terms;
 mod global_correction;
+mod lattice_offsets;
 mod skew;
 mod term_blocks;
 
@@ -16,6 +17,7 @@ pub use curl_terms::{e_terms, h_terms, CurlTerm};
 pub use global_correction::{
     correct_curl_global, monomials, GlobalCorrectionReport, MAX_DEGREE as MAX_CORRECTION_DEGREE,
 };
+pub use lattice_offsets::{snap_lattice_offset, LATTICE_OFFSET_TOLERANCE};
 pub use skew::{negative_adjoint, pair_operators, Pairing};
 pub use term_blocks::{
     all_terms, row_moments, term_gradient, term_residual_stats, term_residual_stats_periodic,
