@@ -15,7 +15,7 @@ use crate::maxwell::{
 use crate::operator::sph_volumes_periodic;
 use crate::particles::{jitter, voronoi_volumes, Arrangement, VolumeRule};
 use crate::scan::SmoothingLength;
-use crate::scene::{ObjectSpec, Scene, SmoothingSpec};
+use crate::scene::{ObjectSpec, ParticleCounts, Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
 use std::time::Instant;
 
@@ -112,14 +112,15 @@ impl Model {
             .ratio(kernel, layout, dim)
             .map_err(|e| Error::scene("kernel.b", e.to_string()))?;
         let mut arrangement = match &scene.domain.particles {
-            Some(path) => {
-                let set =
-                    crate::io::read_particles(path, dim, Some(scene.domain.dx.powi(dim as i32)))
-                        .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
-                crate::scene::check_periodic_particles(scene, &set, path)?;
-                crate::scene::estimate(scene, kernel, b_over_dx, Some(set.len())).check(true)?;
-                Arrangement::single_set(scene.domain.polarization, set, scene.domain.dx)
-                    .with_periodicity(scene.periodicity())
+            Some(_) => {
+                let arrangement = crate::scene::read_particle_sets(scene)?;
+                let mut counts = ParticleCounts::of(&arrangement);
+                if let Some(rule) = scene.domain.dual {
+                    let periodic = arrangement.periodicity.is_periodic(0);
+                    counts = counts.with_h_set(rule.count(arrangement.sets[0].len(), periodic));
+                }
+                crate::scene::estimate(scene, kernel, b_over_dx, Some(&counts)).check(true)?;
+                arrangement
             }
             None => {
                 crate::scene::estimate(scene, kernel, b_over_dx, None).check(false)?;
@@ -149,6 +150,13 @@ impl Model {
                 );
                 arrangement.periodicity.wrap_set(set);
             }
+        }
+        if let Some(rule) = scene.domain.dual {
+            // From the one file's set, after its jitter: the midpoints of the particles
+            // as they are stepped.
+            let volume = scene.domain.dx.powi(dim as i32);
+            let h = rule.generate(&arrangement.sets[0], arrangement.periodicity, volume);
+            arrangement = arrangement.with_h_set(h);
         }
         if scene.domain.volumes == VolumeRule::Voronoi {
             if arrangement.periodicity.any() {

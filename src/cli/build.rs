@@ -29,8 +29,8 @@ pub fn run(a: BuildArgs) -> Result<()> {
     sph_op::io::check_output_file(&a.output).map_err(|e| Error::arg("--output", e.to_string()))?;
     sph_op::io::check_not_input(&a.output, &[&a.scene], "--output")?;
     let (text, scene) = read_scene_text(&a.scene)?;
-    if let Some(p) = &scene.domain.particles {
-        sph_op::io::check_not_input(&a.output, &[p], "--output")?;
+    if let Some(files) = &scene.domain.particles {
+        sph_op::io::check_not_input(&a.output, &files.paths(), "--output")?;
     }
     if !scene.objects.is_empty() {
         // Refused before assembling: the file would keep the material-scaled operators

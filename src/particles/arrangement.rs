@@ -183,6 +183,88 @@ impl Arrangement {
         }
     }
 
+    /// Components on sets read from files: `component_set` maps every component of
+    /// `polarization` to an index into `sets`; `dx` is the nominal spacing used to
+    /// express b as b/Δx.
+    ///
+    /// # Panics
+    /// If a component of the polarization is missing or repeated, an index is out of
+    /// range, or a set does not have the polarization's dimension (callers build the
+    /// map from checked scene keys).
+    pub fn from_sets(
+        polarization: Polarization,
+        sets: Vec<ParticleSet>,
+        component_set: Vec<(Component, usize)>,
+        dx: f64,
+    ) -> Self {
+        let carried: Vec<Component> = polarization
+            .e_components()
+            .iter()
+            .chain(polarization.h_components())
+            .copied()
+            .collect();
+        assert_eq!(component_set.len(), carried.len(), "one set per component");
+        for c in &carried {
+            assert_eq!(
+                component_set.iter().filter(|(k, _)| k == c).count(),
+                1,
+                "component {} must map to exactly one set",
+                c.name()
+            );
+        }
+        assert!(
+            component_set.iter().all(|&(_, s)| s < sets.len()),
+            "set index out of range"
+        );
+        assert!(
+            sets.iter().all(|s| s.dim() == polarization.dim()),
+            "sets must have the polarization's dimension"
+        );
+        Arrangement {
+            polarization,
+            layout: None,
+            dx,
+            sets,
+            component_set,
+            periodicity: Periodicity::none(),
+        }
+    }
+
+    /// The arrangement with every H component moved onto the new set `h` (a generated
+    /// dual, see [`super::DualRule`]); sets no component uses any more are dropped.
+    ///
+    /// # Panics
+    /// If `h` does not have the arrangement's dimension.
+    pub fn with_h_set(mut self, h: ParticleSet) -> Self {
+        assert_eq!(h.dim(), self.polarization.dim(), "dual set dimension");
+        self.sets.push(h);
+        let new = self.sets.len() - 1;
+        for (c, s) in self.component_set.iter_mut() {
+            if !c.is_electric() {
+                *s = new;
+            }
+        }
+        // Drop unused sets, renumbering the map.
+        let used: Vec<bool> = (0..self.sets.len())
+            .map(|k| self.component_set.iter().any(|&(_, s)| s == k))
+            .collect();
+        let mut renumber = vec![0; self.sets.len()];
+        let mut next = 0;
+        for (k, &u) in used.iter().enumerate() {
+            renumber[k] = next;
+            next += usize::from(u);
+        }
+        let mut k = 0;
+        self.sets.retain(|_| {
+            k += 1;
+            used[k - 1]
+        });
+        for (_, s) in self.component_set.iter_mut() {
+            *s = renumber[*s];
+        }
+        self
+    }
+
     /// The arrangement with periodic axes `periodicity` (e.g. for particles read from
     /// a file, which must lie in the period cells).
     pub fn with_periodicity(mut self, periodicity: Periodicity) -> Self {

@@ -2,6 +2,7 @@
 
 mod arrangement;
 mod component;
+mod dual;
 mod grading;
 mod jitter;
 mod layout;
@@ -13,6 +14,7 @@ mod volumes;
 
 pub use arrangement::Arrangement;
 pub use component::{Component, Polarization};
+pub use dual::DualRule;
 pub use grading::Grading;
 pub use jitter::jitter;
 pub use layout::Layout;

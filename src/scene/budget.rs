@@ -1,7 +1,9 @@
 //! The memory estimate of a scene, checked before anything large is allocated.
 //!
-//! Particles per component come from the lattice (or the particle file), neighbours
-//! per row from the kernel's support and b, nonzeros from the number of curl terms.
+//! Particles per component come from the lattice (or the particle files and a
+//! generated dual, [`ParticleCounts`]), neighbours per row from the kernel's support,
+//! b and the density of the differentiated component's set, nonzeros from the curl
+//! terms and the rows of their components.
 //! The bytes are those of the operators (12 B per nonzero), the stepping vectors and
 //! the particles, times the measured peak-to-ideal ratio of assembly (≤ 1.6, README
 //! Performance; 2.5 for the variants that build a second copy of an operator), or,
@@ -14,11 +16,56 @@ use crate::error::Result;
 use crate::kernel::KernelKind;
 use crate::maxwell::{Correction, Pairing};
 use crate::memory::check_budget;
+use crate::particles::{Arrangement, Component};
+
+/// The real sizes of particle sets read from files, known before the operators are
+/// allocated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParticleCounts {
+    /// Particles of every component's set.
+    pub components: Vec<(Component, usize)>,
+    /// Particles of every distinct set.
+    pub sets: Vec<usize>,
+}
+
+impl ParticleCounts {
+    /// The sizes of `arrangement`'s sets.
+    pub fn of(arrangement: &Arrangement) -> Self {
+        ParticleCounts {
+            components: arrangement
+                .component_set
+                .iter()
+                .map(|&(c, s)| (c, arrangement.sets[s].len()))
+                .collect(),
+            sets: arrangement.sets.iter().map(|s| s.len()).collect(),
+        }
+    }
+
+    /// The sizes once every H component is on a new set of `n` particles (a generated
+    /// dual; see [`Arrangement::with_h_set`]). The sets left without a component are
+    /// still counted: they are held while the dual is generated.
+    pub fn with_h_set(mut self, n: usize) -> Self {
+        for (c, k) in self.components.iter_mut() {
+            if !c.is_electric() {
+                *k = n;
+            }
+        }
+        self.sets.push(n);
+        self
+    }
+
+    fn of_component(&self, c: Component) -> f64 {
+        self.components
+            .iter()
+            .find(|(k, _)| *k == c)
+            .map_or(0.0, |&(_, n)| n as f64)
+    }
+}
 
 /// What a scene will allocate, roughly.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SceneEstimate {
-    /// Particles per component (or of the one set read from a file).
+    /// Particles per component (of the largest set, with particle files).
     pub particles_per_component: f64,
     /// Field unknowns.
     pub unknowns: f64,
@@ -58,37 +105,52 @@ fn unit_ball(dim: usize) -> f64 {
 }
 
 /// The estimate of `scene` with smoothing length `b_over_dx` and kernel `kernel`;
-/// `file_particles` is the size of the set read from `domain.particles`, if any.
+/// `file_particles` are the sizes of the sets read from `domain.particles` (and a
+/// generated dual), if any.
+///
+/// Every curl term `∂_a source → target` has a row per `target` particle and, per
+/// row, the `source` particles within the support: `unit_ball · (R/Δx + ½)^d ·
+/// density`, R the support radius widened by the jitter, density the `source` set's
+/// particles per Δx^d (at least 1: a file may be denser than the nominal spacing).
 pub fn estimate(
     scene: &Scene,
     kernel: KernelKind,
     b_over_dx: f64,
-    file_particles: Option<usize>,
+    file_particles: Option<&ParticleCounts>,
 ) -> SceneEstimate {
     let dim = scene.dim();
     let dx = scene.domain.dx;
     let pol = scene.domain.polarization;
-    let (ne, nh) = (pol.e_components().len(), pol.h_components().len());
-    // Curl terms (gradient blocks) of both operators: 2 (1-D), 4 (2-D), 12 (3-D).
-    let terms = (crate::maxwell::e_terms(pol).len() + crate::maxwell::h_terms(pol).len()) as f64;
     let lattice: f64 = scene.domain.size.iter().map(|s| s / dx + 1.0).product();
-    let (per_component, density) = match file_particles {
-        Some(n) => {
-            let volume: f64 = scene.domain.size.iter().product();
-            // Particles per Δx^d; a file may be denser than the nominal spacing.
-            (n as f64, (n as f64 * dx.powi(dim as i32) / volume).max(1.0))
-        }
-        None => (lattice, 1.0),
-    };
-    let sets = if file_particles.is_some() {
-        1.0
-    } else {
-        (ne + nh) as f64
+    let volume: f64 = scene.domain.size.iter().product();
+    let count = |c: Component| file_particles.map_or(lattice, |f| f.of_component(c));
+    let density = |c: Component| match file_particles {
+        Some(_) => (count(c) * dx.powi(dim as i32) / volume).max(1.0),
+        None => 1.0,
     };
     let radius = kernel.kernel().support() * b_over_dx + 2.0 * scene.domain.jitter;
-    let neighbours = (unit_ball(dim) * (radius + 0.5).powi(dim as i32) * density).max(1.0);
-    let unknowns = per_component * (ne + nh) as f64;
-    let nonzeros = terms * per_component * neighbours;
+    let ball = unit_ball(dim) * (radius + 0.5).powi(dim as i32);
+    let neighbours_of = |c: Component| (ball * density(c)).max(1.0);
+    let terms = crate::maxwell::e_terms(pol)
+        .iter()
+        .chain(crate::maxwell::h_terms(pol));
+    // Rows of all gradient blocks, and their nonzeros.
+    let (mut rows, mut nonzeros) = (0.0, 0.0);
+    for t in terms {
+        rows += count(t.target);
+        nonzeros += count(t.target) * neighbours_of(t.source);
+    }
+    let components = pol.components();
+    let unknowns: f64 = components.iter().map(|&c| count(c)).sum();
+    let per_component = components.iter().map(|&c| count(c)).fold(0.0, f64::max);
+    let neighbours = components
+        .iter()
+        .map(|&c| neighbours_of(c))
+        .fold(0.0, f64::max);
+    let set_particles = match file_particles {
+        Some(f) => f.sets.iter().map(|&n| n as f64).sum(),
+        None => lattice * components.len() as f64,
+    };
     let factor = if scene.kernel.correction != Correction::None
         || scene.kernel.pairing != Pairing::Independent
         || scene.kernel.drop_tolerance > 0.0
@@ -102,9 +164,9 @@ pub fn estimate(
     // active-set flags and the Lanczos vectors (≈ 12 f64 per unknown); coordinates
     // and volumes (4 f64 per particle and set, twice while jitter or volumes are
     // computed).
-    let csr = 12.0 * nonzeros + 8.0 * terms * per_component;
+    let csr = 12.0 * nonzeros + 8.0 * rows;
     let operators = (factor * csr).max(csr + stepping_storage_bytes(unknowns, nonzeros));
-    let bytes = operators + 96.0 * unknowns + 64.0 * per_component * sets;
+    let bytes = operators + 96.0 * unknowns + 64.0 * set_particles;
     SceneEstimate {
         particles_per_component: per_component,
         unknowns,

@@ -1,6 +1,9 @@
-//! Checks of a particle set read from `domain.particles`: enough particles, all inside
-//! the domain box, no two at the same place.
+//! Checks of the particle sets read from `domain.particles`: enough particles, all
+//! inside the domain box, no two at the same place; and of the keys that go with them
+//! (`domain.dual`, `domain.layout`, `kernel.b`).
 
+use super::particle_files::matching_layout;
+use super::Scene;
 use crate::error::{Error, Result};
 use crate::particles::ParticleSet;
 use std::path::Path;
@@ -10,15 +13,16 @@ pub const COINCIDENT_FRACTION: f64 = 1e-6;
 
 /// Refuses a set with fewer than two particles, a particle more than `dx/2` outside
 /// `[lo, hi]` (a perturbed lattice may stick out a little), or two particles within
-/// [`COINCIDENT_FRACTION`] · `dx` of each other (naming their rows).
+/// [`COINCIDENT_FRACTION`] · `dx` of each other (naming their rows). Errors name `key`
+/// (`domain.particles`, or `domain.particles.E` etc. for per-set files) and the file.
 pub fn check_file_particles(
     set: &ParticleSet,
     lo: &[f64],
     hi: &[f64],
     dx: f64,
     path: &Path,
+    key: &str,
 ) -> Result<()> {
-    let key = "domain.particles";
     let file = path.display();
     let n = set.len();
     if n < 2 {
@@ -77,6 +81,111 @@ pub fn check_file_particles(
                 ),
             ));
         }
+    }
+    Ok(())
+}
+
+/// Resolves the files of `domain.particles` against `base_dir` (the scene file's
+/// folder) and checks them: every file as [`check_file_particles`] and against the
+/// period cells; `domain.dual` only with one file and in a dimension it supports;
+/// `domain.layout`, if given, the layout the files' sets make; `kernel.b = "auto"`
+/// only where that layout exists.
+pub fn check_particle_files(scene: &mut Scene, base_dir: &Path) -> Result<()> {
+    let dual = scene.domain.dual;
+    let Some(files) = scene.domain.particles.as_mut() else {
+        return match dual {
+            Some(rule) => Err(Error::scene(
+                "domain.dual",
+                format!(
+                    "\"{}\" generates the H set from the particles of domain.particles = \
+                     \"file\", which the scene does not give (a generated lattice takes \
+                     its H set from domain.layout)",
+                    rule.name()
+                ),
+            )),
+            None => Ok(()),
+        };
+    };
+    files.resolve(base_dir);
+    let files = files.clone();
+    let pol = scene.domain.polarization;
+    let dim = scene.dim();
+    let listed = || {
+        files
+            .paths()
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if let Some(rule) = dual {
+        if files.is_table() {
+            return Err(Error::scene(
+                "domain.dual",
+                format!(
+                    "\"{}\" generates the H set from one file, but domain.particles is a \
+                     table of files ({}): give domain.particles = \"file\" or leave \
+                     domain.dual out",
+                    rule.name(),
+                    listed()
+                ),
+            ));
+        }
+        if !rule.supports_dim(dim) {
+            return Err(Error::scene(
+                "domain.dual",
+                format!(
+                    "\"{}\" is implemented in 1-D only, not for polarization `{}` ({}): \
+                     give the H particles in a file, domain.particles = {{ E = \"…\", \
+                     H = \"…\" }}",
+                    rule.name(),
+                    pol.name(),
+                    listed()
+                ),
+            ));
+        }
+    }
+    let assignment = files.assignment(pol)?;
+    let derived = scene.layout();
+    if let Some(given) = scene.domain.layout.filter(|&l| l != derived) {
+        let reason = if files.is_table() || dual.is_some() {
+            format!(
+                "layout `{}` does not match the particle sets of domain.particles{} \
+                 (which group the components as layout `{}`): leave domain.layout out",
+                given.name(),
+                if dual.is_some() {
+                    " and domain.dual"
+                } else {
+                    ""
+                },
+                derived.name()
+            )
+        } else {
+            "particles from a file carry every component on one set: use layout = \
+             \"same\" or leave it out"
+                .to_string()
+        };
+        return Err(Error::scene("domain.layout", reason));
+    }
+    let (lo, hi) = scene.bounds();
+    for (key, path) in &assignment.files {
+        let set = crate::io::read_particles(path, dim, Some(scene.domain.dx.powi(dim as i32)))
+            .map_err(|e| Error::scene(key.as_str(), e.to_string()))?;
+        check_file_particles(&set, &lo, &hi, scene.domain.dx, path, key)?;
+        super::periodic_checks::check_periodic_particles(scene, &set, path, key)?;
+    }
+    let auto = matches!(scene.kernel.b, super::SmoothingSpec::Auto(_));
+    if auto && files.is_table() && matching_layout(pol, &assignment.component_set).is_none() {
+        return Err(Error::scene(
+            "kernel.b",
+            format!(
+                "\"auto\" takes b from the lattice layout whose sets match the particle \
+                 files, and no layout of polarization `{}` groups the components as \
+                 domain.particles does ({}): give kernel.b as a number (b/dx)",
+                pol.name(),
+                listed()
+            ),
+        ));
     }
     Ok(())
 }

@@ -48,16 +48,21 @@ pub fn check_periodic_faces(scene: &Scene) -> Result<()> {
 }
 
 /// Refuses particles read from `path` that lie outside the period cell
-/// `[origin, origin + L)` of a periodic axis (the images would overlap), naming
-/// `domain.particles`.
-pub fn check_periodic_particles(scene: &Scene, set: &ParticleSet, path: &Path) -> Result<()> {
+/// `[origin, origin + L)` of a periodic axis (the images would overlap), naming `key`
+/// (`domain.particles`, or `domain.particles.E` etc. for per-set files).
+pub fn check_periodic_particles(
+    scene: &Scene,
+    set: &ParticleSet,
+    path: &Path,
+    key: &str,
+) -> Result<()> {
     let p = scene.periodicity();
     for a in 0..set.dim() {
         let Some(l) = p.period(a) else { continue };
         let (lo, hi) = (p.origin(a), p.origin(a) + l);
         if let Some(i) = set.axis(a).iter().position(|&x| !(x >= lo && x < hi)) {
             return Err(Error::scene(
-                "domain.particles",
+                key,
                 format!(
                     "{}: particle {i} at {:?} is outside the period [{lo}, {hi}) of \
                      periodic axis {} (the end {hi} is the image of {lo}: shift the \

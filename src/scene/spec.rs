@@ -3,7 +3,7 @@
 //! not a silently ignored setting.
 
 use crate::maxwell::{Correction, Pairing};
-use crate::particles::{Layout, Polarization, VolumeRule};
+use crate::particles::{DualRule, Layout, Polarization, VolumeRule};
 use crate::source::TimeProfile;
 use serde::{Deserialize, Serialize};
 
@@ -93,12 +93,19 @@ pub struct DomainSpec {
     /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).
     #[serde(default = "one")]
     pub volume_b: f64,
-    /// Particles from a file (CSV or `.npy`: `dim` coordinate columns, then an
-    /// optional volume column; default volume Δx^d), relative to the scene file. All
-    /// components then live on this one set (layout `same`); `size` and `dx` still
-    /// give the domain box and the nominal spacing.
+    /// Particles from files (CSV or `.npy`: `dim` coordinate columns, then an
+    /// optional volume column; default volume Δx^d), relative to the scene file: one
+    /// file for every component (`"p.csv"`, layout `same`), or a table per field set
+    /// (`{ E = "e.csv", H = "h.csv" }`) or per component (`{ Ez = …, Hx = …, Hy = … }`);
+    /// see [`super::ParticleFiles`]. `size` and `dx` still give the domain box and the
+    /// nominal spacing.
     #[serde(default)]
-    pub particles: Option<std::path::PathBuf>,
+    pub particles: Option<super::ParticleFiles>,
+    /// The H set generated from the one file of `particles` (`"midpoints"`, 1-D:
+    /// the midpoints of consecutive E particles, see [`crate::particles::DualRule`]),
+    /// after the jitter and before the volumes of `volumes`. Default: none.
+    #[serde(default)]
+    pub dual: Option<DualRule>,
     /// Subpixel averaging of the `[[object]]` materials over each particle's cell
     /// (default true; false: the material at the particle position), see
     /// [`crate::materials::MaterialMap::sample`].

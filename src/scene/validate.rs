@@ -28,10 +28,24 @@ impl Scene {
         self.domain.polarization.dim()
     }
 
-    /// The layout, with the per-dimension default.
+    /// The layout, with the per-dimension default. With particles from files: the
+    /// lattice layout that groups the components on sets as the files do (E | H for a
+    /// generated dual; see [`super::matching_layout`]), else `same`.
     pub fn layout(&self) -> Layout {
-        if self.domain.particles.is_some() {
-            return Layout::Same;
+        if let Some(files) = &self.domain.particles {
+            let pol = self.domain.polarization;
+            let grouping = if self.domain.dual.is_some() {
+                pol.components()
+                    .into_iter()
+                    .map(|c| (c, usize::from(!c.is_electric())))
+                    .collect()
+            } else {
+                match files.assignment(pol) {
+                    Ok(a) => a.component_set,
+                    Err(_) => return Layout::Same,
+                }
+            };
+            return super::matching_layout(pol, &grouping).unwrap_or(Layout::Same);
         }
         self.domain.layout.unwrap_or(if self.dim() == 1 {
             Layout::Staggered
@@ -292,30 +306,11 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     positive("domain.volume_b", d.volume_b)?;
     crate::kernel::check_b_over_dx(d.volume_b)
         .map_err(|reason| Error::scene("domain.volume_b", reason))?;
+    super::particle_checks::check_particle_files(scene, base_dir)?;
     scene
         .layout()
         .check_dim(dim, "domain.layout")
         .map_err(|e| Error::scene("domain.layout", strip(e)))?;
-    if let Some(file) = scene.domain.particles.clone() {
-        if scene.domain.layout.is_some_and(|l| l != Layout::Same) {
-            return Err(Error::scene(
-                "domain.layout",
-                "particles from a file carry every component on one set: use layout = \"same\" or leave it out",
-            ));
-        }
-        let path = if file.is_absolute() {
-            file
-        } else {
-            base_dir.join(file)
-        };
-        let set = crate::io::read_particles(&path, dim, Some(d.dx.powi(dim as i32)))
-            .map_err(|e| Error::scene("domain.particles", e.to_string()))?;
-        let (lo, hi) = scene.bounds();
-        super::particle_checks::check_file_particles(&set, &lo, &hi, scene.domain.dx, &path)?;
-        super::periodic_checks::check_periodic_particles(scene, &set, &path)?;
-        drop(set);
-        scene.domain.particles = Some(path);
-    }
 
     scene.kernel_kind()?;
     if let SmoothingSpec::Ratio(r) = scene.kernel.b {

@@ -77,7 +77,9 @@ impl Simulation {
         let probe_every = out.probe_every.unwrap_or(1);
         let mut energy = EnergyLog::new(out.energy_every);
         let mut inputs = opts.inputs.clone();
-        inputs.extend(self.scene.domain.particles.clone());
+        if let Some(files) = &self.scene.domain.particles {
+            inputs.extend(files.paths().into_iter().map(std::path::Path::to_path_buf));
+        }
         let folder = match &opts.out_dir {
             Some(dir) => Some(RunFolder::claim(dir, &inputs)?),
             None => None,

@@ -1,0 +1,412 @@
+//! Scenes whose particles come from one file per field set or per component
+//! (`domain.particles = { E = …, H = … }`, `{ Ez = …, Hx = …, Hy = … }`), and the
+//! staggered dual generated from one file (`domain.dual = "midpoints"`).
+
+use sph_op::io::write_particles_csv;
+use sph_op::particles::{Component, ParticleSet};
+use sph_op::scene::{estimate, parse_scene, read_particle_sets, ParticleCounts, Scene};
+use sph_op::simulation::{RunOptions, Simulation};
+use sph_op::Error;
+use std::path::Path;
+
+/// A 1-D travelling pulse on [0, 12] m, Δx = 0.1 m; `domain` and `kernel` are extra
+/// lines of those tables.
+fn scene_1d(domain: &str, kernel: &str) -> String {
+    format!(
+        r#"
+name = "sets_1d"
+[domain]
+polarization = "1d"
+size = [12.0]
+dx = 0.1
+{domain}
+[kernel]
+{kernel}
+[time]
+steps = 60
+[initial]
+center = 4.0
+width = 1.0
+direction = 1.0
+amplitude = 1.0
+"#
+    )
+}
+
+/// A TMz line current in a 2 m × 2 m box, Δx = 0.1 m, b = 1.0 Δx.
+fn scene_tmz(domain: &str) -> String {
+    format!(
+        r#"
+name = "sets_tmz"
+[domain]
+polarization = "tmz"
+size = [2.0, 2.0]
+dx = 0.1
+{domain}
+[kernel]
+b = 1.0
+[time]
+steps = 30
+[[source]]
+component = "Ez"
+type = "current"
+position = [1.0, 1.0]
+profile = {{ kind = "ricker", frequency = 1.5e8 }}
+"#
+    )
+}
+
+fn parse(text: &str, dir: &Path) -> Scene {
+    parse_scene(text, "<test>", dir).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(scene: Scene) -> Simulation {
+    let mut sim = Simulation::new(scene).unwrap();
+    sim.run(&RunOptions::default()).unwrap();
+    sim
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Both simulations have bitwise the same operators (structure and values) and fields.
+fn assert_same_bits(a: &Simulation, b: &Simulation) {
+    let (oa, ob) = (a.stepper.operators(), b.stepper.operators());
+    assert_eq!(oa.e_blocks, ob.e_blocks);
+    assert_eq!(oa.h_blocks, ob.h_blocks);
+    for (x, y) in [(&oa.c_eh, &ob.c_eh), (&oa.c_he, &ob.c_he)] {
+        assert_eq!(x.indptr().raw_storage(), y.indptr().raw_storage());
+        assert_eq!(x.indices(), y.indices());
+        assert_eq!(bits(x.data()), bits(y.data()));
+    }
+    assert_eq!(a.b_over_dx.to_bits(), b.b_over_dx.to_bits());
+    assert_eq!(bits(a.stepper.e()), bits(b.stepper.e()));
+    assert_eq!(bits(a.stepper.h()), bits(b.stepper.h()));
+    assert!(a.stepper.e().iter().any(|v| *v != 0.0), "the fields moved");
+}
+
+/// Writes every distinct set of `sim` to `<dir>/<name><k>.csv`, returning the names.
+fn write_sets(sim: &Simulation, dir: &Path, name: &str) -> Vec<String> {
+    (0..sim.arrangement.sets.len())
+        .map(|k| {
+            let file = format!("{name}{k}.csv");
+            write_particles_csv(&dir.join(&file), &sim.arrangement.sets[k]).unwrap();
+            file
+        })
+        .collect()
+}
+
+#[test]
+fn e_and_h_files_of_the_1d_staggered_lattice_give_its_operators_and_fields_bitwise() {
+    let dir = tempfile::tempdir().unwrap();
+    for (domain, kernel) in [
+        ("", "b = \"auto\""),
+        ("volumes = \"voronoi\"", "b = 1.6\ncorrection = \"global\""),
+    ] {
+        let lattice = run(parse(&scene_1d(domain, kernel), dir.path()));
+        assert_eq!(lattice.arrangement.sets.len(), 2);
+        let files = write_sets(&lattice, dir.path(), "s1d");
+        let sets = format!(
+            "{domain}\nparticles = {{ E = \"{}\", H = \"{}\" }}",
+            files[0], files[1]
+        );
+        let from_files = run(parse(&scene_1d(&sets, kernel), dir.path()));
+        assert_eq!(from_files.arrangement.sets.len(), 2);
+        assert_same_bits(&lattice, &from_files);
+    }
+}
+
+#[test]
+fn per_component_and_e_h_files_of_2d_lattices_give_their_operators_and_fields_bitwise() {
+    let dir = tempfile::tempdir().unwrap();
+    // Yee: Ez, Hx, Hy on three sets, one file per component.
+    let yee = run(parse(&scene_tmz(""), dir.path()));
+    let f = write_sets(&yee, dir.path(), "yee");
+    let sets = format!(
+        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+        f[0], f[1], f[2]
+    );
+    assert_same_bits(&yee, &run(parse(&scene_tmz(&sets), dir.path())));
+    // Collocated: Ez on the nodes, Hx and Hy together at the centres (E | H).
+    let collocated = run(parse(&scene_tmz("layout = \"collocated\""), dir.path()));
+    let f = write_sets(&collocated, dir.path(), "col");
+    let sets = format!("particles = {{ E = \"{}\", H = \"{}\" }}", f[0], f[1]);
+    assert_same_bits(&collocated, &run(parse(&scene_tmz(&sets), dir.path())));
+}
+
+#[test]
+fn the_midpoint_dual_of_the_lattice_nodes_is_the_staggered_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, boundary) in [
+        ("cut box", ""),
+        ("periodic", "\n[boundary]\nz = \"periodic\"\n"),
+    ] {
+        let lattice = run(parse(&(scene_1d("", "b = 1.6") + boundary), dir.path()));
+        let files = write_sets(&lattice, dir.path(), "dual");
+        let dual = format!("particles = \"{}\"\ndual = \"midpoints\"", files[0]);
+        let generated = run(parse(&(scene_1d(&dual, "b = 1.6") + boundary), dir.path()));
+        let (l, g) = (&lattice.arrangement, &generated.arrangement);
+        assert_eq!(g.sets.len(), 2);
+        assert_eq!(g.set_of(Component::Ex), 0);
+        assert_eq!(g.set_of(Component::Hy), 1);
+        assert_eq!(bits(g.sets[0].axis(0)), bits(l.sets[0].axis(0)));
+        // N + 1 nodes give N midpoints (N on the periodic lattice, wrap included), each
+        // within rounding of (i + ½)Δx.
+        let (h, hl) = (g.sets[1].axis(0), l.sets[1].axis(0));
+        assert_eq!(h.len(), hl.len(), "{name}");
+        for (y, yl) in h.iter().zip(hl) {
+            assert!((y - yl).abs() <= 2.0 * f64::EPSILON * yl.abs(), "{y} {yl}");
+        }
+        assert_eq!(bits(g.sets[1].volumes()), bits(l.sets[1].volumes()));
+        // The fields after the steps agree to rounding of the positions.
+        let scale = lattice
+            .stepper
+            .e()
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0f64, f64::max)
+        };
+        let de = worst(lattice.stepper.e(), generated.stepper.e()) / scale;
+        eprintln!("dual of the lattice nodes, {name}: max |ΔE| / max |E| = {de:.2e}");
+        assert!(de < 1e-12, "{name}: E differs by {de:e} of its peak");
+    }
+}
+
+#[test]
+fn the_midpoint_dual_takes_the_scene_volume_rule_and_follows_the_jitter() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice = run(parse(&scene_1d("", "b = 1.6"), dir.path()));
+    let files = write_sets(&lattice, dir.path(), "e");
+    let dual = format!(
+        "particles = \"{}\"\ndual = \"midpoints\"\njitter = 0.2\nvolumes = \"voronoi\"",
+        files[0]
+    );
+    let sim = Simulation::new(parse(&scene_1d(&dual, "b = 1.6"), dir.path())).unwrap();
+    let (e, h) = (&sim.arrangement.sets[0], &sim.arrangement.sets[1]);
+    let mut x = e.axis(0).to_vec();
+    x.sort_by(f64::total_cmp);
+    assert_eq!(h.len(), x.len() - 1);
+    for (k, y) in h.axis(0).iter().enumerate() {
+        assert_eq!(y.to_bits(), (0.5 * (x[k] + x[k + 1])).to_bits());
+    }
+    // Voronoi cells of the generated set: the half-distances to its neighbours.
+    let v = h.volumes();
+    let y = h.axis(0);
+    assert_eq!(
+        v[1].to_bits(),
+        (0.5 * ((y[1] - y[0]) + (y[2] - y[1]))).to_bits()
+    );
+}
+
+#[test]
+fn the_memory_estimate_counts_the_sets_of_the_files_and_of_the_dual() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice = run(parse(&scene_1d("", "b = 1.6"), dir.path()));
+    let files = write_sets(&lattice, dir.path(), "m");
+    // A coarser H file: every second H particle of the lattice.
+    let h = &lattice.arrangement.sets[1];
+    let keep: Vec<usize> = (0..h.len()).step_by(2).collect();
+    let coarse = ParticleSet::new(
+        vec![keep.iter().map(|&i| h.axis(0)[i]).collect()],
+        keep.iter().map(|&i| h.volumes()[i]).collect(),
+    );
+    write_particles_csv(&dir.path().join("coarse.csv"), &coarse).unwrap();
+    let cases = [
+        format!("particles = {{ E = \"{}\", H = \"coarse.csv\" }}", files[0]),
+        format!("particles = \"{}\"\ndual = \"midpoints\"", files[0]),
+    ];
+    for domain in cases {
+        let scene = parse(&scene_1d(&domain, "b = 1.6"), dir.path());
+        let mut counts = ParticleCounts::of(&read_particle_sets(&scene).unwrap());
+        if let Some(rule) = scene.domain.dual {
+            let n = rule.count(counts.sets[0], false);
+            counts = counts.with_h_set(n);
+        }
+        let kernel = scene.kernel_kind().unwrap();
+        let est = estimate(&scene, kernel, 1.6, Some(&counts));
+        let sim = Simulation::new(scene).unwrap();
+        assert_eq!(est.unknowns, sim.arrangement.unknowns() as f64, "{domain}");
+        let nnz = sim.stepper.operators().nnz() as f64;
+        assert!(est.nonzeros >= nnz, "{domain}: {} < {nnz}", est.nonzeros);
+    }
+}
+
+/// The scene error of `text` (parsed in `dir`): its key and its one-line message.
+fn scene_error(text: &str, dir: &Path) -> (String, String) {
+    let err = parse_scene(text, "<test>", dir).expect_err("refused");
+    let msg = err.to_string();
+    assert!(!msg.contains('\n'), "one line: {msg}");
+    match err {
+        Error::Scene { key, .. } => (key, msg),
+        other => panic!("not a scene error: {other:?}"),
+    }
+}
+
+#[test]
+fn bad_particle_files_and_duals_are_refused_naming_the_key_and_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice = run(parse(&scene_1d("", "b = 1.6"), dir.path()));
+    let f = write_sets(&lattice, dir.path(), "ok");
+    let (e, h) = (&f[0], &f[1]);
+    let tmz = Simulation::new(parse(&scene_tmz(""), dir.path())).unwrap();
+    let t = write_sets(&tmz, dir.path(), "tmz");
+    // Two particles at the same place (rows 3 and 7).
+    let mut text = String::from("z\n");
+    for z in [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 3.0, 8.0] {
+        text.push_str(&format!("{z}\n"));
+    }
+    std::fs::write(dir.path().join("twice.csv"), text).unwrap();
+
+    let cases: Vec<(String, &str, Vec<&str>)> = vec![
+        (
+            scene_1d(
+                &format!("particles = {{ E = \"{e}\", H = \"missing.csv\" }}"),
+                "",
+            ),
+            "domain.particles.H",
+            vec!["missing.csv"],
+        ),
+        (
+            scene_1d(&format!("particles = {{ E = \"{e}\" }}"), ""),
+            "domain.particles.H",
+            vec!["missing", "Hy"],
+        ),
+        (
+            scene_1d(&format!("particles = {{ H = \"{h}\" }}"), ""),
+            "domain.particles.E",
+            vec!["missing", "Ex"],
+        ),
+        (
+            scene_1d(
+                &format!("particles = {{ E = \"{e}\", H = \"{h}\" }}\ndual = \"midpoints\""),
+                "",
+            ),
+            "domain.dual",
+            vec![e.as_str(), h.as_str(), "table"],
+        ),
+        (
+            scene_tmz(&format!("particles = \"{}\"\ndual = \"midpoints\"", t[0])),
+            "domain.dual",
+            vec![t[0].as_str(), "1-D only", "tmz"],
+        ),
+        (
+            scene_1d("dual = \"midpoints\"", ""),
+            "domain.dual",
+            vec!["domain.particles"],
+        ),
+        (
+            scene_1d(
+                &format!("particles = {{ E = \"twice.csv\", H = \"{h}\" }}"),
+                "",
+            ),
+            "domain.particles.E",
+            vec!["twice.csv", "particles 3 and 7 coincide"],
+        ),
+        (
+            scene_1d("particles = \"twice.csv\"\ndual = \"midpoints\"", ""),
+            "domain.particles",
+            vec!["twice.csv", "particles 3 and 7 coincide"],
+        ),
+        (
+            scene_1d(
+                &format!("particles = {{ E = \"{e}\", H = \"{h}\", Q = \"{h}\" }}"),
+                "",
+            ),
+            "domain.particles.Q",
+            vec!["unknown key", "Ex, Hy"],
+        ),
+        (
+            scene_tmz(&format!(
+                "particles = {{ E = \"{}\", H = \"{}\", Hz = \"{}\" }}",
+                t[0], t[1], t[2]
+            )),
+            "domain.particles.Hz",
+            vec!["carries no Hz"],
+        ),
+        (
+            scene_tmz(&format!(
+                "particles = {{ E = \"{}\", Ez = \"{}\", H = \"{}\" }}",
+                t[0], t[0], t[1]
+            )),
+            "domain.particles.Ez",
+            vec!["domain.particles.E"],
+        ),
+        (
+            scene_tmz(&format!(
+                "particles = {{ E = \"{}\", Hx = \"{}\" }}",
+                t[0], t[1]
+            )),
+            "domain.particles.Hy",
+            vec!["missing"],
+        ),
+        (
+            scene_1d(
+                &format!("particles = {{ E = \"{e}\", H = \"{h}\" }}\nlayout = \"same\""),
+                "",
+            ),
+            "domain.layout",
+            vec!["staggered"],
+        ),
+        (
+            scene_1d("particles = 3", ""),
+            "domain.particles",
+            vec!["file name"],
+        ),
+    ];
+    for (text, key, words) in cases {
+        let (got, msg) = scene_error(&text, dir.path());
+        assert_eq!(got, key, "{msg}");
+        for w in words {
+            assert!(msg.contains(w), "`{w}` not in: {msg}");
+        }
+    }
+}
+
+#[test]
+fn auto_b_takes_the_layout_the_files_make_and_is_refused_where_there_is_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice = Simulation::new(parse(&scene_1d("", ""), dir.path())).unwrap();
+    let f = write_sets(&lattice, dir.path(), "auto");
+    let sets = format!("particles = {{ E = \"{}\", H = \"{}\" }}", f[0], f[1]);
+    let from_files = parse(&scene_1d(&sets, ""), dir.path());
+    assert_eq!(from_files.layout().name(), "staggered");
+    let dual = format!("particles = \"{}\"\ndual = \"midpoints\"", f[0]);
+    assert_eq!(
+        parse(&scene_1d(&dual, ""), dir.path()).layout().name(),
+        "staggered"
+    );
+    // 3-D with E | H: no lattice layout groups six components so.
+    for (file, offset, n) in [("cube.csv", 0.0, 3), ("cube_h.csv", 0.25, 2)] {
+        let mut text = String::from("x,y,z\n");
+        for k in 0..n {
+            for j in 0..n {
+                for i in 0..n {
+                    let p = [i, j, k].map(|n| n as f64 * 0.5 + offset);
+                    text.push_str(&format!("{},{},{}\n", p[0], p[1], p[2]));
+                }
+            }
+        }
+        std::fs::write(dir.path().join(file), text).unwrap();
+    }
+    let cube = r#"
+name = "cube"
+[domain]
+polarization = "3d"
+size = [1.0, 1.0, 1.0]
+dx = 0.5
+particles = { E = "cube.csv", H = "cube_h.csv" }
+[time]
+steps = 1
+"#;
+    let (key, msg) = scene_error(cube, dir.path());
+    assert_eq!(key, "kernel.b", "{msg}");
+    assert!(
+        msg.contains("cube.csv") && msg.contains("a number"),
+        "{msg}"
+    );
+}
