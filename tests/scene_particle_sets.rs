@@ -410,3 +410,18 @@ steps = 1
         "{msg}"
     );
 }
+
+#[test]
+fn the_committed_particle_file_scenes_are_the_jittered_global_scene_and_its_dual() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/scenes");
+    let load = |name: &str| {
+        sph_op::scene::load_scene(&dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
+    };
+    let generated = run(load("irregular_1d_pulse_global.toml"));
+    let from_files = run(load("irregular_1d_pulse_files.toml"));
+    assert_same_bits(&generated, &from_files);
+    let dual = Simulation::new(load("irregular_1d_pulse_dual.toml")).unwrap();
+    let (e, h) = (&dual.arrangement.sets[0], &dual.arrangement.sets[1]);
+    assert_eq!(bits(e.axis(0)), bits(generated.arrangement.sets[0].axis(0)));
+    assert_eq!(h.len() + 1, e.len());
+}
