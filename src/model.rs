@@ -13,7 +13,10 @@ use crate::maxwell::{
     ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
 use crate::operator::sph_volumes_periodic;
-use crate::particles::{jitter, quadrature_volumes, voronoi_volumes, Arrangement, VolumeRule};
+use crate::particles::{
+    jitter, moment_fitted_volumes, quadrature_volumes, voronoi_volumes, Arrangement, VolumeRule,
+    MOMENT_CELL_DX,
+};
 use crate::scan::SmoothingLength;
 use crate::scene::{ObjectSpec, ParticleCounts, Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
@@ -190,6 +193,29 @@ impl Model {
             }
             for set in arrangement.sets.iter_mut() {
                 *set = quadrature_volumes(set, scene.kernel.correction_degree)?;
+            }
+        }
+        if scene.domain.volumes == VolumeRule::Moments {
+            if arrangement.periodicity.any() {
+                return Err(Error::scene(
+                    "domain.volumes",
+                    "\"moments\" volumes are not implemented on a periodic axis; use \"nominal\" or \"sph\"",
+                ));
+            }
+            let lo = scene.origin();
+            let hi: Vec<f64> = lo
+                .iter()
+                .zip(&scene.domain.size)
+                .map(|(o, s)| o + s)
+                .collect();
+            for set in arrangement.sets.iter_mut() {
+                *set = moment_fitted_volumes(
+                    set,
+                    &lo,
+                    &hi,
+                    scene.domain.dx,
+                    MOMENT_CELL_DX * scene.domain.dx,
+                )?;
             }
         }
         if scene.domain.volumes == VolumeRule::Sph {

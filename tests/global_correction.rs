@@ -437,6 +437,42 @@ width = 0.5
     });
 }
 
+/// Moment-fitted volumes on a 20 %-jittered TMz patch: both sets integrate linear
+/// functions exactly over the box, and the corrected pair allows a larger dt_max than
+/// with nominal volumes (the first-moment conflict the correction spreads is gone).
+#[test]
+fn moment_fitted_volumes_integrate_linear_functions_and_raise_dt_max() {
+    let nominal = Model::build(&scene(&patch_2d(0.2, "0.8"))).expect("nominal builds");
+    let text = patch_2d(0.2, "0.8").replace("seed = 7", "seed = 7\nvolumes = \"moments\"");
+    let moments = Model::build(&scene(&text)).expect("moments build");
+    for set in &moments.arrangement.sets {
+        let v = set.volumes();
+        let area: f64 = v.iter().sum();
+        let mx: f64 = (0..set.len()).map(|i| v[i] * set.position(i)[0]).sum();
+        let my: f64 = (0..set.len()).map(|i| v[i] * set.position(i)[1]).sum();
+        // The box is [0, 2.4]²: area 5.76, first moments 5.76 · 1.2.
+        assert!((area - 5.76).abs() < 1e-12, "area {area}");
+        assert!(
+            (mx - 6.912).abs() < 1e-11 && (my - 6.912).abs() < 1e-11,
+            "{mx} {my}"
+        );
+        assert!(v.iter().all(|&x| x > 0.0));
+    }
+    let (c0, c1) = worst_interior_residuals(&moments);
+    let (dn, dm) = (nominal.stability.dt_max, moments.stability.dt_max);
+    println!(
+        "TMz patch, 20 % jitter, b = 0.8: c dt_max/dx nominal {:.4}, moments {:.4}; \
+         residuals (8) {c0:.1e} (9) {c1:.1e}",
+        C0 * dn / 0.1,
+        C0 * dm / 0.1
+    );
+    assert!(c0 <= 1e-9 && c1 <= 1e-9, "(8) {c0:e}, (9) {c1:e}");
+    assert!(
+        dm > 1.2 * dn,
+        "dt_max with moments {dm:e} vs nominal {dn:e}"
+    );
+}
+
 #[test]
 fn too_narrow_a_support_is_refused_naming_the_particle() {
     // b = 0.6 Δx on a 30 %-jittered Yee patch: the support holds about one H particle

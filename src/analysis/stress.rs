@@ -9,7 +9,10 @@ use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::maxwell::Medium;
 use crate::operator::sph_volumes;
-use crate::particles::{jitter, quadrature_volumes, voronoi_volumes, Arrangement, VolumeRule};
+use crate::particles::{
+    jitter, moment_fitted_volumes, quadrature_volumes, voronoi_volumes, Arrangement, VolumeRule,
+    MOMENT_CELL_DX,
+};
 use crate::simulation::{Model, RunOptions, Simulation};
 use crate::stepper::Stepper;
 use crate::units::C0;
@@ -206,6 +209,11 @@ pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Ar
             }
             VolumeRule::Quadrature => {
                 *set = quadrature_volumes(set, case.variant.correction_degree)
+                    .map_err(|e| Error::arg("--variants", e.to_string()))?
+            }
+            VolumeRule::Moments => {
+                let hi: Vec<f64> = cells.iter().map(|&c| c as f64).collect();
+                *set = moment_fitted_volumes(set, &vec![0.0; dim], &hi, 1.0, MOMENT_CELL_DX)
                     .map_err(|e| Error::arg("--variants", e.to_string()))?
             }
             VolumeRule::Nominal => {}

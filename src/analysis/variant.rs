@@ -51,6 +51,7 @@ impl OperatorVariant {
                 "sph" => v.volumes = VolumeRule::Sph,
                 "voronoi" => v.volumes = VolumeRule::Voronoi,
                 "quadrature" => v.volumes = VolumeRule::Quadrature,
+                "moments" => v.volumes = VolumeRule::Moments,
                 "linear" => v.correction = Correction::Linear,
                 "global" | "global1" => {
                     v.correction = Correction::Global;
@@ -99,6 +100,7 @@ impl OperatorVariant {
             VolumeRule::Sph => parts.push("sph".into()),
             VolumeRule::Voronoi => parts.push("voronoi".into()),
             VolumeRule::Quadrature => parts.push("quadrature".into()),
+            VolumeRule::Moments => parts.push("moments".into()),
             VolumeRule::Nominal => {}
         }
         if self.drop_tolerance > 0.0 {

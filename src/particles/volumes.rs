@@ -22,6 +22,10 @@ pub enum VolumeRule {
     /// 2p − 1, p = `kernel.correction_degree` (see [`super::quadrature_volumes`]); 1-D
     /// only. For p = 1 they are the Voronoi cells.
     Quadrature,
+    /// Moment-fitted volumes: the closest to Δx^d that integrate the hat functions of a
+    /// coarse grid (spacing 2Δx) and their first moments exactly over the domain box
+    /// (see [`super::moment_fitted_volumes`]); any dimension.
+    Moments,
 }
 
 impl VolumeRule {
@@ -32,6 +36,7 @@ impl VolumeRule {
             VolumeRule::Sph => "sph",
             VolumeRule::Voronoi => "voronoi",
             VolumeRule::Quadrature => "quadrature",
+            VolumeRule::Moments => "moments",
         }
     }
 }

@@ -90,7 +90,9 @@ pub struct DomainSpec {
     /// see [`crate::operator::sph_volumes`]), `"voronoi"` (1-D cell lengths, see
     /// [`crate::particles::voronoi_volumes`]) or `"quadrature"` (1-D weights exact for
     /// degree 2p − 1, p = `kernel.correction_degree`, see
-    /// [`crate::particles::quadrature_volumes`]).
+    /// [`crate::particles::quadrature_volumes`]) or `"moments"` (any dimension: exact
+    /// for linear functions over the box, see
+    /// [`crate::particles::moment_fitted_volumes`]).
     #[serde(default)]
     pub volumes: VolumeRule,
     /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).
