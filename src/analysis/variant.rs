@@ -8,7 +8,7 @@ use crate::scene::Scene;
 use serde::Serialize;
 
 /// The construction options of an operator pair, written as `+`-joined tokens:
-/// `plain` (nothing), `sph` (SPH volumes), `voronoi` (Voronoi volumes, 1-D), `drop=1e-3` (row-relative drop tolerance),
+/// `plain` (nothing), `sph` (SPH volumes), `voronoi` (Voronoi volumes, 1-D), `quadrature` (quadrature volumes of degree 2p − 1, 1-D), `moments` (moment-fitted volumes), `drop=1e-3` (row-relative drop tolerance),
 /// `linear` (row-wise correction), `global` / `global2` / `global3` (the global
 /// correction of degree 1, 2, 3), `skew` / `skew_mean` (pairing), e.g.
 /// `sph+linear+skew_mean`.
@@ -83,7 +83,7 @@ impl OperatorVariant {
                     return Err(Error::arg(
                         flag,
                         format!(
-                            "unknown variant token `{other}` (expected plain, sph, voronoi, \
+                            "unknown variant token `{other}` (expected plain, sph, voronoi, quadrature, moments, \
                              drop=TOL, linear, global, global2, global3, skew or skew_mean, joined by +)"
                         ),
                     ))

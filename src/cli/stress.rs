@@ -33,7 +33,8 @@ pub struct StressArgs {
     #[arg(long, value_delimiter = ',', default_value = "0,0.1,0.2,0.3")]
     jitter: Vec<String>,
     /// Operator variants, comma-separated; each is `plain` or `+`-joined tokens of
-    /// `sph` (SPH volumes), `drop=TOL`, `linear` (row-wise correction), `global`
+    /// `sph`, `voronoi`, `quadrature` or `moments` (volumes), `drop=TOL`, `linear`
+    /// (row-wise correction), `global`
     /// (`global2`, `global3`: the global skew-compatible correction of that degree),
     /// `skew` or `skew_mean` (pairing), e.g. `sph+linear+skew`.
     #[arg(long, value_delimiter = ',', default_value = "plain")]
