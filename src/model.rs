@@ -13,7 +13,7 @@ use crate::maxwell::{
     ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
 };
 use crate::operator::sph_volumes_periodic;
-use crate::particles::{jitter, voronoi_volumes, Arrangement, VolumeRule};
+use crate::particles::{jitter, voronoi_volumes, Arrangement, BodyFitted, VolumeRule};
 use crate::scan::SmoothingLength;
 use crate::scene::{ObjectSpec, Scene, SmoothingSpec};
 use crate::stepper::{stable_dt, StabilityEstimate};
@@ -57,6 +57,9 @@ pub struct ObjectOptions<'a> {
     pub objects: &'a [ObjectSpec],
     /// Subpixel averaging (`domain.subpixel`).
     pub subpixel: bool,
+    /// The body-fitted rings (`domain.body_fitted`), whose particles are sampled at
+    /// their positions ([`MaterialMap::sample_with_points`]).
+    pub fitted: Option<BodyFitted>,
 }
 
 /// How the operator pair is built from the SPH sums.
@@ -134,6 +137,10 @@ impl Model {
                 .map_err(|e| Error::scene("domain", e.to_string()))?
             }
         };
+        let fitted = crate::scene::body_fitted(scene)?;
+        if let Some(f) = &fitted {
+            arrangement = f.apply(&arrangement);
+        }
         if let Some(g) = crate::scene::grading(scene)? {
             for set in arrangement.sets.iter_mut() {
                 *set = g.apply(set);
@@ -216,6 +223,7 @@ impl Model {
             ObjectOptions {
                 objects: &scene.objects,
                 subpixel: scene.domain.subpixel,
+                fitted,
             },
             t0,
         )
@@ -264,6 +272,7 @@ impl Model {
         let none = ObjectOptions {
             objects: &[],
             subpixel: false,
+            fitted: None,
         };
         Self::assemble_with_objects(arrangement, kernel, b_over_dx, medium, options, none, t0)
     }
@@ -332,7 +341,8 @@ impl Model {
                 medium.eps / crate::units::EPS0,
                 medium.mu / crate::units::MU0,
             );
-            let map = MaterialMap::sample(
+            let on_a_ring = |p: [f64; 3]| objects.fitted.is_some_and(|f| f.on_a_ring(p));
+            let map = MaterialMap::sample_with_points(
                 objects.objects,
                 eps_bg,
                 mu_bg,
@@ -340,6 +350,7 @@ impl Model {
                 &operators.e_blocks,
                 &operators.h_blocks,
                 objects.subpixel,
+                &on_a_ring,
             );
             let (mut ew, mut hw) = (ew.clone(), hw.clone());
             map.apply(&mut operators, &mut ew, &mut hw, eps_bg, mu_bg);

@@ -51,6 +51,37 @@ impl MaterialMap {
         h_blocks: &[ComponentBlock],
         subpixel: bool,
     ) -> MaterialMap {
+        Self::sample_with_points(
+            objects,
+            background_eps_r,
+            background_mu_r,
+            arr,
+            e_blocks,
+            h_blocks,
+            subpixel,
+            &|_| false,
+        )
+    }
+
+    /// [`MaterialMap::sample`] with the particles at the positions where
+    /// `at_position` is true sampled at their position whatever `subpixel` says
+    /// ([`CellAverage::at_point`]: a particle on an interface gets the mean of the two
+    /// sides). Body-fitted rings are sampled so: their particles sit on or between
+    /// interfaces on purpose, and a lattice cell around them would not be theirs.
+    ///
+    /// # Panics
+    /// If an object is invalid (validated scenes have none).
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample_with_points(
+        objects: &[ObjectSpec],
+        background_eps_r: f64,
+        background_mu_r: f64,
+        arr: &Arrangement,
+        e_blocks: &[ComponentBlock],
+        h_blocks: &[ComponentBlock],
+        subpixel: bool,
+        at_position: &dyn Fn([f64; 3]) -> bool,
+    ) -> MaterialMap {
         let pol = arr.polarization;
         let dim = pol.dim();
         let regions: Vec<Region> = objects
@@ -77,7 +108,9 @@ impl MaterialMap {
                     // Padded with zeros: [x, 0, 0] in 1-D, [x, y, 0] in 2-D.
                     let p = s.position(i);
                     let owner = regions.iter().rposition(|r| r.shape.contains(p));
-                    let cell = if subpixel {
+                    let cell = if at_position(p) {
+                        CellAverage::at_point(&regions, background, p, arr.dx)
+                    } else if subpixel {
                         let h = if arr.layout.is_some() {
                             arr.dx
                         } else {

@@ -1,6 +1,7 @@
 //! Particle sets (structure of arrays) and the generators of the standard arrangements.
 
 mod arrangement;
+mod body_fitted;
 mod component;
 mod grading;
 mod jitter;
@@ -12,6 +13,7 @@ mod support_ball;
 mod volumes;
 
 pub use arrangement::Arrangement;
+pub use body_fitted::BodyFitted;
 pub use component::{Component, Polarization};
 pub use grading::Grading;
 pub use jitter::jitter;

@@ -1,6 +1,7 @@
 //! Scenes: the TOML description of a run (SI units), its validation and the embedded
 //! default.
 
+mod body_fitted_checks;
 mod boundary_checks;
 mod boundary_spec;
 mod budget;
@@ -15,6 +16,7 @@ mod smoothing_de;
 mod spec;
 mod validate;
 
+pub use body_fitted_checks::body_fitted;
 pub use boundary_checks::pml_free_box;
 pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, SceneEstimate};
@@ -26,8 +28,8 @@ pub use object_spec::{object_shapes, owner_of, scene_warnings, ObjectSpec};
 pub use particle_checks::COINCIDENT_FRACTION;
 pub use periodic_checks::check_periodic_particles;
 pub use spec::{
-    AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
-    ReferenceSpec, Scene, SliceSpec, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
-    ValuePrecision,
+    AutoTag, BodyFittedSpec, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec,
+    ProbeSpec, ReferenceKind, ReferenceSpec, Scene, SliceSpec, SmoothingSpec, SourceKind,
+    SourceSpec, SpatialLaw, TimeSpec, ValuePrecision,
 };
 pub use validate::{component_of, grading, slice_axis};

@@ -85,6 +85,16 @@ pub struct DomainSpec {
     /// [`crate::particles::Grading`]); applied before the jitter. Default: none.
     #[serde(default)]
     pub grading: Option<GradingSpec>,
+    /// Rings of particles conforming to a circle, set into the Yee lattice (2-D,
+    /// `layout = "yee"` only): `{ center = [x, y], radius = a, rings = n }` puts node
+    /// rings (Ez in TMz, Hz in TEz) at radii a + kΔx, k = −n … n, one on the circle,
+    /// and staggered rings (the other two components) at a + (k + ½)Δx, in place of
+    /// the lattice within (n + ½)Δx resp. (n + 1)Δx of the circle (see
+    /// [`crate::particles::BodyFitted`]). Ring particles take the `[[object]]`
+    /// material at their position, the mean of the two sides on an interface.
+    /// Default: none.
+    #[serde(default)]
+    pub body_fitted: Option<BodyFittedSpec>,
     /// Particle volumes: `"nominal"` (Δx^d, default) or `"sph"`
     /// (`V_i = 1/Σ_j W(x_i − x_j, b_V)` over the particle's own set, after the jitter;
     /// see [`crate::operator::sph_volumes`]).
@@ -488,6 +498,24 @@ pub struct GradingSpec {
     pub axis: String,
     /// Spacing at the upper face over the spacing at the lower face, in [1/8, 8].
     pub ratio: f64,
+}
+
+/// `domain.body_fitted = { center = [x, y], radius = a, rings = n }`: particle rings
+/// conforming to a circle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFittedSpec {
+    /// Centre of the circle (m).
+    pub center: Vec<f64>,
+    /// Radius a of the circle (m), at least (rings + 2)·dx.
+    pub radius: f64,
+    /// Node rings n on either side of the one on the circle (default 2).
+    #[serde(default = "default_rings")]
+    pub rings: usize,
+}
+
+fn default_rings() -> usize {
+    2
 }
 
 /// Which exact solution a scene is compared with.

@@ -289,6 +289,9 @@ pub fn validate(scene: &mut Scene, base_dir: &Path) -> Result<()> {
     if d.grading.is_some() {
         grading(scene)?;
     }
+    if d.body_fitted.is_some() {
+        super::body_fitted_checks::body_fitted(scene)?;
+    }
     positive("domain.volume_b", d.volume_b)?;
     crate::kernel::check_b_over_dx(d.volume_b)
         .map_err(|reason| Error::scene("domain.volume_b", reason))?;

@@ -1,0 +1,364 @@
+//! Body-fitted particle sets (`domain.body_fitted`): rings conforming to a circle set
+//! into the 2-D Yee lattice. The generated sets (no near-duplicates, rings on their
+//! circles, volumes tiling the domain), the materials on them (the mean of the two
+//! sides on the interface), the global correction on them (consistent interior rows,
+//! energy conserved) and the refusals of scenes they do not fit.
+
+#[path = "common/energy_drift.rs"]
+mod energy_drift;
+use energy_drift::max_energy_drift;
+use sph_op::maxwell::{all_terms, term_residual_stats};
+use sph_op::neighbours::neighbour_pairs;
+use sph_op::particles::{Arrangement, BodyFitted, Component, Layout, ParticleSet, Polarization};
+use sph_op::scene::parse_scene;
+use sph_op::simulation::{Model, Simulation};
+use sph_op::units::C0;
+use std::path::Path;
+
+const DX: f64 = 0.1;
+const CELLS: usize = 60;
+const ORIGIN: f64 = -3.0;
+const FITTED: BodyFitted = BodyFitted {
+    center: [0.13, -0.07],
+    radius: 1.0,
+    rings: 2,
+    dx: DX,
+};
+
+fn lattice(pol: Polarization) -> Arrangement {
+    Arrangement::lattice(Layout::Yee, pol, &[CELLS, CELLS], DX, &[ORIGIN, ORIGIN]).expect("lattice")
+}
+
+fn radius_of(set: &ParticleSet, i: usize) -> f64 {
+    let p = set.position(i);
+    (p[0] - FITTED.center[0]).hypot(p[1] - FITTED.center[1])
+}
+
+/// Smallest distance between two particles of `set`, found with the cell-list
+/// neighbour search within Δx.
+fn min_distance(set: &ParticleSet) -> f64 {
+    let pairs = neighbour_pairs(set, set, DX);
+    let mut worst = f64::INFINITY;
+    for i in 0..set.len() {
+        let p = set.position(i);
+        for &j in pairs.row(i) {
+            if j as usize != i {
+                let q = set.position(j as usize);
+                worst = worst.min((p[0] - q[0]).hypot(p[1] - q[1]));
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn rings_keep_half_a_spacing_and_sit_on_their_circles() {
+    for pol in [Polarization::TMz, Polarization::TEz] {
+        let plain = lattice(pol);
+        let fitted = FITTED.apply(&plain);
+        assert_eq!(fitted.component_set, plain.component_set);
+        let node = fitted.set_of(if pol == Polarization::TMz {
+            Component::Ez
+        } else {
+            Component::Hz
+        });
+        for (k, set) in fitted.sets.iter().enumerate() {
+            let d = min_distance(set);
+            println!(
+                "{} set {k}: {} particles, min distance {:.4} dx",
+                pol.name(),
+                set.len(),
+                d / DX
+            );
+            assert!(d >= 0.5 * DX * (1.0 - 1e-9), "set {k}: min distance {d}");
+            let radii = if k == node {
+                FITTED.node_radii()
+            } else {
+                FITTED.staggered_radii()
+            };
+            // Every ring holds round(2πr/Δx) particles within rounding of r.
+            for r in &radii {
+                let on = (0..set.len())
+                    .filter(|&i| (radius_of(set, i) - r).abs() <= 1e-12 * r)
+                    .count();
+                let expected = (std::f64::consts::TAU * r / DX).round() as usize;
+                assert_eq!(on, expected, "set {k}, ring radius {r}");
+            }
+            // No lattice particle is left inside the band the rings replace.
+            let (inner, outer) = (radii[0] - 0.5 * DX, radii[radii.len() - 1] + 0.5 * DX);
+            for i in 0..set.len() {
+                let r = radius_of(set, i);
+                let on_ring = radii.iter().any(|q| (r - q).abs() <= 1e-12 * q);
+                assert!(
+                    on_ring || r <= inner || r >= outer,
+                    "set {k}: particle at r = {r}"
+                );
+            }
+        }
+        // One node ring lies on the circle.
+        assert!(FITTED.node_radii().contains(&FITTED.radius));
+    }
+}
+
+#[test]
+fn volumes_tile_the_domain() {
+    let plain = lattice(Polarization::TMz);
+    let fitted = FITTED.apply(&plain);
+    let band =
+        std::f64::consts::PI * (FITTED.outer_radius().powi(2) - (FITTED.radius - 3.0 * DX).powi(2));
+    let area = (CELLS as f64 * DX).powi(2);
+    for (k, (f, p)) in fitted.sets.iter().zip(&plain.sets).enumerate() {
+        let (sf, sp): (f64, f64) = (f.volumes().iter().sum(), p.volumes().iter().sum());
+        println!(
+            "set {k}: Σ V fitted {sf:.5}, lattice {sp:.5} m² (domain {area:.2}, band {band:.3}); \
+             change {:.2e} of the band",
+            (sf - sp) / band
+        );
+        assert!(((sf - area) / area).abs() < 0.04, "set {k}: {sf} vs {area}");
+        assert!(((sf - sp) / band).abs() < 0.02, "set {k}: {sf} vs {sp}");
+    }
+}
+
+/// A TMz Yee square of 60² cells of 0.1 m with an ε_r = 4 disc of radius 1 m and the
+/// rings fitted to it, cubic kernel with b = `b`·Δx, `correction`, stepped from a
+/// Ricker current outside the disc (λ = 2 m at the peak).
+fn disc_scene(correction: &str, b: &str) -> String {
+    format!(
+        r#"
+[domain]
+polarization = "tmz"
+layout = "yee"
+size = [6.0, 6.0]
+origin = [-3.0, -3.0]
+dx = 0.1
+body_fitted = {{ center = [0.13, -0.07], radius = 1.0, rings = 2 }}
+[kernel]
+name = "cubic"
+b = {b}
+correction = "{correction}"
+[boundary]
+x = "pec"
+y = "pec"
+[time]
+steps = 1
+courant = 0.99
+[[source]]
+component = "Ez"
+type = "current"
+position = [1.7, 0.4]
+profile = {{ kind = "ricker", frequency = {f:e} }}
+[[object]]
+shape = "circle"
+center = [0.13, -0.07]
+radius = 1.0
+eps_r = 4.0
+"#,
+        f = C0 / 2.0
+    )
+}
+
+fn scene(text: &str) -> sph_op::scene::Scene {
+    parse_scene(text, "<test>", Path::new(".")).expect("scene parses")
+}
+
+#[test]
+fn ring_particles_take_the_material_at_their_position_and_the_mean_on_the_circle() {
+    let model = Model::build(&scene(&disc_scene("none", "\"auto\""))).expect("builds");
+    let map = model.materials.as_ref().expect("objects sampled");
+    let block = &model.operators.e_blocks[0];
+    let set = &model.arrangement.sets[block.set];
+    let (mut on, mut inside, mut outside) = (0, 0, 0);
+    for i in 0..block.len {
+        let r = radius_of(set, i);
+        let eps = map.eps_r[block.offset + i];
+        if (r - 1.0).abs() <= 1e-12 {
+            assert_eq!(eps, 2.5, "on the circle, r = {r}");
+            on += 1;
+        } else if r < 1.0 {
+            assert_eq!(eps, 4.0, "inside, r = {r}");
+            inside += 1;
+        } else {
+            assert_eq!(eps, 1.0, "outside, r = {r}");
+            outside += 1;
+        }
+    }
+    assert_eq!(on, (std::f64::consts::TAU / DX).round() as usize);
+    assert!(inside > 0 && outside > 0);
+}
+
+/// Worst interior (8) and (9) residuals over every term of both operators, as
+/// `tests/global_correction.rs` measures them.
+fn worst_interior_residuals(model: &Model) -> (f64, f64) {
+    let ops = &model.operators;
+    let radius = model.kernel.kernel().support() * model.b();
+    let (mut g0, mut g1) = (0.0f64, 0.0f64);
+    for t in all_terms(ops) {
+        let (r0, r1) = term_residual_stats(
+            ops,
+            &t,
+            model.medium.eps,
+            model.medium.mu,
+            model.arrangement.set(t.target),
+            model.arrangement.set(t.source),
+            radius,
+        );
+        assert!(r1.interior_rows > 0, "term {t:?} has interior rows");
+        g0 = g0.max(r0.interior_max);
+        g1 = g1.max(r1.interior_max);
+    }
+    (g0, g1)
+}
+
+#[test]
+fn global_correction_is_consistent_and_conserves_energy_on_the_rings() {
+    let text = disc_scene("global", "0.8");
+    // Residuals of the vacuum operators (before the materials scale the rows).
+    let vacuum = text.replace("eps_r = 4.0", "eps_r = 1.0");
+    let plain = Model::build(&scene(&vacuum.replace("\"global\"", "\"none\""))).expect("plain");
+    let (p0, p1) = worst_interior_residuals(&plain);
+    let model = Model::build(&scene(&vacuum)).expect("corrected model builds");
+    let (c0, c1) = worst_interior_residuals(&model);
+    let report = model.global_correction.as_ref().expect("report");
+    println!(
+        "body-fitted disc: plain (8) {p0:.2e} (9) {p1:.2e}; corrected (8) {c0:.2e} (9) {c1:.2e}; \
+         {} multipliers, solve residuals rows {:.1e} columns {:.1e}, skew defect {:.1e}, \
+         c dt_max/dx {:.3}",
+        report.multipliers,
+        report.row_residual,
+        report.column_residual,
+        model.stability.skew_defect,
+        C0 * model.dt_max() / DX
+    );
+    // Measured 1.6e-9 and 4.7e-11: the constraint solve on the rings is less well
+    // conditioned than on a jittered lattice (≤ 6.7e-12 there), so the bound is 1e-8,
+    // nine orders below the plain sums.
+    assert!(c0 <= 1e-8 && c1 <= 1e-8, "(8) {c0:e} (9) {c1:e}");
+    assert!(
+        p0 > 1e3 * c0.max(1e-15),
+        "the plain sums are not already consistent"
+    );
+
+    let mut sim = Simulation::new(scene(&text)).expect("builds");
+    assert!(
+        sim.stability.skew_defect <= 1e-12,
+        "{}",
+        sim.stability.skew_defect
+    );
+    let f = C0 / 2.0;
+    let until = sph_op::source::TimeProfile::Ricker {
+        frequency: f,
+        delay: None,
+        amplitude: 1.0,
+    }
+    .active_until();
+    for _ in 0..(until / sim.stepper.dt()).ceil() as usize + 2 {
+        sim.stepper.step().expect("source phase");
+    }
+    let worst = max_energy_drift(&mut sim.stepper, 3000);
+    println!(
+        "ε_r = 4 disc on the rings, 0.99 dt_max: max |U − U0|/U0 over 3000 steps = {worst:.3e}"
+    );
+    assert!(worst <= 1e-12, "energy drift {worst:e}");
+}
+
+fn refusal(text: &str) -> String {
+    match parse_scene(text, "<test>", Path::new(".")) {
+        Ok(s) => match Model::build(&s) {
+            Ok(_) => panic!("accepted"),
+            Err(e) => e.to_string(),
+        },
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn scenes_the_rings_do_not_fit_are_refused_naming_the_key() {
+    let base = disc_scene("none", "\"auto\"");
+    let fitted = "body_fitted = { center = [0.13, -0.07], radius = 1.0, rings = 2 }";
+    let cases: Vec<(String, &str, &str)> = vec![
+        (
+            base.replace(
+                fitted,
+                "body_fitted = { center = [2.5, 0.0], radius = 1.0, rings = 2 }",
+            ),
+            "domain.body_fitted",
+            "outside the domain",
+        ),
+        (
+            base.replace(
+                fitted,
+                "body_fitted = { center = [0.0, 0.0], radius = 0.35, rings = 2 }",
+            ),
+            "domain.body_fitted.radius",
+            "at least (rings + 2)",
+        ),
+        (
+            base.replace(fitted, "body_fitted = { center = [0.0], radius = 1.0 }"),
+            "domain.body_fitted.center",
+            "2 finite coordinates",
+        ),
+        (
+            base.replace("layout = \"yee\"", "layout = \"collocated\""),
+            "domain.body_fitted",
+            "layout `collocated`",
+        ),
+        (
+            base.replace("layout = \"yee\"", "layout = \"same\""),
+            "domain.body_fitted",
+            "layout `same`",
+        ),
+        (
+            base.replace("dx = 0.1\n", "dx = 0.1\njitter = 0.1\n"),
+            "domain.body_fitted",
+            "jitter",
+        ),
+        (
+            base.replace("dx = 0.1\n", "dx = 0.1\nvolumes = \"sph\"\n"),
+            "domain.body_fitted",
+            "volumes",
+        ),
+        (
+            base.replace(
+                "dx = 0.1\n",
+                "dx = 0.1\ngrading = { axis = \"x\", ratio = 2.0 }\n",
+            ),
+            "domain.body_fitted",
+            "grading",
+        ),
+        (
+            base.replace("dx = 0.1\n", "dx = 0.1\nparticles = \"p.csv\"\n")
+                .replace("layout = \"yee\"\n", ""),
+            "domain.body_fitted",
+            "domain.particles",
+        ),
+        (
+            base.replace(
+                fitted,
+                "body_fitted = { center = [0.0, 0.0], radius = 1.0, ring = 2 }",
+            ),
+            "ring",
+            "unknown field",
+        ),
+    ];
+    for (text, key, words) in cases {
+        let msg = refusal(&text);
+        println!("{msg}");
+        assert!(msg.contains(key), "`{msg}` names {key}");
+        assert!(msg.contains(words), "`{msg}` says {words}");
+        assert_eq!(msg.lines().count(), 1, "one line: {msg}");
+    }
+    let one_d = r#"
+[domain]
+polarization = "1d"
+size = [6.0]
+dx = 0.1
+body_fitted = { center = [3.0, 0.0], radius = 1.0 }
+[time]
+steps = 1
+"#;
+    let msg = refusal(one_d);
+    assert!(
+        msg.contains("domain.body_fitted") && msg.contains("2-D"),
+        "{msg}"
+    );
+}
