@@ -4,7 +4,9 @@
 Runs `sph-op step --json` on data/scenes/cylinder_{tmz,tez}_dielectric.toml (cases
 `tmz`, `tez`) and data/scenes/cylinder_{tmz,tez}_pec.toml (cases `tmz_pec`, `tez_pec`)
 at 10, 20 and 40 particles per wavelength in the eps_r = 4 dielectric (dx = 0.1, 0.05,
-0.025 m, i.e. 20/40/80 per vacuum wavelength; the PML stays 1 m thick) with the
+0.025 m, i.e. 20/40/80 per vacuum wavelength; the PML stays 1 m thick; case
+`tmz_body_fitted` is data/scenes/cylinder_tmz_dielectric_body_fitted.toml, the TMz
+cylinder on body-fitted rings with the global correction) with the
 cylinder centre shifted by 0, 1/4 and 1/2 dx along x and y, and prints the rel L2 of
 the DFT field at f0 (annulus r in [a, a + lambda0] and inside; for a PEC cylinder the
 annulus alone) next to MEEP's from bench/results/meep_cylinder_mie.json (same cell
@@ -13,6 +15,7 @@ bench/results/sph_cylinder_mie.json (--merge keeps the rows of other cases, reso
 and shifts already there).
 
     cargo build --release && python3 bench/sph_cylinder_mie.py [--ppw 10 20 40] [--cases tmz tez tmz_pec tez_pec]
+        [--b 0.8] [--correction global]   (another kernel.b / kernel.correction: variants file)
 """
 import argparse, json, os, re, sys
 
@@ -25,12 +28,21 @@ SCENES = {
     "tez": "cylinder_tez_dielectric.toml",
     "tmz_pec": "cylinder_tmz_pec.toml",
     "tez_pec": "cylinder_tez_pec.toml",
+    "tmz_body_fitted": "cylinder_tmz_dielectric_body_fitted.toml",
 }
-MEEP_CASE = {"tmz": "tm_dielectric", "tez": "te_dielectric", "tmz_pec": "tm_pec", "tez_pec": "te_pec"}
+MEEP_CASE = {"tmz": "tm_dielectric", "tez": "te_dielectric", "tmz_pec": "tm_pec", "tez_pec": "te_pec",
+             "tmz_body_fitted": "tm_dielectric"}
 
 
-def variant(text, dx, shift):
+def variant(text, dx, shift, b=None, correction=None):
     c = shift * dx
+    if b is not None:
+        text = re.sub(r"^b = .*$", f"b = {b}", text, flags=re.M)
+    if correction is not None:
+        if re.search(r"^correction = ", text, flags=re.M):
+            text = re.sub(r"^correction = .*$", f'correction = "{correction}"', text, flags=re.M)
+        else:
+            text = re.sub(r"^(b = .*)$", f'\\1\ncorrection = "{correction}"', text, flags=re.M)
     text = re.sub(r"^dx = .*$", f"dx = {dx}", text, flags=re.M)
     text = re.sub(r"^layers = .*$", f"layers = {round(1.0 / dx)}", text, flags=re.M)
     text = text.replace("center = [0.0, 0.0]", f"center = [{c}, {c}]")
@@ -45,24 +57,34 @@ def main():
     ap.add_argument("--cases", nargs="+", default=list(SCENES), choices=list(SCENES))
     ap.add_argument("--merge", action="store_true",
                     help="keep the rows of other (case, ppw, shift) already in the results file")
+    ap.add_argument("--b", type=float,
+                    help="kernel.b (b/dx) instead of the scene's; results then go to sph_cylinder_mie_variants.json")
+    ap.add_argument("--correction", choices=["none", "linear", "global"],
+                    help="kernel.correction instead of the scene's; results as for --b")
     args = ap.parse_args()
-    results = os.path.join(HERE, "results", "sph_cylinder_mie.json")
+    overridden = args.b is not None or args.correction is not None
+    name = "sph_cylinder_mie_variants.json" if overridden else "sph_cylinder_mie.json"
+    results = os.path.join(HERE, "results", name)
     rows = []
     if args.merge and os.path.exists(results):
-        runs = {(c, p, sh) for c in args.cases for p in args.ppw for sh in args.shifts}
-        rows = [r for r in json.load(open(results)) if (r["case"], r["ppw"], r["shift"]) not in runs]
+        runs = {(c, p, sh, args.b, args.correction)
+                for c in args.cases for p in args.ppw for sh in args.shifts}
+        rows = [r for r in json.load(open(results))
+                if (r["case"], r["ppw"], r["shift"], r.get("b"), r.get("correction")) not in runs]
     for case in args.cases:
         base = open(os.path.join(ROOT, "data", "scenes", SCENES[case])).read()
         for ppw in args.ppw:
             dx = 1.0 / ppw
             for s in args.shifts:
-                summary, refused, _ = step_json(variant(base, dx, s))
+                summary, refused, _ = step_json(variant(base, dx, s, args.b, args.correction))
                 if summary is None:
                     sys.exit(f"{case} ppw {ppw} shift {s}: {refused}")
                 e = summary["scattering_error"]
                 row = dict(case=case, ppw=ppw, dx=dx, shift=s, annulus=e["annulus_rel_l2"],
                            inside=e["inside_rel_l2"], combined=e["combined_rel_l2"],
                            steps=summary["steps"], build_s=summary["build_s"], step_s=summary["step_s"])
+                if overridden:
+                    row.update(b=args.b, correction=args.correction)
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
