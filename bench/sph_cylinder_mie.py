@@ -100,7 +100,8 @@ def main():
     for case in args.cases:
         key = "annulus" if case.endswith("_pec") else "combined"
         for ppw in args.ppw:
-            c = [r[key] for r in rows if r["case"] == case and r["ppw"] == ppw]
+            c = [r[key] for r in rows if r["case"] == case and r["ppw"] == ppw
+                 and (r.get("b"), r.get("correction")) == (args.b, args.correction)]
             m = meep.get((MEEP_CASE[case], 2 * ppw), [])
             mc = [r["err"][key] for r in m]
             ms = f"{min(mc):.4f}-{max(mc):.4f}" if mc else "n/a"
