@@ -123,10 +123,21 @@ fn volumes_tile_the_domain() {
 /// rings fitted to it, cubic kernel with b = `b`·Δx, `correction`, stepped from a
 /// Ricker current outside the disc (λ = 2 m at the peak).
 fn disc_scene(correction: &str, b: &str) -> String {
+    polarized_disc_scene("tmz", correction, b)
+}
+
+/// [`disc_scene`] in polarization `pol` (`tmz`, or `tez` with the current on Hz).
+fn polarized_disc_scene(pol: &str, correction: &str, b: &str) -> String {
+    // TEz is the dual: H on the faces where TMz has E, so PMC walls where TMz has PEC.
+    let (component, wall) = if pol == "tez" {
+        ("Hz", "pmc")
+    } else {
+        ("Ez", "pec")
+    };
     format!(
         r#"
 [domain]
-polarization = "tmz"
+polarization = "{pol}"
 layout = "yee"
 size = [6.0, 6.0]
 origin = [-3.0, -3.0]
@@ -137,13 +148,13 @@ name = "cubic"
 b = {b}
 correction = "{correction}"
 [boundary]
-x = "pec"
-y = "pec"
+x = "{wall}"
+y = "{wall}"
 [time]
 steps = 1
 courant = 0.99
 [[source]]
-component = "Ez"
+component = "{component}"
 type = "current"
 position = [1.7, 0.4]
 profile = {{ kind = "ricker", frequency = {f:e} }}
@@ -237,6 +248,12 @@ fn global_correction_is_consistent_and_conserves_energy_on_the_rings() {
         p0 > 1e3 * c0.max(1e-15),
         "the plain sums are not already consistent"
     );
+    // TEz puts Hz on the node rings and Ex, Ey on the staggered ones: the same pair.
+    let tez = polarized_disc_scene("tez", "global", "0.8").replace("eps_r = 4.0", "eps_r = 1.0");
+    let dual = Model::build(&scene(&tez)).expect("TEz corrected model builds");
+    let (d0, d1) = worst_interior_residuals(&dual);
+    println!("TEz: corrected (8) {d0:.2e} (9) {d1:.2e}");
+    assert!(d0 <= 1e-8 && d1 <= 1e-8, "TEz (8) {d0:e} (9) {d1:e}");
 
     let mut sim = Simulation::new(scene(&text)).expect("builds");
     assert!(
@@ -269,6 +286,25 @@ fn refusal(text: &str) -> String {
         },
         Err(e) => e.to_string(),
     }
+}
+
+/// The committed Mie-cylinder scene on the rings loads and fits them to its cylinder.
+#[test]
+fn committed_cylinder_scene_fits_the_rings_to_its_object() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("data/scenes/cylinder_tmz_dielectric_body_fitted.toml");
+    let s = sph_op::scene::load_scene(&path).expect("committed scene loads");
+    let fitted = sph_op::scene::body_fitted(&s)
+        .expect("valid")
+        .expect("body_fitted");
+    let circle = s.objects[0].shape(2, "object[0]").expect("a circle");
+    assert_eq!(
+        circle,
+        sph_op::geometry::Shape::Circle {
+            center: fitted.center,
+            radius: fitted.radius
+        }
+    );
 }
 
 #[test]
