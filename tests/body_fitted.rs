@@ -197,6 +197,24 @@ fn ring_particles_take_the_material_at_their_position_and_the_mean_on_the_circle
     assert!(inside > 0 && outside > 0);
 }
 
+#[test]
+fn every_ring_particle_on_a_pec_circle_is_held() {
+    let text = disc_scene("none", "\"auto\"").replace("eps_r = 4.0", "pec = true");
+    let model = Model::build(&scene(&text)).expect("builds");
+    let map = model.materials.as_ref().expect("objects sampled");
+    let block = &model.operators.e_blocks[0];
+    let set = &model.arrangement.sets[block.set];
+    for i in 0..block.len {
+        let r = radius_of(set, i);
+        if (r - 1.0).abs() <= 1e-12 {
+            assert!(map.pec[block.offset + i], "on the circle, r = {r}");
+            assert_eq!(map.eps_r[block.offset + i], 1.0, "the dielectric side");
+        } else {
+            assert_eq!(map.pec[block.offset + i], r < 1.0, "r = {r}");
+        }
+    }
+}
+
 /// Worst interior (8) and (9) residuals over every term of both operators, as
 /// `tests/global_correction.rs` measures them.
 fn worst_interior_residuals(model: &Model) -> (f64, f64) {

@@ -1,5 +1,6 @@
 //! Sampling the scene's objects on the particles of every field component.
 
+use super::at_point::ON_INTERFACE_FRACTION;
 use super::cell_average::CellAverage;
 use super::material_map::MaterialMap;
 use super::region::{Material, Region};
@@ -107,7 +108,17 @@ impl MaterialMap {
                 .map(|i| {
                     // Padded with zeros: [x, 0, 0] in 1-D, [x, y, 0] in 2-D.
                     let p = s.position(i);
-                    let owner = regions.iter().rposition(|r| r.shape.contains(p));
+                    // A particle placed on an interface belongs to the object whose
+                    // boundary it is on (as `contains` counts the boundary in), not to
+                    // the side the rounding of its coordinates puts it on.
+                    let on_surface = ON_INTERFACE_FRACTION * arr.dx;
+                    let owner = if at_position(p) {
+                        regions
+                            .iter()
+                            .rposition(|r| r.shape.signed_distance(p) <= on_surface)
+                    } else {
+                        regions.iter().rposition(|r| r.shape.contains(p))
+                    };
                     let cell = if at_position(p) {
                         CellAverage::at_point(&regions, background, p, arr.dx)
                     } else if subpixel {
