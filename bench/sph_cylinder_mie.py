@@ -15,7 +15,8 @@ bench/results/sph_cylinder_mie.json (--merge keeps the rows of other cases, reso
 and shifts already there).
 
     cargo build --release && python3 bench/sph_cylinder_mie.py [--ppw 10 20 40] [--cases tmz tez tmz_pec tez_pec]
-        [--b 0.8] [--correction global]   (another kernel.b / kernel.correction: variants file)
+        [--b 0.8] [--correction global] [--rings 4]
+        (another kernel.b / kernel.correction / domain.body_fitted.rings: variants file)
 """
 import argparse, json, os, re, sys
 
@@ -34,8 +35,10 @@ MEEP_CASE = {"tmz": "tm_dielectric", "tez": "te_dielectric", "tmz_pec": "tm_pec"
              "tmz_body_fitted": "tm_dielectric"}
 
 
-def variant(text, dx, shift, b=None, correction=None):
+def variant(text, dx, shift, b=None, correction=None, rings=None):
     c = shift * dx
+    if rings is not None:
+        text = re.sub(r"rings = \d+", f"rings = {rings}", text)
     if b is not None:
         text = re.sub(r"^b = .*$", f"b = {b}", text, flags=re.M)
     if correction is not None:
@@ -61,22 +64,26 @@ def main():
                     help="kernel.b (b/dx) instead of the scene's; results then go to sph_cylinder_mie_variants.json")
     ap.add_argument("--correction", choices=["none", "linear", "global"],
                     help="kernel.correction instead of the scene's; results as for --b")
+    ap.add_argument("--rings", type=int,
+                    help="domain.body_fitted.rings instead of the scene's; results as for --b")
     args = ap.parse_args()
-    overridden = args.b is not None or args.correction is not None
+    overridden = args.b is not None or args.correction is not None or args.rings is not None
+    variant_key = (args.b, args.correction, args.rings)
     name = "sph_cylinder_mie_variants.json" if overridden else "sph_cylinder_mie.json"
     results = os.path.join(HERE, "results", name)
     rows = []
     if args.merge and os.path.exists(results):
-        runs = {(c, p, sh, args.b, args.correction)
+        runs = {(c, p, sh) + variant_key
                 for c in args.cases for p in args.ppw for sh in args.shifts}
         rows = [r for r in json.load(open(results))
-                if (r["case"], r["ppw"], r["shift"], r.get("b"), r.get("correction")) not in runs]
+                if (r["case"], r["ppw"], r["shift"], r.get("b"), r.get("correction"), r.get("rings"))
+                not in runs]
     for case in args.cases:
         base = open(os.path.join(ROOT, "data", "scenes", SCENES[case])).read()
         for ppw in args.ppw:
             dx = 1.0 / ppw
             for s in args.shifts:
-                summary, refused, _ = step_json(variant(base, dx, s, args.b, args.correction))
+                summary, refused, _ = step_json(variant(base, dx, s, args.b, args.correction, args.rings))
                 if summary is None:
                     sys.exit(f"{case} ppw {ppw} shift {s}: {refused}")
                 e = summary["scattering_error"]
@@ -85,6 +92,8 @@ def main():
                            steps=summary["steps"], build_s=summary["build_s"], step_s=summary["step_s"])
                 if overridden:
                     row.update(b=args.b, correction=args.correction)
+                    if args.rings is not None:
+                        row.update(rings=args.rings)
                 rows.append(row)
                 print(json.dumps(row), flush=True)
     os.makedirs(os.path.join(HERE, "results"), exist_ok=True)
@@ -101,7 +110,7 @@ def main():
         key = "annulus" if case.endswith("_pec") else "combined"
         for ppw in args.ppw:
             c = [r[key] for r in rows if r["case"] == case and r["ppw"] == ppw
-                 and (r.get("b"), r.get("correction")) == (args.b, args.correction)]
+                 and (r.get("b"), r.get("correction"), r.get("rings")) == variant_key]
             m = meep.get((MEEP_CASE[case], 2 * ppw), [])
             mc = [r["err"][key] for r in m]
             ms = f"{min(mc):.4f}-{max(mc):.4f}" if mc else "n/a"
