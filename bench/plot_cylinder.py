@@ -6,7 +6,8 @@ Maps of |Ez| of the DFT at f0 and of its error against the Mie series:
     sph-op step data/scenes/cylinder_tmz_dielectric.toml -o out/cylinder_tmz
     /usr/bin/python3 bench/plot_cylinder.py out/cylinder_tmz bench/results/cylinder_tmz
 
-writes <prefix>_abs.png and <prefix>_error.png.
+writes <prefix>_abs.png and <prefix>_error.png (a map of dots, one per particle, for a set
+that is not a lattice, such as data/scenes/cylinder_tmz_dielectric_body_fitted.toml).
 
 Error against particles per wavelength, sph-op and MEEP, one line per centre shift,
 TMz and TEz dielectric cylinder, from the committed results of
@@ -43,7 +44,12 @@ def main(run, prefix, comp="Ez", eps=4.0, radius=1.0, wavelength=2.0):
                                 ("error", np.abs(f - exact), f"|{comp} - Mie|")]:
         img = grid(values[order])
         fig, ax = plt.subplots(figsize=(5.2, 4.4), dpi=120)
-        im = ax.imshow(img, origin="lower", extent=[xs[0], xs[-1], ys[0], ys[-1]], cmap="viridis")
+        if img is not None:
+            im = ax.imshow(img, origin="lower", extent=[xs[0], xs[-1], ys[0], ys[-1]], cmap="viridis")
+        else:  # not a lattice (body-fitted rings): one dot per particle
+            im = ax.scatter(x[:, 0], x[:, 1], c=values, s=(300.0 / np.sqrt(len(x))) ** 2,
+                            marker="s", cmap="viridis", linewidths=0)
+            ax.set_aspect("equal")
         ax.add_patch(plt.Circle((0, 0), radius, fill=False, color="w", lw=1))
         ax.add_patch(plt.Circle((0, 0), radius + wavelength, fill=False, color="w", lw=0.6, ls="--"))
         ax.set_xlabel("x (m)"); ax.set_ylabel("y (m)"); ax.set_title(label)
