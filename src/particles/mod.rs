@@ -1,6 +1,7 @@
 //! Particle sets (structure of arrays) and the generators of the standard arrangements.
 
 mod arrangement;
+mod body_fitted;
 mod component;
 mod dual;
 mod grading;
@@ -15,6 +16,7 @@ mod support_ball;
 mod volumes;
 
 pub use arrangement::Arrangement;
+pub use body_fitted::BodyFitted;
 pub use component::{Component, Polarization};
 pub use dual::DualRule;
 pub use grading::Grading;

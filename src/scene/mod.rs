@@ -1,6 +1,7 @@
 //! Scenes: the TOML description of a run (SI units), its validation and the embedded
 //! default.
 
+mod body_fitted_checks;
 mod boundary_checks;
 mod boundary_spec;
 mod budget;
@@ -17,6 +18,7 @@ mod smoothing_de;
 mod spec;
 mod validate;
 
+pub use body_fitted_checks::body_fitted;
 pub use boundary_checks::pml_free_box;
 pub use boundary_spec::{AxisFaces, BoundarySpec, FaceKind, PmlSpec};
 pub use budget::{estimate, ParticleCounts, SceneEstimate};
@@ -29,8 +31,8 @@ pub use particle_checks::COINCIDENT_FRACTION;
 pub use particle_files::{matching_layout, read_particle_sets, FileAssignment, ParticleFiles};
 pub use periodic_checks::check_periodic_particles;
 pub use spec::{
-    AutoTag, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec, ProbeSpec, ReferenceKind,
-    ReferenceSpec, Scene, SliceSpec, SmoothingSpec, SourceKind, SourceSpec, SpatialLaw, TimeSpec,
-    ValuePrecision,
+    AutoTag, BodyFittedSpec, DomainSpec, InitialSpec, KernelSpec, MediumSpec, OutputSpec,
+    ProbeSpec, ReferenceKind, ReferenceSpec, Scene, SliceSpec, SmoothingSpec, SourceKind,
+    SourceSpec, SpatialLaw, TimeSpec, ValuePrecision,
 };
 pub use validate::{component_of, grading, slice_axis};
