@@ -320,9 +320,16 @@ fn graded_1d_pulse_is_fourth_order_with_degree_three() {
         );
         let s = run(&text);
         let e = s.error.as_ref().expect("reference").rel_l2;
+        let report = s
+            .global_correction
+            .as_ref()
+            .expect("global correction report");
         println!(
-            "dx {dx}: graded 2x, degree 3, rel L2 {e:.4e}, c dt_max/dx {:.4}",
-            C0 * s.dt_max / dx
+            "dx {dx}: graded 2x, degree 3, rel L2 {e:.4e}, c dt_max/dx {:.4}, residuals \
+             {:.1e} / {:.1e}",
+            C0 * s.dt_max / dx,
+            report.row_residual,
+            report.column_residual
         );
         if let Some(coarse) = previous {
             let order = (coarse / e).log2();

@@ -92,7 +92,8 @@ pub struct GlobalCorrectionReport {
 }
 
 /// Relative ridge `μ = RIDGE · max_m S_mm` added to the diagonal of a constraint system
-/// that the plain Cholesky factorisation refuses (a non-positive pivot). The systems
+/// of degree p ≥ 2 that the plain Cholesky factorisation refuses (a non-positive pivot;
+/// at p = 1 that stays an error). The systems
 /// carry near-null vectors: for every polynomial Φ(x, y) of degree ≤ p the multipliers
 /// `α_i(d) = V_i Φ(x_i, x_i + d)` on E rows and `β_k(d) = −W_k Φ(y_k − d, y_k)` on H rows
 /// cancel on every entry whose E and H rows are both constrained
@@ -181,8 +182,8 @@ struct Block {
 /// (`e_weights = ε V_E`, `h_weights = μ V_H`). `kernel` and `b` give the weights ω of
 /// the least-squares distance; `eps` is the permittivity folded into the E rows.
 ///
-/// A system the plain Cholesky factorisation refuses is solved again with the relative
-/// ridge `RIDGE` = 1e-14 on its diagonal (its near-null vectors are described there) and
+/// A system of degree ≥ 2 that the plain Cholesky factorisation refuses is solved again
+/// with the relative ridge `RIDGE` = 1e-14 on its diagonal (its near-null vectors are described there) and
 /// counted in [`GlobalCorrectionReport::ridged_blocks`].
 ///
 /// Errors name the row that makes the constraint system infeasible (too few
@@ -291,7 +292,12 @@ pub fn correct_curl_global(
         report.multipliers += n;
         let lambda = system
             .solve_direct(&rhs, 0.0)
-            .or_else(|_| {
+            .or_else(|e| {
+                if degree < 2 {
+                    // No near-null vector of degree 1 falls below rounding (README): a
+                    // refused factorisation means conditions that truly conflict.
+                    return Err(e);
+                }
                 report.ridged_blocks += 1;
                 system.solve_direct(&rhs, RIDGE)
             })
