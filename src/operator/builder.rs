@@ -135,12 +135,12 @@ impl<'k> OperatorBuilder<'k> {
     ) -> (Vec<SparseMatrix>, AssemblyStats) {
         with_concrete_kernel(
             self.kernel,
-            GradientFill {
+            KernelFill {
                 builder: self,
                 target,
                 source,
-                axes,
                 pairs,
+                sum: PairSum::Gradient(axes),
             },
         )
     }
@@ -154,11 +154,12 @@ impl<'k> OperatorBuilder<'k> {
         let t0 = Instant::now();
         let pairs = self.pairs(target, source);
         let search_seconds = t0.elapsed().as_secs_f64();
-        let task = InterpolationFill {
+        let task = KernelFill {
             builder: self,
             target,
             source,
             pairs: &pairs,
+            sum: PairSum::Interpolation,
         };
         let (mut m, mut stats) = with_concrete_kernel(self.kernel, task);
         stats.search_seconds = search_seconds;
@@ -256,71 +257,61 @@ impl<'k> OperatorBuilder<'k> {
     }
 }
 
-/// [`OperatorBuilder::gradient_from_pairs`] on the concrete kernel type
-/// ([`with_concrete_kernel`]): `G_a[i, j] = V_j ∂W(x_i − x_j, b)/∂x_{i,a}`.
-struct GradientFill<'a> {
+/// Which kernel sum a [`KernelFill`] evaluates per pair (i, j):
+/// `Gradient`: `G_a[i, j] = V_j ∂W(x_i − x_j, b)/∂x_{i,a}` for each listed axis;
+/// `Interpolation`: `W[i, j] = V_j W(|x_i − x_j|, b)`.
+enum PairSum<'a> {
+    Gradient(&'a [usize]),
+    Interpolation,
+}
+
+/// [`OperatorBuilder::gradient_from_pairs`] and [`OperatorBuilder::interpolation`] on the
+/// concrete kernel type ([`with_concrete_kernel`]).
+struct KernelFill<'a> {
     builder: &'a OperatorBuilder<'a>,
     target: &'a ParticleSet,
     source: &'a ParticleSet,
-    axes: &'a [usize],
     pairs: &'a NeighbourPairs,
+    sum: PairSum<'a>,
 }
 
-impl KernelTask for GradientFill<'_> {
+impl KernelTask for KernelFill<'_> {
     type Output = (Vec<SparseMatrix>, AssemblyStats);
 
     fn run<K: SmoothingKernel + ?Sized>(self, kernel: &K) -> Self::Output {
-        let GradientFill {
+        let KernelFill {
             builder,
             target,
             source,
-            axes,
             pairs,
+            sum,
         } = self;
         let dim = target.dim();
         let b = builder.b;
         let vol = source.volumes();
-        let entry = |i: usize, j: usize, out: &mut [f64]| {
-            let p = target.position(i);
-            let q = source.position(j);
-            let dx = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
-            let g = kernel.gradient(dx, b, dim);
-            for (o, &a) in out.iter_mut().zip(axes) {
-                *o = vol[j] * g[a];
+        let (rows, cols) = (target.len(), source.len());
+        match sum {
+            PairSum::Gradient(axes) => {
+                let entry = |i: usize, j: usize, out: &mut [f64]| {
+                    let p = target.position(i);
+                    let q = source.position(j);
+                    let dx = [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+                    let g = kernel.gradient(dx, b, dim);
+                    for (o, &a) in out.iter_mut().zip(axes) {
+                        *o = vol[j] * g[a];
+                    }
+                };
+                builder.fill(rows, cols, axes.len(), pairs, entry)
             }
-        };
-        builder.fill(target.len(), source.len(), axes.len(), pairs, entry)
-    }
-}
-
-/// [`OperatorBuilder::interpolation`] on the concrete kernel type:
-/// `W[i, j] = V_j W(|x_i − x_j|, b)`.
-struct InterpolationFill<'a> {
-    builder: &'a OperatorBuilder<'a>,
-    target: &'a ParticleSet,
-    source: &'a ParticleSet,
-    pairs: &'a NeighbourPairs,
-}
-
-impl KernelTask for InterpolationFill<'_> {
-    type Output = (Vec<SparseMatrix>, AssemblyStats);
-
-    fn run<K: SmoothingKernel + ?Sized>(self, kernel: &K) -> Self::Output {
-        let InterpolationFill {
-            builder,
-            target,
-            source,
-            pairs,
-        } = self;
-        let dim = target.dim();
-        let b = builder.b;
-        let vol = source.volumes();
-        let entry = |i: usize, j: usize, out: &mut [f64]| {
-            let p = target.position(i);
-            let q = source.position(j);
-            let r2: f64 = (0..dim).map(|a| (p[a] - q[a]) * (p[a] - q[a])).sum();
-            out[0] = vol[j] * kernel.value(r2.sqrt(), b, dim);
-        };
-        builder.fill(target.len(), source.len(), 1, pairs, entry)
+            PairSum::Interpolation => {
+                let entry = |i: usize, j: usize, out: &mut [f64]| {
+                    let p = target.position(i);
+                    let q = source.position(j);
+                    let r2: f64 = (0..dim).map(|a| (p[a] - q[a]) * (p[a] - q[a])).sum();
+                    out[0] = vol[j] * kernel.value(r2.sqrt(), b, dim);
+                };
+                builder.fill(rows, cols, 1, pairs, entry)
+            }
+        }
     }
 }
