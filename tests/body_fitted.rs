@@ -7,7 +7,9 @@
 #[path = "common/energy_drift.rs"]
 mod energy_drift;
 use energy_drift::max_energy_drift;
-use sph_op::maxwell::{all_terms, term_residual_stats};
+#[path = "common/interior_residuals.rs"]
+mod interior_residuals;
+use interior_residuals::worst_interior_residuals;
 use sph_op::neighbours::neighbour_pairs;
 use sph_op::particles::{Arrangement, BodyFitted, Component, Layout, ParticleSet, Polarization};
 use sph_op::scene::parse_scene;
@@ -213,29 +215,6 @@ fn every_ring_particle_on_a_pec_circle_is_held() {
             assert_eq!(map.pec[block.offset + i], r < 1.0, "r = {r}");
         }
     }
-}
-
-/// Worst interior (8) and (9) residuals over every term of both operators, as
-/// `tests/global_correction.rs` measures them.
-fn worst_interior_residuals(model: &Model) -> (f64, f64) {
-    let ops = &model.operators;
-    let radius = model.kernel.kernel().support() * model.b();
-    let (mut g0, mut g1) = (0.0f64, 0.0f64);
-    for t in all_terms(ops) {
-        let (r0, r1) = term_residual_stats(
-            ops,
-            &t,
-            model.medium.eps,
-            model.medium.mu,
-            model.arrangement.set(t.target),
-            model.arrangement.set(t.source),
-            radius,
-        );
-        assert!(r1.interior_rows > 0, "term {t:?} has interior rows");
-        g0 = g0.max(r0.interior_max);
-        g1 = g1.max(r1.interior_max);
-    }
-    (g0, g1)
 }
 
 #[test]

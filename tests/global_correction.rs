@@ -6,7 +6,9 @@
 #[path = "common/energy_drift.rs"]
 mod energy_drift;
 use energy_drift::max_energy_drift;
-use sph_op::maxwell::{all_terms, term_residual_stats};
+#[path = "common/interior_residuals.rs"]
+mod interior_residuals;
+use interior_residuals::worst_interior_residuals;
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{Model, RunOptions, RunSummary, Simulation};
 use sph_op::units::C0;
@@ -71,29 +73,6 @@ correction = "global"
 steps = 10
 "#
     )
-}
-
-/// Worst interior (8) and (9) residuals over every term of both operators, measured
-/// on the assembled matrices (rows whose support lies inside the source set's box).
-fn worst_interior_residuals(model: &Model) -> (f64, f64) {
-    let ops = &model.operators;
-    let radius = model.kernel.kernel().support() * model.b();
-    let (mut g0, mut g1) = (0.0f64, 0.0f64);
-    for t in all_terms(ops) {
-        let (r0, r1) = term_residual_stats(
-            ops,
-            &t,
-            model.medium.eps,
-            model.medium.mu,
-            model.arrangement.set(t.target),
-            model.arrangement.set(t.source),
-            radius,
-        );
-        assert!(r1.interior_rows > 0, "term {t:?} has interior rows");
-        g0 = g0.max(r0.interior_max);
-        g1 = g1.max(r1.interior_max);
-    }
-    (g0, g1)
 }
 
 #[test]
@@ -180,32 +159,13 @@ fn jittered_1d_pulse_converges_at_second_order_with_voronoi_volumes() {
 /// `data/scenes/irregular_1d_pulse_global3.toml` at other spacings and steps).
 fn pulse_1d_degree3(dx: f64, jitter: f64, cfl: f64) -> String {
     let dt = cfl * dx / C0;
-    format!(
-        r#"
-[domain]
-polarization = "1d"
-layout = "staggered"
-size = [60.0]
-dx = {dx}
-jitter = {jitter}
-volumes = "quadrature"
-[kernel]
-name = "wendland-c2"
-b = 2.2
-correction = "global"
-correction_degree = 3
-[time]
-duration = 1.0006922855944561e-7
-dt = {dt:e}
-[initial]
-center = 15.0
-width = 1.0
-direction = 1.0
-amplitude = 1.0
-[reference]
-kind = "pulse_1d"
-"#
-    )
+    pulse_1d(dx, jitter, "2.2", "quadrature", "global")
+        .replace("name = \"cubic\"", "name = \"wendland-c2\"")
+        .replace(
+            "correction = \"global\"",
+            "correction = \"global\"\ncorrection_degree = 3",
+        )
+        .replace("courant = 0.9", &format!("dt = {dt:e}"))
 }
 
 /// Degree 3 with quadrature volumes: fourth order in space on 20 %-jittered particles,

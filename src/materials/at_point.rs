@@ -57,18 +57,6 @@ impl CellAverage {
         if kept.is_empty() {
             return CellAverage::uniform(background, true);
         }
-        let mean = |f: &dyn Fn(&Material) -> f64| -> f64 {
-            kept.iter().map(f).sum::<f64>() / kept.len() as f64
-        };
-        CellAverage {
-            eps: mean(&|m| m.eps_r),
-            inv_eps: mean(&|m| 1.0 / m.eps_r),
-            mu: mean(&|m| m.mu_r),
-            inv_mu: mean(&|m| 1.0 / m.mu_r),
-            sigma: mean(&|m| m.sigma),
-            sigma_m: mean(&|m| m.sigma_m),
-            normal: (kept.len() == 2).then_some(n),
-            touched: true,
-        }
+        CellAverage::mean_of(&kept, (kept.len() == 2).then_some(n), true)
     }
 }

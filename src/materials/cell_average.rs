@@ -65,6 +65,24 @@ impl CellAverage {
         }
     }
 
+    /// The arithmetic means of ε, 1/ε, μ, 1/μ, σ and σ_m over `samples` (at least one),
+    /// with the interface normal `normal`.
+    pub fn mean_of(samples: &[Material], normal: Option<Point>, touched: bool) -> CellAverage {
+        let count = samples.len() as f64;
+        let mean =
+            |f: &dyn Fn(&Material) -> f64| -> f64 { samples.iter().map(f).sum::<f64>() / count };
+        CellAverage {
+            eps: mean(&|m| m.eps_r),
+            inv_eps: mean(&|m| 1.0 / m.eps_r),
+            mu: mean(&|m| m.mu_r),
+            inv_mu: mean(&|m| 1.0 / m.mu_r),
+            sigma: mean(&|m| m.sigma),
+            sigma_m: mean(&|m| m.sigma_m),
+            normal,
+            touched,
+        }
+    }
+
     /// The averages over the cell of side `h` centred on `p` (`dim` = 1, 2 or 3: an
     /// interval along x, a square in the plane `z = p[2]`, a cube), each sub-sample
     /// taking the material of the last region containing it, else `background`.
@@ -139,10 +157,6 @@ impl CellAverage {
         if kept.iter().all(|&o| o == kept[0]) {
             return CellAverage::uniform(material(kept[0]), touched);
         }
-        let count = kept.len() as f64;
-        let mean = |f: &dyn Fn(Material) -> f64| -> f64 {
-            kept.iter().map(|&o| f(material(o))).sum::<f64>() / count
-        };
         let mut owning: Vec<usize> = kept.iter().flatten().copied().collect();
         owning.sort_unstable();
         owning.dedup();
@@ -155,16 +169,8 @@ impl CellAverage {
                 da.total_cmp(&db)
             })
             .expect("a mixed cell has an owning region");
-        CellAverage {
-            eps: mean(&|m| m.eps_r),
-            inv_eps: mean(&|m| 1.0 / m.eps_r),
-            mu: mean(&|m| m.mu_r),
-            inv_mu: mean(&|m| 1.0 / m.mu_r),
-            sigma: mean(&|m| m.sigma),
-            sigma_m: mean(&|m| m.sigma_m),
-            normal: Some(regions[interface].shape.normal(p)),
-            touched,
-        }
+        let samples: Vec<Material> = kept.iter().map(|&o| material(o)).collect();
+        CellAverage::mean_of(&samples, Some(regions[interface].shape.normal(p)), touched)
     }
 
     /// The effective diagonal entry for a field component along axis `axis` (0, 1, 2;
