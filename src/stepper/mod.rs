@@ -10,6 +10,7 @@ mod spmv;
 mod stability;
 mod state;
 mod stencil;
+mod uniform_block;
 mod value_store;
 
 pub use active_set::{ActiveRows, ActiveSet};

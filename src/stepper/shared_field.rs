@@ -100,4 +100,17 @@ impl Gather for SharedField<'_> {
         // written meanwhile (the contract of `new`).
         unsafe { std::ptr::read_unaligned(self.ptr.add(j) as *const [f64; LANES]) }
     }
+
+    #[inline(always)]
+    fn window(&self, j: usize, n: usize) -> &[f64] {
+        assert!(
+            j <= self.len && n <= self.len - j,
+            "shared field: window {j}..{}",
+            j + n
+        );
+        // SAFETY: in bounds (asserted); the products read only entries no thread
+        // writes meanwhile (the contract of `new`), and a window holds exactly the
+        // entries one pattern entry reads for a block of rows.
+        unsafe { std::slice::from_raw_parts(self.ptr.add(j), n) }
+    }
 }

@@ -257,6 +257,11 @@ pub(super) trait Gather: Sync {
     /// Entries `j .. j + LANES`; `j + LANES <= len()` is the caller's promise
     /// (checked in debug builds).
     fn lanes(&self, j: usize) -> [f64; super::LANES];
+    /// Entries `j .. j + n`, which no other thread writes while the slice lives.
+    ///
+    /// # Panics
+    /// If they pass the end of the vector.
+    fn window(&self, j: usize, n: usize) -> &[f64];
 }
 
 impl Gather for [f64] {
@@ -278,6 +283,10 @@ impl Gather for [f64] {
         // SAFETY: the run kernel checks once per run that every lane group it reads
         // lies inside the vector (`run_add`).
         unsafe { std::ptr::read_unaligned(self.as_ptr().add(j) as *const [f64; super::LANES]) }
+    }
+    #[inline(always)]
+    fn window(&self, j: usize, n: usize) -> &[f64] {
+        &self[j..j + n]
     }
 }
 

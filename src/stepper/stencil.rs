@@ -18,14 +18,18 @@
 //! keeps its own copy of those rows (the remainder, indexed by remainder row, so the
 //! run rows cost no row pointer), and the full matrix is not needed after the build
 //! ([`StencilOperator::build_from`] consumes it; [`StencilOperator::to_csr`] gives it
-//! back, bitwise). The run kernel evaluates [`LANES`] consecutive rows at once: for
-//! each pattern entry k it reads `x[i + o_k .. i + o_k + LANES]`, contiguous memory,
-//! and updates one accumulator per row, a fixed-width loop the compiler vectorises.
+//! back, bitwise). A stretch of at least [`LANES`] run rows that share one value row
+//! (nearly every run row on a lattice) is a piece of its own, evaluated as a
+//! constant-coefficient stencil over blocks of rows ([`super::uniform_block`]); it
+//! reads no per-row value start. The other run rows are evaluated [`LANES`] at a time:
+//! for each pattern entry k the kernel reads `x[i + o_k .. i + o_k + LANES]`,
+//! contiguous memory, and updates one accumulator per row with that row's value.
 //! Every row's sum is formed in the CSR kernel's order (start at 0, add `v_k · x_j` in
 //! column order, then add the sum to `y_i`), with no fused multiply–add, so the fields
 //! are bitwise equal to those of plain CSR stepping.
 
 use super::spmv::{listed, row_dot, rows_add, split, Gather};
+use super::uniform_block::{uniform_block_add, BLOCK};
 use super::SpmvKernel;
 use crate::operator::SparseMatrix;
 use std::collections::HashMap;
@@ -46,14 +50,21 @@ const MIN_VALUE_KEYS: usize = 16;
 /// Marks a piece of CSR rows.
 const CSR_PIECE: u32 = u32::MAX;
 
+/// Marks a piece of run rows whose value rows differ (each row's start is in
+/// `value_start`).
+const MIXED_VALUES: u32 = u32::MAX;
+
 /// Consecutive rows `start .. start + len`, all with the stencil `stencil` or, if it
 /// is [`CSR_PIECE`], in the CSR remainder, where row `start` is remainder row `first`.
+/// A piece of run rows that all share one value row (at least [`LANES`] of them) has
+/// its start in `values`; otherwise `values` is [`MIXED_VALUES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct Piece {
     start: u32,
     len: u32,
     stencil: u32,
     first: u32,
+    values: u32,
 }
 
 impl Piece {
@@ -249,12 +260,7 @@ impl StencilOperator {
                         }
                     };
                 }
-                op.pieces.push(Piece {
-                    start: i as u32,
-                    len: len as u32,
-                    stencil: id,
-                    first: 0,
-                });
+                op.push_run_pieces(i, j, id);
                 op.run_rows += len;
                 op.run_nnz += len * (e - s);
             } else {
@@ -265,6 +271,7 @@ impl StencilOperator {
                         len: len as u32,
                         stencil: CSR_PIECE,
                         first: csr_rows,
+                        values: MIXED_VALUES,
                     }),
                 }
                 csr_rows += len as u32;
@@ -276,6 +283,42 @@ impl StencilOperator {
         op.offsets.shrink_to_fit();
         op.values.shrink_to_fit();
         op
+    }
+
+    /// Pieces for the run `i .. j` of stencil `id` (value starts already set): each
+    /// stretch of at least [`LANES`] rows with one value row is a piece of its own,
+    /// the rows between them are mixed pieces.
+    fn push_run_pieces(&mut self, i: usize, j: usize, id: u32) {
+        let mut mixed_from = i;
+        let mut r = i;
+        while r < j {
+            let s0 = self.value_start[r];
+            let same = self.value_start[r..j]
+                .iter()
+                .take_while(|&&s| s == s0)
+                .count();
+            if same >= LANES {
+                if mixed_from < r {
+                    self.push_piece(mixed_from, r, id, MIXED_VALUES);
+                }
+                self.push_piece(r, r + same, id, s0);
+                mixed_from = r + same;
+            }
+            r += same;
+        }
+        if mixed_from < j {
+            self.push_piece(mixed_from, j, id, MIXED_VALUES);
+        }
+    }
+
+    fn push_piece(&mut self, start: usize, end: usize, stencil: u32, values: u32) {
+        self.pieces.push(Piece {
+            start: start as u32,
+            len: (end - start) as u32,
+            stencil,
+            first: 0,
+            values,
+        });
     }
 
     /// Rows of the operator.
@@ -363,12 +406,27 @@ impl StencilOperator {
         self.value_rows
     }
 
-    /// Number of runs.
+    /// Number of runs (maximal stretches of rows with one offset pattern; a run is
+    /// stored as one or more pieces, split where its rows stop sharing a value row).
     pub fn runs(&self) -> usize {
+        let continues =
+            |a: &Piece, b: &Piece| a.stencil == b.stencil && a.end() == b.start as usize;
         self.pieces
             .iter()
-            .filter(|p| p.stencil != CSR_PIECE)
+            .enumerate()
+            .filter(|&(k, p)| {
+                p.stencil != CSR_PIECE && (k == 0 || !continues(&self.pieces[k - 1], p))
+            })
             .count()
+    }
+
+    /// Rows in pieces whose rows all share one value row.
+    pub fn uniform_rows(&self) -> usize {
+        self.pieces
+            .iter()
+            .filter(|p| p.stencil != CSR_PIECE && p.values != MIXED_VALUES)
+            .map(|p| p.len as usize)
+            .sum()
     }
 
     /// Rows covered by runs.
@@ -377,15 +435,15 @@ impl StencilOperator {
     }
 
     /// Matrix bytes one product reads: the CSR remainder at 12 B per nonzero and 8 B
-    /// per row pointer, 4 B per run row (its value start), 12 B per piece, 8 B per
-    /// pattern entry and per stored value.
+    /// per row pointer, 4 B per mixed run row (its value start; rows of a uniform
+    /// piece read none), 20 B per piece, 8 B per pattern entry and per stored value.
     pub fn matrix_bytes(&self) -> f64 {
         let csr_rows = self.rows - self.run_rows;
         let csr_nnz = self.nnz - self.run_nnz;
         12.0 * csr_nnz as f64
             + 8.0 * csr_rows as f64
-            + 4.0 * self.run_rows as f64
-            + 12.0 * self.pieces.len() as f64
+            + 4.0 * (self.run_rows - self.uniform_rows()) as f64
+            + size_of::<Piece>() as f64 * self.pieces.len() as f64
             + 8.0 * (self.offsets.len() + self.values.len()) as f64
     }
 
@@ -427,7 +485,12 @@ impl StencilOperator {
             } else {
                 let k = piece.stencil as usize;
                 let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
-                run_add(offs, &self.values, &self.value_start[s..e], x, s, part)
+                if piece.values == MIXED_VALUES {
+                    run_add(offs, &self.values, &self.value_start[s..e], x, s, part)
+                } else {
+                    let v = &self.values[piece.values as usize..][..offs.len()];
+                    uniform_run_add(offs, v, x, s, part)
+                }
             };
             p += 1;
         }
@@ -501,8 +564,26 @@ impl StencilOperator {
     }
 }
 
-/// Rows `first .. first + ys.len()` of one run: `y_i += Σ_k v_{i,k} x_{i+o_k}` with
-/// `v_{i,k} = values[starts[i − first] + k]`, [`LANES`] rows at a time, each row
+/// Rows `first .. first + ys.len()` of a piece whose rows all have the value row `v`:
+/// [`uniform_block_add`] over blocks of [`BLOCK`] rows. Returns the sum of the
+/// updated entries.
+#[inline]
+fn uniform_run_add<X: Gather + ?Sized>(
+    offs: &[isize],
+    v: &[f64],
+    x: &X,
+    first: usize,
+    ys: &mut [f64],
+) -> f64 {
+    let mut sum = 0.0;
+    for (b, block) in ys.chunks_mut(BLOCK).enumerate() {
+        sum += uniform_block_add(v, offs, x, first + b * BLOCK, block);
+    }
+    sum
+}
+
+/// Rows `first .. first + ys.len()` of a mixed piece: `y_i += Σ_k v_{i,k} x_{i+o_k}`
+/// with `v_{i,k} = values[starts[i − first] + k]`, [`LANES`] rows at a time, each row
 /// summed in `k` order from 0 (the CSR order). Returns the sum of the updated entries.
 #[inline]
 fn run_add<X: Gather + ?Sized>(
@@ -535,31 +616,17 @@ fn run_add<X: Gather + ?Sized>(
     let mut row = first;
     let mut st = starts.chunks_exact(LANES);
     for (yc, sc) in (&mut chunks).zip(&mut st) {
+        let mut vrow = [&values[..0]; LANES];
+        for l in 0..LANES {
+            let s = sc[l] as usize;
+            vrow[l] = &values[s..s + w];
+        }
         let mut acc = [0.0f64; LANES];
-        if sc.iter().all(|&s| s == sc[0]) {
-            // One value row for the whole group (a uniform run): broadcast it, so
-            // the lanes are one vector operation per offset. Same products and sums
-            // in the same order as the general case.
-            let s = sc[0] as usize;
-            for (&o, &v) in offs.iter().zip(&values[s..s + w]) {
-                let j = (row as isize + o) as usize;
-                let xs = x.lanes(j);
-                for l in 0..LANES {
-                    acc[l] += v * xs[l];
-                }
-            }
-        } else {
-            let mut vrow = [&values[..0]; LANES];
+        for (k, &o) in offs.iter().enumerate() {
+            let j = (row as isize + o) as usize;
+            let xs = x.lanes(j);
             for l in 0..LANES {
-                let s = sc[l] as usize;
-                vrow[l] = &values[s..s + w];
-            }
-            for (k, &o) in offs.iter().enumerate() {
-                let j = (row as isize + o) as usize;
-                let xs = x.lanes(j);
-                for l in 0..LANES {
-                    acc[l] += vrow[l][k] * xs[l];
-                }
+                acc[l] += vrow[l][k] * xs[l];
             }
         }
         for l in 0..LANES {
@@ -714,7 +781,7 @@ mod tests {
         assert_eq!(op.runs(), 0);
         assert_eq!(
             op.matrix_bytes(),
-            12.0 * a.nnz() as f64 + 8.0 * a.rows() as f64 + 12.0
+            12.0 * a.nnz() as f64 + 8.0 * a.rows() as f64 + size_of::<Piece>() as f64
         );
         // The remainder is the whole matrix.
         assert_eq!(op.to_csr(), a);
