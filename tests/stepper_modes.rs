@@ -1,6 +1,6 @@
-//! The stepping options that must not change results: the active set, the value
-//! dictionary and the stencil storage give the same fields as plain CSR stepping;
-//! f32 values stay within their rounding.
+//! The stepping options that must not change results: the active set, the stencil
+//! storage and the fused step give the same fields as plain CSR stepping; the retired
+//! storages are refused with the reason.
 
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{RunOptions, Simulation};
@@ -33,12 +33,6 @@ fn fields(active: bool, values: &str) -> (Vec<f64>, Vec<f64>) {
     (sim.stepper.e().to_vec(), sim.stepper.h().to_vec())
 }
 
-fn rel(a: &[f64], b: &[f64]) -> f64 {
-    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let den: f64 = b.iter().map(|y| y * y).sum();
-    (num / den).sqrt()
-}
-
 #[test]
 fn active_set_gives_the_same_fields_as_full_stepping() {
     let (ef, hf) = fields(false, "csr");
@@ -49,41 +43,29 @@ fn active_set_gives_the_same_fields_as_full_stepping() {
 }
 
 #[test]
-fn value_dictionary_gives_the_same_fields_as_plain_values() {
-    let (ef, hf) = fields(false, "csr");
-    for active in [false, true] {
-        let (ed, hd) = fields(active, "dictionary");
-        assert_eq!(ef, ed, "active set {active}");
-        assert_eq!(hf, hd, "active set {active}");
+fn retired_storages_are_refused_naming_the_key_and_the_reason() {
+    for retired in ["f32", "dictionary"] {
+        let text = SCENE.replace("ACTIVE", "false").replace("VALUES", retired);
+        let err = parse_scene(&text, "<test>", Path::new("."))
+            .expect_err("a retired storage must be refused")
+            .to_string();
+        assert!(err.contains("operator_values"), "{err}");
+        assert!(err.contains("retired"), "{err}");
+        assert!(err.contains("stencil"), "{err}");
     }
-}
-
-#[test]
-fn f32_values_stay_within_single_precision_rounding() {
-    let (ef, hf) = fields(false, "csr");
-    let (e32, h32) = fields(true, "f32");
-    let (de, dh) = (rel(&e32, &ef), rel(&h32, &hf));
-    assert!(de > 0.0 && de < 1e-6, "E differs by {de:e}");
-    assert!(dh > 0.0 && dh < 1e-6, "H differs by {dh:e}");
-}
-
-#[test]
-fn dictionary_has_few_entries_on_a_lattice() {
-    let text = SCENE.replace("ACTIVE", "false").replace("VALUES", "csr");
-    let scene = parse_scene(&text, "<test>", Path::new(".")).unwrap();
-    let mut sim = Simulation::new(scene).unwrap();
-    let rows = (
-        sim.stepper.operators().e_len(),
-        sim.stepper.operators().h_len(),
-    );
-    let (ne, nh) = sim.stepper.use_value_dictionary();
-    let (ne, nh) = (ne.expect("C_EH pays"), nh.expect("C_HE pays"));
+    let text = SCENE.replace("ACTIVE", "false").replace("VALUES", "sparse");
+    let err = parse_scene(&text, "<test>", Path::new("."))
+        .expect_err("an unknown storage must be refused")
+        .to_string();
     assert!(
-        ne * 8 < rows.0 && nh * 8 < rows.1,
-        "{ne}/{} {nh}/{}",
-        rows.0,
-        rows.1
+        err.contains("operator_values") && err.contains("sparse"),
+        "{err}"
     );
+}
+
+#[test]
+fn f64_is_an_alias_of_csr() {
+    assert_eq!(fields(false, "f64"), fields(false, "csr"));
 }
 
 /// A 1-D pulse with the wide kernel (b = 0.92 Δx) and a hard source.

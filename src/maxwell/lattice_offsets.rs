@@ -61,7 +61,16 @@ mod tests {
 
     #[test]
     fn the_nearest_integer_matches_round_near_integers() {
-        for q in [0.0, 1e-10, -1e-10, 3.0 - 1e-10, -7.0 + 1e-11, 2.5e9 + 1e-7, 1e17, -1e17] {
+        for q in [
+            0.0,
+            1e-10,
+            -1e-10,
+            3.0 - 1e-10,
+            -7.0 + 1e-11,
+            2.5e9 + 1e-7,
+            1e17,
+            -1e17,
+        ] {
             assert_eq!(nearest_integer(q), q.round(), "{q}");
         }
         for q in [0.3, -0.3, 4.7, -4.7, 1e6 + 0.49] {

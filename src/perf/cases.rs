@@ -28,8 +28,8 @@ pub struct Case {
     pub b_over_dx: f64,
     /// `nearest` (Yee-equivalent, first (9) root) or `wide`.
     pub width: String,
-    /// Operator storage in the stepping kernel: `csr`, `stencil`, `f32` or
-    /// `dictionary`; `stencil-unfused` is the stencil storage stepped in two passes
+    /// Operator storage in the stepping kernel: `csr` or `stencil`;
+    /// `stencil-unfused` is the stencil storage stepped in two passes
     /// (the fused step off, see [`Stepper::set_fused`]).
     pub storage: String,
     /// Particle jitter as a fraction of Δx (0: the lattice); a jittered case gets the
@@ -42,8 +42,6 @@ impl Case {
     pub fn storage_mode(&self) -> OperatorStorage {
         match self.storage.as_str() {
             "stencil" | "stencil-unfused" => OperatorStorage::Stencil,
-            "f32" => OperatorStorage::F32,
-            "dictionary" => OperatorStorage::Dictionary,
             _ => OperatorStorage::Csr,
         }
     }
@@ -182,9 +180,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
     });
     // Stencil storage on every case; its unfused A/B on the nearest-neighbour 2-D and
     // 3-D cases up to 4 M cells (not the 200³ cube, whose assembly alone takes
-    // minutes); f32 and the dictionary on the second 2-D size (1000², or 400² with
-    // `quick`).
-    let largest = sizes[sizes.len().min(2) - 1];
+    // minutes).
     let variants: Vec<Case> = out
         .iter()
         .flat_map(|c| {
@@ -200,15 +196,6 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
                     storage: "stencil-unfused".into(),
                     ..c.clone()
                 });
-            }
-            if c.cells.len() == 2 && c.cells[0] == largest {
-                for s in ["f32", "dictionary"] {
-                    v.push(Case {
-                        name: format!("{}-{s}", c.name),
-                        storage: s.into(),
-                        ..c.clone()
-                    });
-                }
             }
             v
         })

@@ -79,10 +79,11 @@ pub struct SceneEstimate {
 
 /// Upper bound of what building the stepping storage of operators with `rows` rows
 /// (both operators) and `nonzeros` nonzeros allocates beside their CSR arrays, for
-/// the most demanding storage (stencil runs, `stepper::StencilOperator`; the f32
-/// copy and the value dictionary need less):
-/// - 4 B per row for the value-row starts, 4 B per row for the pieces (16 B each, at
-///   most one run of ≥ 8 rows and one CSR piece per 8 rows);
+/// the more demanding storage (stencil runs, `stepper::StencilOperator`; plain CSR
+/// needs less):
+/// - 4 B per row for the value-row starts, 10 B per row for the pieces (20 B each: a
+///   run of L ≥ 8 rows is at most L/8 uniform pieces and L/8 + 1 ≤ 2L/8 mixed ones,
+///   and there is at most one CSR piece per run, so at most half a piece per row);
 /// - 9 B per nonzero for the stored values (8 B: every run row distinct at worst)
 ///   and offset patterns (1 B: one pattern per run of ≥ 8 rows);
 /// - the build's maps of distinct value rows and patterns: 9 B per nonzero of key
@@ -92,7 +93,7 @@ pub struct SceneEstimate {
 /// The CSR remainder is compacted in place (no second copy), and after the build the
 /// CSR arrays covered by runs are freed.
 pub fn stepping_storage_bytes(rows: f64, nonzeros: f64) -> f64 {
-    36.0 * rows + 18.0 * nonzeros + 2.0 * 16.0 * 112.0
+    42.0 * rows + 18.0 * nonzeros + 2.0 * 16.0 * 112.0
 }
 
 /// Volume of the unit ball in d = 1, 2, 3.

@@ -271,32 +271,46 @@ pub struct TimeSpec {
     #[serde(default = "yes")]
     pub active_set: bool,
     /// How the stepping kernel stores the operators: `"auto"` (default: stencil runs
-    /// where they cut the matrix traffic, else CSR), `"csr"` (alias `"f64"`),
-    /// `"stencil"`, `"f32"` or `"dictionary"`; all but `"f32"` give bitwise the same
-    /// fields (see `sph-op bench`).
+    /// where they cut the matrix traffic, else CSR), `"csr"` (alias `"f64"`) or
+    /// `"stencil"`; all give bitwise the same fields (see `sph-op bench`). The former
+    /// `"f32"` and `"dictionary"` are refused with the reason (they stepped slower
+    /// than the stencil storage, and f32 was lossy).
     #[serde(default)]
     pub operator_values: ValuePrecision,
 }
 
 /// Storage of the operators in the stepping kernel (`time.operator_values`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "lowercase", try_from = "String")]
 pub enum ValuePrecision {
     /// Stencil runs per operator where they cut its matrix bytes by a quarter, else
     /// CSR.
     #[default]
     Auto,
     /// CSR with 8-byte values (12 bytes per nonzero with the index).
-    #[serde(alias = "f64")]
     Csr,
     /// Runs of rows sharing one (relative offsets, values) stencil, stored once, and
     /// a CSR remainder (bitwise the same fields).
     Stencil,
-    /// 4-byte values (8 bytes per nonzero).
-    F32,
-    /// A dictionary of the distinct value rows (bitwise the same fields; pays on
-    /// lattices, falls back to CSR on irregular particles).
-    Dictionary,
+}
+
+impl TryFrom<String> for ValuePrecision {
+    type Error = String;
+
+    fn try_from(name: String) -> std::result::Result<Self, String> {
+        match name.as_str() {
+            "auto" => Ok(ValuePrecision::Auto),
+            "csr" | "f64" => Ok(ValuePrecision::Csr),
+            "stencil" => Ok(ValuePrecision::Stencil),
+            "f32" | "dictionary" => Err(format!(
+                "\"{name}\" was retired: it stepped 6-7x slower than the stencil storage \
+                 (and f32 was not lossless); use \"auto\" (the default), \"stencil\" or \"csr\""
+            )),
+            other => Err(format!(
+                "unknown storage \"{other}\": expected \"auto\", \"csr\" (or \"f64\") or \"stencil\""
+            )),
+        }
+    }
 }
 
 fn default_courant() -> f64 {

@@ -179,8 +179,6 @@ impl Simulation {
             crate::scene::ValuePrecision::Auto => OperatorStorage::Auto,
             crate::scene::ValuePrecision::Csr => OperatorStorage::Csr,
             crate::scene::ValuePrecision::Stencil => OperatorStorage::Stencil,
-            crate::scene::ValuePrecision::F32 => OperatorStorage::F32,
-            crate::scene::ValuePrecision::Dictionary => OperatorStorage::Dictionary,
         });
         if scene.time.active_set {
             stepper.enable_active_set();

@@ -153,8 +153,7 @@ impl FusedPass<'_> {
     /// after the products (the non-finite guard of the plain step).
     ///
     /// # Panics
-    /// If a storage is one [`ValueStore::rows_add`] does not serve, or the shapes do
-    /// not match.
+    /// If the shapes do not match.
     pub(super) fn run(&self, e: &mut [f64], h: &mut [f64], psi: &mut [Vec<f64>]) -> (f64, f64) {
         assert_eq!(
             psi.len(),
@@ -281,7 +280,5 @@ fn rows<X: Gather + ?Sized>(
     first: usize,
     ys: &mut [f64],
 ) -> f64 {
-    store
-        .rows_add(a, x, first, ys)
-        .expect("fused step: a storage with a row kernel")
+    store.rows_add(a, x, first, ys)
 }

@@ -16,11 +16,11 @@ mod value_store;
 pub use active_set::{ActiveRows, ActiveSet};
 pub use fused_schedule::{FusedSchedule, TILE_NNZ};
 pub use loss::LossRows;
-pub use spmv::{RowPartition, SpmvKernel, StoredValue, ValueSource};
+pub use spmv::{RowPartition, SpmvKernel};
 pub use stability::{
     lambda_bounds, patch_lambda_lower, skew_defect, stable_dt, whole_side_lambda_bounds,
     LambdaBounds, StabilityEstimate,
 };
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use stencil::{StencilOperator, LANES, MIN_RUN};
-pub use value_store::{csr_bytes, csr_matrix_bytes, OperatorStorage, ValueDictionary, ValueStore};
+pub use value_store::{csr_bytes, csr_matrix_bytes, OperatorStorage, ValueStore};

@@ -6,27 +6,6 @@
 
 use crate::operator::SparseMatrix;
 
-/// A stored matrix value: `f64`, or `f32` to cut the matrix traffic from 12 to 8 bytes
-/// per nonzero (the products are still summed in f64).
-pub trait StoredValue: Copy + Send + Sync {
-    /// The value as f64.
-    fn widen(self) -> f64;
-}
-
-impl StoredValue for f64 {
-    #[inline(always)]
-    fn widen(self) -> f64 {
-        self
-    }
-}
-
-impl StoredValue for f32 {
-    #[inline(always)]
-    fn widen(self) -> f64 {
-        f64::from(self)
-    }
-}
-
 /// Row ranges of roughly equal nonzero counts.
 ///
 /// # Invariants
@@ -70,29 +49,6 @@ impl RowPartition {
     }
 }
 
-/// Where the kernel takes the values of row `i` (nonzeros `s..e` of the pattern):
-/// the matrix's own f64 values, an f32 copy, or a dictionary of distinct rows.
-pub trait ValueSource: Sync {
-    /// The stored value type.
-    type Value: StoredValue;
-    /// Number of values the source holds for `nnz` nonzeros of the pattern
-    /// (`None`: it does not store per-nonzero values).
-    fn stored_len(&self) -> Option<usize>;
-    /// Values of row `i`, whose nonzeros are `s..e` of the pattern.
-    fn row(&self, i: usize, s: usize, e: usize) -> &[Self::Value];
-}
-
-impl<V: StoredValue> ValueSource for [V] {
-    type Value = V;
-    fn stored_len(&self) -> Option<usize> {
-        Some(self.len())
-    }
-    #[inline(always)]
-    fn row(&self, _i: usize, s: usize, e: usize) -> &[V] {
-        &self[s..e]
-    }
-}
-
 /// A CSR matrix with its row partition, ready for repeated products.
 #[derive(Debug, Clone)]
 pub struct SpmvKernel {
@@ -120,59 +76,43 @@ impl SpmvKernel {
     /// # Panics
     /// If the shapes do not match.
     pub fn apply_add(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64]) -> f64 {
-        self.apply_add_values(a, a.data(), x, y)
-    }
-
-    /// `y ← y + A·x` with the pattern of `a` and the values from `values`, over all
-    /// rows; returns the sum of the updated entries (see [`SpmvKernel::apply_add`]).
-    ///
-    /// # Panics
-    /// If the shapes do not match or `values` holds other than `a.nnz()` values.
-    pub fn apply_add_values<S: ValueSource + ?Sized>(
-        &self,
-        a: &SparseMatrix,
-        values: &S,
-        x: &[f64],
-        y: &mut [f64],
-    ) -> f64 {
-        check_shapes(a, values, x, y);
+        check_shapes(a, x, y);
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
-        let idx = a.indices();
+        let (idx, values) = (a.indices(), a.data());
         split(self.partition.bounds(), y, &|first, ys| {
             rows_add(ptr, idx, values, x, first, ys)
         })
     }
 
-    /// `y_i ← y_i + (A·x)_i` with the values from `values`, for the listed rows only
+    /// `y_i ← y_i + (A·x)_i` for the listed rows only
     /// (ascending, distinct), in parallel over the chunks `rows[cuts[k]..cuts[k+1]]`.
     /// Returns the sum of the updated entries (the non-finite guard).
     ///
     /// # Panics
     /// If the shapes do not match or `rows` is not ascending.
-    pub fn apply_add_listed<S: ValueSource + ?Sized>(
+    pub fn apply_add_listed(
         &self,
         a: &SparseMatrix,
-        values: &S,
         x: &[f64],
         y: &mut [f64],
         rows: &[u32],
         cuts: &[usize],
     ) -> f64 {
-        check_shapes(a, values, x, y);
+        check_shapes(a, x, y);
         if rows.is_empty() {
             return 0.0;
         }
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
-        let idx = a.indices();
+        let (idx, values) = (a.indices(), a.data());
         listed(rows, cuts, 0, y, &|list, first, ys| {
             let mut sum = 0.0;
             for &r in list {
                 let i = r as usize;
                 let (s, e) = (ptr[i], ptr[i + 1]);
                 let yi = &mut ys[i - first];
-                *yi += row_dot(&idx[s..e], values.row(i, s, e), x);
+                *yi += row_dot(&idx[s..e], &values[s..e], x);
                 sum += *yi;
             }
             sum
@@ -180,11 +120,8 @@ impl SpmvKernel {
     }
 }
 
-/// Asserts that `values`, `x` and `y` fit `a`.
-fn check_shapes<S: ValueSource + ?Sized>(a: &SparseMatrix, values: &S, x: &[f64], y: &[f64]) {
-    if let Some(n) = values.stored_len() {
-        assert_eq!(n, a.nnz(), "spmv: values length");
-    }
+/// Asserts that `x` and `y` fit `a`.
+fn check_shapes(a: &SparseMatrix, x: &[f64], y: &[f64]) {
     assert_eq!(
         a.cols(),
         x.len(),
@@ -292,10 +229,10 @@ impl Gather for [f64] {
 
 /// Serial CSR rows `first..first + ys.len()`; returns the sum of the updated entries.
 #[inline]
-pub(super) fn rows_add<S: ValueSource + ?Sized, X: Gather + ?Sized>(
+pub(super) fn rows_add<X: Gather + ?Sized>(
     ptr: &[usize],
     idx: &[u32],
-    values: &S,
+    values: &[f64],
     x: &X,
     first: usize,
     ys: &mut [f64],
@@ -304,7 +241,7 @@ pub(super) fn rows_add<S: ValueSource + ?Sized, X: Gather + ?Sized>(
     for (k, y) in ys.iter_mut().enumerate() {
         let i = first + k;
         let (s, e) = (ptr[i], ptr[i + 1]);
-        *y += row_dot(&idx[s..e], values.row(i, s, e), x);
+        *y += row_dot(&idx[s..e], &values[s..e], x);
         sum += *y;
     }
     sum
@@ -313,10 +250,10 @@ pub(super) fn rows_add<S: ValueSource + ?Sized, X: Gather + ?Sized>(
 /// `Σ_k val[k] · x[idx[k]]`, summed in index order (the same order as a plain loop,
 /// so results do not depend on this kernel).
 #[inline(always)]
-pub(super) fn row_dot<V: StoredValue, X: Gather + ?Sized>(idx: &[u32], val: &[V], x: &X) -> f64 {
+pub(super) fn row_dot<X: Gather + ?Sized>(idx: &[u32], val: &[f64], x: &X) -> f64 {
     let mut acc = 0.0;
     for (&j, &v) in idx.iter().zip(val) {
-        acc += v.widen() * x.at(j as usize);
+        acc += v * x.at(j as usize);
     }
     acc
 }

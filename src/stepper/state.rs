@@ -232,8 +232,6 @@ impl Stepper {
     fn fusable(&self, energy: bool) -> bool {
         !energy
             && !self.fused.disabled
-            && self.values.0.has_rows_add()
-            && self.values.1.has_rows_add()
             && self.active.as_ref().is_none_or(|a| a.e.all && a.h.all)
             && !matches!(self.fused.schedule, Some(None))
     }
@@ -422,7 +420,7 @@ impl Stepper {
     }
 
     /// Stores the operators for stepping as `mode` says (see [`OperatorStorage`]);
-    /// every mode but `F32` gives bitwise the same fields as plain CSR. An operator
+    /// every mode gives bitwise the same fields as plain CSR. An operator
     /// that ends up in stencil storage no longer has its CSR matrix held.
     pub fn set_operator_storage(&mut self, mode: OperatorStorage) {
         // Back to plain CSR first (from the rebuilt operators if there are some).
@@ -485,18 +483,6 @@ impl Stepper {
             self.values.0.held_bytes(&self.ops.c_eh) + rebuilt(0),
             self.values.1.held_bytes(&self.ops.c_he) + rebuilt(1),
         )
-    }
-
-    /// Steps with a dictionary of distinct value rows where one pays (see
-    /// [`super::ValueDictionary`]); the fields are bitwise the same. Returns the number
-    /// of dictionary entries of C_EH and C_HE (`None` where the plain values stay).
-    pub fn use_value_dictionary(&mut self) -> (Option<usize>, Option<usize>) {
-        self.set_operator_storage(OperatorStorage::Dictionary);
-        let entries = |s: &ValueStore| match s {
-            ValueStore::Dictionary(d) => Some(d.entries()),
-            _ => None,
-        };
-        (entries(&self.values.0), entries(&self.values.1))
     }
 
     /// The storage of `(C_EH, C_HE)` in the stepping kernel.

@@ -337,7 +337,7 @@ impl StencilOperator {
     }
 
     /// Bytes the operator holds: every array at its allocated capacity (pieces,
-    /// patterns, dictionary values, per-row value starts and the CSR remainder).
+    /// patterns, distinct value rows, per-row value starts and the CSR remainder).
     pub fn held_bytes(&self) -> usize {
         self.pieces.capacity() * size_of::<Piece>()
             + self.stencil_start.capacity() * size_of::<usize>()
@@ -723,7 +723,7 @@ mod tests {
         let kernel = SpmvKernel::new(&a);
         let mut y_csr = vec![0.5; 300];
         let mut y_st = y_csr.clone();
-        kernel.apply_add_listed(&a, a.data(), &x, &mut y_csr, &rows, &cuts);
+        kernel.apply_add_listed(&a, &x, &mut y_csr, &rows, &cuts);
         op.apply_add_listed(&x, &mut y_st, &rows, &cuts);
         assert_eq!(bits(&y_csr), bits(&y_st));
     }
