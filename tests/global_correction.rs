@@ -6,6 +6,9 @@
 #[path = "common/energy_drift.rs"]
 mod energy_drift;
 use energy_drift::max_energy_drift;
+#[path = "common/observed_order.rs"]
+mod observed_order;
+use observed_order::check_observed_order;
 #[path = "common/interior_residuals.rs"]
 mod interior_residuals;
 use interior_residuals::worst_interior_residuals;
@@ -145,12 +148,7 @@ fn jittered_1d_pulse_converges_at_second_order_with_voronoi_volumes() {
             s.dt_max,
             lattice.dt_max
         );
-        if let Some(coarse) = previous {
-            let order = (coarse / e).log2();
-            println!("  observed order {order:.3}");
-            assert!(order >= 1.8, "order {order}");
-        }
-        previous = Some(e);
+        previous = check_observed_order(previous, e, 1.8);
     }
 }
 
@@ -216,12 +214,7 @@ fn degree_three_is_fourth_order_in_space_on_jittered_particles() {
             let e_committed = c.error.as_ref().expect("reference").rel_l2;
             assert!((e_committed - e).abs() <= 1e-9 * e, "{e_committed} vs {e}");
         }
-        if let Some(coarse) = previous {
-            let order = (coarse / e).log2();
-            println!("  observed order {order:.3}");
-            assert!(order >= 3.5, "order {order}");
-        }
-        previous = Some(e);
+        previous = check_observed_order(previous, e, 3.5);
     }
 }
 
@@ -259,12 +252,7 @@ fn graded_1d_pulse_converges_at_second_order() {
             "dx {dx}: graded 2x rel L2 {e:.4e}, c dt_max/dx {:.4}",
             C0 * s.dt_max / dx
         );
-        if let Some(coarse) = previous {
-            let order = (coarse / e).log2();
-            println!("  observed order {order:.3}");
-            assert!(order >= 1.8, "order {order}");
-        }
-        previous = Some(e);
+        previous = check_observed_order(previous, e, 1.8);
     }
 }
 
@@ -291,12 +279,7 @@ fn graded_1d_pulse_is_fourth_order_with_degree_three() {
             report.row_residual,
             report.column_residual
         );
-        if let Some(coarse) = previous {
-            let order = (coarse / e).log2();
-            println!("  observed order {order:.3}");
-            assert!(order >= 3.5, "order {order}");
-        }
-        previous = Some(e);
+        previous = check_observed_order(previous, e, 3.5);
     }
 }
 
