@@ -102,10 +102,7 @@ fn block_add<X: Gather + ?Sized>(
         6 => registers!(6),
         7 => registers!(7),
         8 => registers!(8),
-        w => {
-            let xs: Vec<&[f64]> = (0..w).map(window).collect();
-            accumulator_block_add(values, &xs, ys)
-        }
+        _ => accumulator_block_add(values, window, ys),
     }
 }
 
@@ -146,14 +143,19 @@ fn register_block_add<const W: usize>(v: &[f64; W], xs: &[&[f64]; W], ys: &mut [
 }
 
 /// Any pattern length: the pattern entries in turn over the whole block, the
-/// accumulator block (at most [`BLOCK`] doubles) in L1 (`xs[k]` is `x[r + o_k ..][..n]`).
+/// accumulator block (at most [`BLOCK`] doubles) in L1 (`window(k)` is
+/// `x[r + o_k ..][..n]`; nothing is allocated).
 #[inline(always)]
-fn accumulator_block_add(values: &[f64], xs: &[&[f64]], ys: &mut [f64]) -> f64 {
+fn accumulator_block_add<'x>(
+    values: &[f64],
+    window: impl Fn(usize) -> &'x [f64],
+    ys: &mut [f64],
+) -> f64 {
     let n = ys.len();
     let mut acc = [0.0f64; BLOCK];
     let acc = &mut acc[..n];
-    for (&v, xk) in values.iter().zip(xs) {
-        for (a, &xj) in acc.iter_mut().zip(&xk[..n]) {
+    for (k, &v) in values.iter().enumerate() {
+        for (a, &xj) in acc.iter_mut().zip(&window(k)[..n]) {
             *a += v * xj;
         }
     }
