@@ -10,7 +10,8 @@ use crate::kernel::KernelKind;
 use crate::materials::MaterialMap;
 use crate::maxwell::{
     assemble_curl, correct_curl, correct_curl_global, pair_operators, AssemblyReport,
-    ComponentBlock, Correction, CurlOperators, GlobalCorrectionReport, Medium, Pairing,
+    ComponentBlock, Correction, CorrectionObjective, CurlOperators, GlobalCorrectionReport, Medium,
+    Pairing,
 };
 use crate::operator::sph_volumes_periodic;
 use crate::particles::{
@@ -74,6 +75,8 @@ pub struct OperatorOptions {
     pub correction: Correction,
     /// Polynomial degree made exact by [`Correction::Global`].
     pub correction_degree: usize,
+    /// Objective of [`Correction::Global`].
+    pub correction_objective: CorrectionObjective,
     /// How C_HE is related to C_EH (ignored by [`Correction::Global`], which is skew by
     /// construction).
     pub pairing: Pairing,
@@ -87,6 +90,7 @@ impl Default for OperatorOptions {
             drop_tolerance: 0.0,
             correction: Correction::None,
             correction_degree: 1,
+            correction_objective: CorrectionObjective::Sph,
             pairing: Pairing::Independent,
             walls: None,
         }
@@ -107,6 +111,18 @@ impl Model {
     pub fn build(scene: &Scene) -> Result<Model> {
         let t0 = Instant::now();
         let kernel = scene.kernel_kind()?;
+        if scene.kernel.correction_objective != CorrectionObjective::Sph
+            && scene.kernel.correction != Correction::Global
+        {
+            return Err(Error::scene(
+                "kernel.correction_objective",
+                format!(
+                    "\"{}\" is an objective of the global correction; set kernel.correction = \"global\" (it is \"{}\")",
+                    scene.kernel.correction_objective.name(),
+                    scene.kernel.correction.name()
+                ),
+            ));
+        }
         let layout = scene.layout();
         let dim = scene.dim();
         // b first: the memory estimate needs it, and it needs no particles.
@@ -257,6 +273,7 @@ impl Model {
                 drop_tolerance: scene.kernel.drop_tolerance,
                 correction: scene.kernel.correction,
                 correction_degree: scene.kernel.correction_degree,
+                correction_objective: scene.kernel.correction_objective,
                 pairing: scene.kernel.pairing,
                 // Always given, so that the face rows' residuals are reported even
                 // where no face is a wall.
@@ -363,6 +380,7 @@ impl Model {
                     &ew,
                     &hw,
                     options.correction_degree,
+                    options.correction_objective,
                 )?);
             }
         }

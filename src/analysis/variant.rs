@@ -2,7 +2,7 @@
 //! correction and pairing.
 
 use crate::error::{Error, Result};
-use crate::maxwell::{Correction, Pairing};
+use crate::maxwell::{Correction, CorrectionObjective, Pairing};
 use crate::particles::VolumeRule;
 use crate::scene::Scene;
 use serde::Serialize;
@@ -10,7 +10,8 @@ use serde::Serialize;
 /// The construction options of an operator pair, written as `+`-joined tokens:
 /// `plain` (nothing), `sph` (SPH volumes), `voronoi` (Voronoi volumes, 1-D), `quadrature` (quadrature volumes of degree 2p − 1, 1-D), `moments` (moment-fitted volumes), `drop=1e-3` (row-relative drop tolerance),
 /// `linear` (row-wise correction), `global` / `global2` / `global3` (the global
-/// correction of degree 1, 2, 3), `skew` / `skew_mean` (pairing), e.g.
+/// correction of degree 1, 2, 3), `compact` (the global correction's compact objective,
+/// see [`CorrectionObjective`]), `skew` / `skew_mean` (pairing), e.g.
 /// `sph+linear+skew_mean`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct OperatorVariant {
@@ -22,6 +23,8 @@ pub struct OperatorVariant {
     pub correction: Correction,
     /// Degree of the global correction.
     pub correction_degree: usize,
+    /// Objective of the global correction.
+    pub correction_objective: CorrectionObjective,
     /// How C_HE is related to C_EH.
     pub pairing: Pairing,
 }
@@ -33,6 +36,7 @@ impl Default for OperatorVariant {
             drop_tolerance: 0.0,
             correction: Correction::None,
             correction_degree: 1,
+            correction_objective: CorrectionObjective::Sph,
             pairing: Pairing::Independent,
         }
     }
@@ -65,6 +69,7 @@ impl OperatorVariant {
                     v.correction = Correction::Global;
                     v.correction_degree = 3;
                 }
+                "compact" => v.correction_objective = CorrectionObjective::Compact,
                 "skew" => v.pairing = Pairing::Skew,
                 "skew_mean" => v.pairing = Pairing::SkewMean,
                 t if t.starts_with("drop=") => {
@@ -84,7 +89,7 @@ impl OperatorVariant {
                         flag,
                         format!(
                             "unknown variant token `{other}` (expected plain, sph, voronoi, quadrature, moments, \
-                             drop=TOL, linear, global, global2, global3, skew or skew_mean, joined by +)"
+                             drop=TOL, linear, global, global2, global3, compact, skew or skew_mean, joined by +)"
                         ),
                     ))
                 }
@@ -112,6 +117,9 @@ impl OperatorVariant {
             (Correction::Global, p) => parts.push(format!("global{p}")),
             (Correction::None, _) => {}
         }
+        if self.correction_objective != CorrectionObjective::Sph {
+            parts.push(self.correction_objective.name().into());
+        }
         if self.pairing != Pairing::Independent {
             parts.push(self.pairing.name().into());
         }
@@ -128,6 +136,7 @@ impl OperatorVariant {
             drop_tolerance: self.drop_tolerance,
             correction: self.correction,
             correction_degree: self.correction_degree,
+            correction_objective: self.correction_objective,
             pairing: self.pairing,
             walls: None,
         }
@@ -141,6 +150,7 @@ impl OperatorVariant {
         scene.kernel.drop_tolerance = self.drop_tolerance;
         scene.kernel.correction = self.correction;
         scene.kernel.correction_degree = self.correction_degree;
+        scene.kernel.correction_objective = self.correction_objective;
         scene.kernel.pairing = self.pairing;
     }
 }

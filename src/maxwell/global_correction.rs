@@ -22,9 +22,11 @@
 //! E row i:    Σ_k G_ik m(d_ik)             = ∂_a m(0)      (conditions (8)–(9) for p = 1)
 //! H row k:    Σ_i (V_i/W_k) G_ik m(d_ik)   = ∂_a m(0)      (the same for D, using m(−d) = ±m(d))
 //! ```
-//! Among all such G the one closest to the SPH operator G⁰ is taken,
-//! `min Σ (G_ik − G⁰_ik)² / ω_ik` with `ω_ik = W(|d_ik|, b)/W(0, b)` (so the change
-//! fades out smoothly at the edge of the support). With the constraints written as
+//! Among all such G the one closest to a target G⁰ is taken,
+//! `min Σ (G_ik − G⁰_ik)² / ω_ik`; the objective (`kernel.correction_objective`, see
+//! [`CorrectionObjective`]) is either the SPH operator with `ω_ik = W(|d_ik|, b)/W(0, b)`
+//! (so the change fades out smoothly at the edge of the support) or G⁰ = 0 with a
+//! steep weight that favours the nearest neighbours along the derivative's axis. With the constraints written as
 //! `C g = r`, the solution is `g = g⁰ + Ω Cᵀ λ` with the sparse symmetric positive
 //! definite system `(C Ω Cᵀ) λ = r − C g⁰`, whose unknowns are one multiplier vector of
 //! q = dim(monomials) entries per constrained E row and per constrained H row; it is
@@ -46,7 +48,7 @@
 //! (graph-Laplacian SBP operators on point clouds, without linear exactness); Hicken,
 //! Yan, Kaur, arXiv:2409.00809 (CloudSBP); Trask, Bochev, Perego, arXiv:1903.04621.
 
-use super::{e_terms, negative_adjoint, CurlOperators};
+use super::{e_terms, negative_adjoint, CorrectionObjective, CurlOperators};
 use crate::error::{Error, Result};
 use crate::kernel::SmoothingKernel;
 use crate::particles::{Arrangement, ParticleSet, Periodicity};
@@ -64,6 +66,8 @@ pub const MAX_DEGREE: usize = 3;
 pub struct GlobalCorrectionReport {
     /// Polynomial degree p made exact.
     pub degree: usize,
+    /// The objective (`kernel.correction_objective`): `"sph"` or `"compact"`.
+    pub objective: &'static str,
     /// Curl term pairs corrected.
     pub blocks: usize,
     /// E rows constrained (summed over the blocks).
@@ -84,7 +88,7 @@ pub struct GlobalCorrectionReport {
     pub row_residual: f64,
     /// Largest constraint violation after the correction, over constrained H rows.
     pub column_residual: f64,
-    /// ‖G − G⁰‖ / ‖G⁰‖ (Frobenius) over all blocks.
+    /// ‖G − G_SPH‖ / ‖G_SPH‖ (Frobenius) over all blocks, G_SPH the SPH sums.
     pub relative_change: f64,
     /// Blocks whose system was singular to working precision and was solved with the
     /// relative ridge 1e-14 on its diagonal (see [`correct_curl_global`]).
@@ -179,8 +183,9 @@ struct Block {
 
 /// Applies the global correction of degree `degree` (1 ≤ degree ≤ [`MAX_DEGREE`]) to
 /// every E←H term of `ops` and rebuilds `C_HE = −M_H⁻¹ C_EHᵀ M_E` from the result
-/// (`e_weights = ε V_E`, `h_weights = μ V_H`). `kernel` and `b` give the weights ω of
-/// the least-squares distance; `eps` is the permittivity folded into the E rows.
+/// (`e_weights = ε V_E`, `h_weights = μ V_H`). `objective`, `kernel` and `b` give the
+/// target and the weights ω of the least-squares distance; `eps` is the permittivity
+/// folded into the E rows.
 ///
 /// A system of degree ≥ 2 that the plain Cholesky factorisation refuses is solved again
 /// with the relative ridge `RIDGE` = 1e-14 on its diagonal (its near-null vectors are described there) and
@@ -198,6 +203,7 @@ pub fn correct_curl_global(
     e_weights: &[f64],
     h_weights: &[f64],
     degree: usize,
+    objective: CorrectionObjective,
 ) -> Result<GlobalCorrectionReport> {
     if !(1..=MAX_DEGREE).contains(&degree) {
         return Err(Error::scene(
@@ -217,6 +223,7 @@ pub fn correct_curl_global(
     let w0 = kernel.value(0.0, b, dim);
     let mut report = GlobalCorrectionReport {
         degree,
+        objective: objective.name(),
         ..Default::default()
     };
     let (mut change2, mut norm2) = (0.0, 0.0);
@@ -247,11 +254,11 @@ pub fn correct_curl_global(
             continue;
         }
         let data = ops.c_eh.data();
-        // Per entry: ω, ρ = V_i/W_k, g̃⁰ = h·G⁰, and the monomials of d/h.
+        // Per entry: ω, ρ = V_i/W_k, the SPH value h·G_SPH, and the monomials of d/h.
         let entries = block.cols.len();
         let mut omega = vec![0.0; entries];
         let mut rho = vec![0.0; entries];
-        let mut g0 = vec![0.0; entries];
+        let mut sph = vec![0.0; entries];
         let mut psi = vec![0.0; entries * q];
         let (vx, vy) = (xs.volumes(), ys.volumes());
         for (i, &v_i) in vx.iter().enumerate().take(rb.len) {
@@ -261,12 +268,17 @@ pub fn correct_curl_global(
                 let y = periodic.displacement(ys.position(k), p, dim);
                 let d = [y[0] / h, y[1] / h, y[2] / h];
                 let r = (y[0].powi(2) + y[1].powi(2) + y[2].powi(2)).sqrt();
-                omega[n] = kernel.value(r, b, dim) / w0;
+                omega[n] = objective.weight(kernel, r, b, dim, w0, d, t.axis);
                 rho[n] = v_i / vy[k];
-                g0[n] = data[block.pos[n]] / factor * h;
+                sph[n] = data[block.pos[n]] / factor * h;
                 monomial_values(&exps, d, &mut psi[n * q..(n + 1) * q]);
             }
         }
+        let g0 = if objective.starts_from_sph() {
+            sph.clone()
+        } else {
+            vec![0.0; entries]
+        };
         let system = System::new(q, &block, &e_id, &h_id, n_e, n_h, omega, rho, psi);
         check_local_feasibility(
             &system.diag,
@@ -315,7 +327,7 @@ pub fn correct_curl_global(
         })?;
         report.system_nnz += system.nnz_estimate();
         let g = system.corrected(&g0, &lambda);
-        for (a, b) in g.iter().zip(&g0) {
+        for (a, b) in g.iter().zip(&sph) {
             change2 += (a - b).powi(2);
             norm2 += b * b;
         }

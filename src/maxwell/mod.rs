@@ -3,6 +3,7 @@
 
 mod assembly;
 mod correction;
+mod correction_objective;
 mod curl_operators;
 mod curl_terms;
 mod global_correction;
@@ -12,6 +13,7 @@ mod term_blocks;
 
 pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
 pub use correction::{correct_curl, Correction, CorrectionStats};
+pub use correction_objective::{CorrectionObjective, COMPACT_ALPHA, COMPACT_GAMMA};
 pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
 pub use global_correction::{

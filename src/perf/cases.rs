@@ -4,7 +4,9 @@
 use super::{peak_rss_bytes, reset_peak_rss, step_throughput, traffic_bytes_per_step, Throughput};
 use crate::error::Result;
 use crate::kernel::KernelKind;
-use crate::maxwell::{assemble_curl, correct_curl_global, CurlOperators, Medium};
+use crate::maxwell::{
+    assemble_curl, correct_curl_global, CorrectionObjective, CurlOperators, Medium,
+};
 use crate::particles::{jitter, Arrangement, Layout, Polarization};
 use crate::scan::SmoothingLength;
 use crate::simulation::weights;
@@ -245,6 +247,7 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
             &ew,
             &hw,
             1,
+            CorrectionObjective::Sph,
         )?;
     }
     let assembly_s = t0.elapsed().as_secs_f64();

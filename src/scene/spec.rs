@@ -2,7 +2,7 @@
 //! Unknown keys are rejected (`deny_unknown_fields`), so a mistyped key is an error,
 //! not a silently ignored setting.
 
-use crate::maxwell::{Correction, Pairing};
+use crate::maxwell::{Correction, CorrectionObjective, Pairing};
 use crate::particles::{DualRule, Layout, Polarization, VolumeRule};
 use crate::source::TimeProfile;
 use serde::{Deserialize, Serialize};
@@ -186,6 +186,12 @@ pub struct KernelSpec {
     /// 1 (default; conditions (8)–(9) on rows and columns), 2 or 3.
     #[serde(default = "default_correction_degree")]
     pub correction_degree: usize,
+    /// What `correction = "global"` keeps the operator close to: `"sph"` (default; the
+    /// SPH sums, weighted by the kernel) or `"compact"` (the smallest operator in a
+    /// steep weight along the derivative's axis, Yee on a lattice); see
+    /// [`crate::maxwell::CorrectionObjective`].
+    #[serde(default)]
+    pub correction_objective: CorrectionObjective,
     /// `"independent"` (default), `"skew"` (C_HE = −M_H⁻¹ C_EHᵀ M_E) or `"skew_mean"`
     /// (the skew-adjoint part of the pair); see [`crate::maxwell::Pairing`].
     #[serde(default)]
@@ -213,6 +219,7 @@ impl Default for KernelSpec {
             drop_tolerance: 0.0,
             correction: Correction::None,
             correction_degree: default_correction_degree(),
+            correction_objective: CorrectionObjective::Sph,
             pairing: Pairing::Independent,
         }
     }
