@@ -36,7 +36,7 @@ pub struct StressArgs {
     /// `sph`, `voronoi`, `quadrature` or `moments` (volumes), `drop=TOL`, `linear`
     /// (row-wise correction), `global`
     /// (`global2`, `global3`: the global skew-compatible correction of that degree),
-    /// `skew` or `skew_mean` (pairing), e.g. `sph+linear+skew`.
+    /// `compact` (the global correction's compact objective), `skew` or `skew_mean` (pairing), e.g. `sph+linear+skew`.
     #[arg(long, value_delimiter = ',', default_value = "plain")]
     variants: Vec<String>,
     /// dt as fractions of the estimated dt_max, comma-separated.
