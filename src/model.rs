@@ -218,11 +218,14 @@ impl Model {
                 *set = quadrature_volumes(set, scene.kernel.correction_degree)?;
             }
         }
-        if scene.domain.volumes == VolumeRule::Moments {
+        if let Some(first_moments) = scene.domain.volumes.moment_fit() {
             if arrangement.periodicity.any() {
                 return Err(Error::scene(
                     "domain.volumes",
-                    "\"moments\" volumes are not implemented on a periodic axis; use \"nominal\" or \"sph\"",
+                    format!(
+                        "\"{}\" volumes are not implemented on a periodic axis; use \"nominal\" or \"sph\"",
+                        scene.domain.volumes.name()
+                    ),
                 ));
             }
             let lo = scene.origin();
@@ -238,6 +241,7 @@ impl Model {
                     &hi,
                     scene.domain.dx,
                     MOMENT_CELL_DX * scene.domain.dx,
+                    first_moments,
                 )?;
             }
         }

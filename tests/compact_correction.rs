@@ -106,7 +106,7 @@ fn compact_objective_on_the_jittered_line_current_is_within_1_5_of_yee() {
     };
     let (e_jit, e_yee) = (error(&jittered), error(&yee));
     println!(
-        "TMz line current, 20 ppw: compact, 20 % jitter, moments {e_jit:.4} against Yee {e_yee:.4} ({:.2}x)",
+        "TMz line current, 20 ppw: compact, 20 % jitter, hat volumes {e_jit:.4} against Yee {e_yee:.4} ({:.2}x)",
         e_jit / e_yee
     );
     assert!(e_jit <= 1.5 * e_yee, "{e_jit} > 1.5 x {e_yee}");

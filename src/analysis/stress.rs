@@ -211,10 +211,18 @@ pub fn stress_arrangement(case: &StressCase, config: &StressConfig) -> Result<Ar
                 *set = quadrature_volumes(set, case.variant.correction_degree)
                     .map_err(|e| Error::arg("--variants", e.to_string()))?
             }
-            VolumeRule::Moments => {
+            VolumeRule::Moments | VolumeRule::Hats => {
                 let hi: Vec<f64> = cells.iter().map(|&c| c as f64).collect();
-                *set = moment_fitted_volumes(set, &vec![0.0; dim], &hi, 1.0, MOMENT_CELL_DX)
-                    .map_err(|e| Error::arg("--variants", e.to_string()))?
+                let first_moments = case.variant.volumes == VolumeRule::Moments;
+                *set = moment_fitted_volumes(
+                    set,
+                    &vec![0.0; dim],
+                    &hi,
+                    1.0,
+                    MOMENT_CELL_DX,
+                    first_moments,
+                )
+                .map_err(|e| Error::arg("--variants", e.to_string()))?
             }
             VolumeRule::Nominal => {}
         }

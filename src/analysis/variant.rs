@@ -8,7 +8,7 @@ use crate::scene::Scene;
 use serde::Serialize;
 
 /// The construction options of an operator pair, written as `+`-joined tokens:
-/// `plain` (nothing), `sph` (SPH volumes), `voronoi` (Voronoi volumes, 1-D), `quadrature` (quadrature volumes of degree 2p − 1, 1-D), `moments` (moment-fitted volumes), `drop=1e-3` (row-relative drop tolerance),
+/// `plain` (nothing), `sph` (SPH volumes), `voronoi` (Voronoi volumes, 1-D), `quadrature` (quadrature volumes of degree 2p − 1, 1-D), `moments` (moment-fitted volumes), `hats` (fitted to the hats alone), `drop=1e-3` (row-relative drop tolerance),
 /// `linear` (row-wise correction), `global` / `global2` / `global3` (the global
 /// correction of degree 1, 2, 3), `compact` (the global correction's compact objective,
 /// see [`CorrectionObjective`]), `skew` / `skew_mean` (pairing), e.g.
@@ -56,6 +56,7 @@ impl OperatorVariant {
                 "voronoi" => v.volumes = VolumeRule::Voronoi,
                 "quadrature" => v.volumes = VolumeRule::Quadrature,
                 "moments" => v.volumes = VolumeRule::Moments,
+                "hats" => v.volumes = VolumeRule::Hats,
                 "linear" => v.correction = Correction::Linear,
                 "global" | "global1" => {
                     v.correction = Correction::Global;
@@ -88,7 +89,7 @@ impl OperatorVariant {
                     return Err(Error::arg(
                         flag,
                         format!(
-                            "unknown variant token `{other}` (expected plain, sph, voronoi, quadrature, moments, \
+                            "unknown variant token `{other}` (expected plain, sph, voronoi, quadrature, moments, hats, \
                              drop=TOL, linear, global, global2, global3, compact, skew or skew_mean, joined by +)"
                         ),
                     ))
@@ -106,6 +107,7 @@ impl OperatorVariant {
             VolumeRule::Voronoi => parts.push("voronoi".into()),
             VolumeRule::Quadrature => parts.push("quadrature".into()),
             VolumeRule::Moments => parts.push("moments".into()),
+            VolumeRule::Hats => parts.push("hats".into()),
             VolumeRule::Nominal => {}
         }
         if self.drop_tolerance > 0.0 {

@@ -1,4 +1,4 @@
-//! Moment-fitted volumes in any dimension (scene key `domain.volumes = "moments"`): the
+//! Moment-fitted volumes in any dimension (scene keys `domain.volumes = "moments"` and `"hats"`): the
 //! volumes closest to the nominal ones that integrate every coarse hat function and its
 //! first moments exactly over the domain box.
 //!
@@ -19,7 +19,8 @@
 //! ```text
 //! Σ_i V_i φ_n(x_i) m(x_i) = ∫_box φ_n m dx      for every n and m,
 //! ```
-//! take the closest to the nominal ones `V⁰` in `Σ_i (V_i − V⁰_i)² / V⁰_i`:
+//! take the closest to the nominal ones `V⁰` in `Σ_i (V_i − V⁰_i)² / V⁰_i`
+//! (`domain.volumes = "hats"` keeps only the conditions m = 1):
 //! `V = V⁰ + D Cᵀ λ`, `D = diag(V⁰)`, `(C D Cᵀ) λ = r − C V⁰`, a sparse SPD system of
 //! up to d + 1 unknowns per coarse node (the moments implied by the others are dropped),
 //! factored by faer's sparse Cholesky. The hats
@@ -30,6 +31,16 @@
 //! Oberlack, Int. J. Numer. Meth. Eng. 96 (2013) 512, for cut cells; here on the hat
 //! functions of a coarse grid). A volume that comes out ≤ 0 is refused, naming the
 //! particle.
+//!
+//! # Hats alone
+//! On a lattice the box-clipped cells are the trapezoid rule (particles on the coarse
+//! nodes) or the midpoint rule (particles half a spacing off), both exact for the
+//! piecewise-linear hats but not for the piecewise-quadratic `φ_n (x_a − X_n,a)`. So the
+//! first moments move lattice volumes: on a TMz Yee set of 60² cells by 0.63–1.22 of
+//! Δx² in the interior, and the corrected operator on that lattice is no longer Yee's
+//! (README, *Irregular particles*). The hats alone are met by the lattice cells, leave
+//! them unchanged, and still make every linear function exact over the box (the hats
+//! reproduce linear functions).
 
 use super::ParticleSet;
 use crate::error::{Error, Result};
@@ -127,14 +138,14 @@ impl CoarseGrid {
     /// `Σ_n φ_n (x_a − X_n,a) ≡ 0`, so along every grid line of axis a the a-moments are
     /// dependent; the moment of the line's last node is implied by the others (also on
     /// the right-hand side, as `∫ Σ_n φ_n (x_a − X_n,a) = 0`) and is dropped.
-    fn rows(&self) -> (Vec<Option<usize>>, usize) {
+    fn rows(&self, first_moments: bool) -> (Vec<Option<usize>>, usize) {
         let q = 1 + self.dim;
         let mut map = vec![None; self.nodes() * q];
         let mut next = 0;
         for node in 0..self.nodes() {
             let n = self.decode(node);
             for m in 0..q {
-                if m == 0 || n[m - 1] < self.cells[m - 1] {
+                if m == 0 || (first_moments && n[m - 1] < self.cells[m - 1]) {
                     map[node * q + m] = Some(next);
                     next += 1;
                 }
@@ -176,7 +187,8 @@ impl CoarseGrid {
 }
 
 /// The set with moment-fitted volumes over the box `[lo, hi]` on a coarse grid of about
-/// `spacing` (see the module docs). The starting volumes V⁰ are the particles' cells of
+/// `spacing` (see the module docs), with the hats' first moments (`first_moments`) or
+/// the hats alone. The starting volumes V⁰ are the particles' cells of
 /// side `dx` clipped to the box (a particle on a face starts from half a cell, on an
 /// edge or corner from a quarter or an eighth). Errors name `domain.volumes`.
 pub fn moment_fitted_volumes(
@@ -185,12 +197,13 @@ pub fn moment_fitted_volumes(
     hi: &[f64],
     dx: f64,
     spacing: f64,
+    first_moments: bool,
 ) -> Result<ParticleSet> {
     let key = "domain.volumes";
     let dim = set.dim();
     let grid = CoarseGrid::new(lo, hi, spacing);
     let q = 1 + dim;
-    let (row_of, n) = grid.rows();
+    let (row_of, n) = grid.rows(first_moments);
     let v0: Vec<f64> = (0..set.len())
         .map(|i| {
             let p = set.position(i);
@@ -305,7 +318,8 @@ mod tests {
     fn linear_functions_are_integrated_exactly_over_the_box() {
         let n = 20;
         let set = jittered_2d(n, 3, 0.2);
-        let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 2.0).unwrap();
+        let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 2.0, true)
+            .unwrap();
         let area = (n * n) as f64;
         let sum: f64 = v.volumes().iter().sum();
         let mx: f64 = (0..v.len())
@@ -321,10 +335,55 @@ mod tests {
     }
 
     #[test]
+    fn hats_alone_keep_lattice_cells_and_integrate_linear_functions_on_jittered_sets() {
+        let n = 24;
+        for (set, lattice) in [
+            (jittered_2d(n, 3, 0.0), true),
+            (jittered_2d(n, 3, 0.2), false),
+        ] {
+            // Start from the box-clipped cells (`dx` = 1): the lattice is already exact.
+            let v =
+                moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 4.0, false)
+                    .unwrap();
+            let area = (n * n) as f64;
+            let sum: f64 = v.volumes().iter().sum();
+            let mx: f64 = (0..v.len())
+                .map(|i| v.volumes()[i] * v.position(i)[0])
+                .sum();
+            assert!((sum - area).abs() < 1e-9 * area, "{sum} vs {area}");
+            assert!((mx - area * n as f64 / 2.0).abs() < 1e-9 * area * n as f64);
+            if lattice {
+                for i in 0..v.len() {
+                    let p = v.position(i);
+                    let cell: f64 = (0..2)
+                        .map(|a| (p[a] + 0.5).min(n as f64) - (p[a] - 0.5).max(0.0))
+                        .product();
+                    assert!(
+                        (v.volumes()[i] - cell).abs() < 1e-12,
+                        "{i}: {}",
+                        v.volumes()[i]
+                    );
+                }
+            }
+        }
+        // With the first moments the same lattice's cells move.
+        let set = jittered_2d(n, 3, 0.0);
+        let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 4.0, true)
+            .unwrap();
+        let moved = v
+            .volumes()
+            .iter()
+            .map(|x| (x - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(moved > 0.1, "{moved}");
+    }
+
+    #[test]
     fn a_smooth_function_is_integrated_better_than_with_nominal_volumes() {
         let n = 40;
         let set = jittered_2d(n, 9, 0.2);
-        let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 2.0).unwrap();
+        let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 2.0, true)
+            .unwrap();
         // A Gaussian well inside the box: ∫ = π s².
         let s = 6.0;
         let f = |p: [f64; 3]| (-((p[0] - 20.0).powi(2) + (p[1] - 20.0).powi(2)) / (s * s)).exp();

@@ -23,12 +23,26 @@ pub enum VolumeRule {
     /// only. For p = 1 they are the Voronoi cells.
     Quadrature,
     /// Moment-fitted volumes: the closest to Δx^d that integrate the hat functions of a
-    /// coarse grid (spacing 2Δx) and their first moments exactly over the domain box
+    /// coarse grid (spacing 4Δx) and their first moments exactly over the domain box
     /// (see [`super::moment_fitted_volumes`]); any dimension.
     Moments,
+    /// As [`VolumeRule::Moments`] with the hat functions alone (no first moments): still
+    /// exact for every linear function over the box, and on a lattice the box-clipped
+    /// cells already meet every condition, so they stay unchanged; any dimension.
+    Hats,
 }
 
 impl VolumeRule {
+    /// Whether the rule is a moment fit ([`super::moment_fitted_volumes`]), and with the
+    /// first moments of the hats (`Some(true)`) or the hats alone (`Some(false)`).
+    pub fn moment_fit(self) -> Option<bool> {
+        match self {
+            VolumeRule::Moments => Some(true),
+            VolumeRule::Hats => Some(false),
+            _ => None,
+        }
+    }
+
     /// Name as written in scenes.
     pub fn name(self) -> &'static str {
         match self {
@@ -37,6 +51,7 @@ impl VolumeRule {
             VolumeRule::Voronoi => "voronoi",
             VolumeRule::Quadrature => "quadrature",
             VolumeRule::Moments => "moments",
+            VolumeRule::Hats => "hats",
         }
     }
 }

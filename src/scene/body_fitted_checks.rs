@@ -52,11 +52,14 @@ pub fn body_fitted(scene: &Scene) -> Result<Option<BodyFitted>> {
             "the rings are set into a uniform lattice; remove domain.grading",
         ));
     }
-    if !matches!(d.volumes, VolumeRule::Nominal | VolumeRule::Moments) {
+    if !matches!(
+        d.volumes,
+        VolumeRule::Nominal | VolumeRule::Moments | VolumeRule::Hats
+    ) {
         return Err(Error::scene(
             key,
             format!(
-                "ring particles carry their ring-cell volumes; domain.volumes = \"{}\" would replace them (use \"nominal\", or \"moments\", which refits them to integrate linear functions exactly)",
+                "ring particles carry their ring-cell volumes; domain.volumes = \"{}\" would replace them (use \"nominal\", or \"moments\" or \"hats\", which refit them to integrate linear functions exactly)",
                 d.volumes.name()
             ),
         ));

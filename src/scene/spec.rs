@@ -100,9 +100,10 @@ pub struct DomainSpec {
     /// see [`crate::operator::sph_volumes`]), `"voronoi"` (1-D cell lengths, see
     /// [`crate::particles::voronoi_volumes`]) or `"quadrature"` (1-D weights exact for
     /// degree 2p − 1, p = `kernel.correction_degree`, see
-    /// [`crate::particles::quadrature_volumes`]) or `"moments"` (any dimension: exact
+    /// [`crate::particles::quadrature_volumes`]), `"moments"` (any dimension: exact
     /// for linear functions over the box, see
-    /// [`crate::particles::moment_fitted_volumes`]).
+    /// [`crate::particles::moment_fitted_volumes`]) or `"hats"` (the same fit to the
+    /// coarse hat functions alone, which leaves lattice cells unchanged).
     #[serde(default)]
     pub volumes: VolumeRule,
     /// b_V/Δx of the `"sph"` volume estimate, with the scene's kernel (default 1).
