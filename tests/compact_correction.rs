@@ -5,34 +5,24 @@
 #[path = "common/energy_drift.rs"]
 mod energy_drift;
 use energy_drift::max_energy_drift;
+#[path = "common/tmz_patch.rs"]
+mod tmz_patch;
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{Model, RunOptions, Simulation};
 use sph_op::Error;
 use std::path::Path;
+use tmz_patch::tmz_patch;
 
 fn scene(text: &str) -> sph_op::scene::Scene {
     parse_scene(text, "<test>", Path::new(".")).expect("scene parses")
 }
 
-/// A TMz Yee patch, 24 × 24 cells of 0.1 m, with the compact global correction.
+/// The TMz Yee patch of the global-correction tests at b = 0.8 Δx with the compact
+/// objective.
 fn patch_2d(jitter: f64) -> String {
-    format!(
-        r#"
-[domain]
-polarization = "tmz"
-layout = "yee"
-size = [2.4, 2.4]
-dx = 0.1
-jitter = {jitter}
-seed = 7
-[kernel]
-name = "cubic"
-b = 0.8
-correction = "global"
-correction_objective = "compact"
-[time]
-steps = 10
-"#
+    tmz_patch(jitter, "0.8").replace(
+        "correction = \"global\"\n",
+        "correction = \"global\"\ncorrection_objective = \"compact\"\n",
     )
 }
 

@@ -12,11 +12,14 @@ use observed_order::check_observed_order;
 #[path = "common/interior_residuals.rs"]
 mod interior_residuals;
 use interior_residuals::worst_interior_residuals;
+#[path = "common/tmz_patch.rs"]
+mod tmz_patch;
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{Model, RunOptions, RunSummary, Simulation};
 use sph_op::units::C0;
 use sph_op::Error;
 use std::path::Path;
+use tmz_patch::tmz_patch;
 
 fn scene(text: &str) -> sph_op::scene::Scene {
     parse_scene(text, "<test>", Path::new(".")).expect("scene parses")
@@ -59,23 +62,7 @@ fn run(text: &str) -> RunSummary {
 
 /// A jittered TMz Yee patch, 24 × 24 cells of 0.1 m.
 fn patch_2d(jitter: f64, b: &str) -> String {
-    format!(
-        r#"
-[domain]
-polarization = "tmz"
-layout = "yee"
-size = [2.4, 2.4]
-dx = 0.1
-jitter = {jitter}
-seed = 7
-[kernel]
-name = "cubic"
-b = {b}
-correction = "global"
-[time]
-steps = 10
-"#
-    )
+    tmz_patch(jitter, b)
 }
 
 #[test]

@@ -20,7 +20,7 @@
 //!   split into its component `d_a` along the derivative's axis and the rest `d_⊥`,
 //!
 //!   ```text
-//!   ω = exp(−α (d_a² + γ |d_⊥|²)),    α = 6, γ = 2.
+//!   ω = exp(−α (d_a² + γ |d_⊥|²)) + ω_min,    α = 6, γ = 2, ω_min = 1e-10.
 //!   ```
 //!
 //!   The minimum-weighted-norm solution of the conditions: the moving-least-squares
@@ -33,7 +33,11 @@
 //!   weights near rounding, so that the constraint system of a jittered set can no
 //!   longer be factored (α = 8 fails at 20 % jitter); smaller α widens the operator
 //!   towards the SPH one. α and γ were chosen on the 20 %-jittered TMz line-current
-//!   scene (README, *Irregular particles*, the table of α and γ).
+//!   scene (README, *Irregular particles*, the table of α and γ). The floor ω_min
+//!   keeps every entry of the pattern in the problem: at 30 % jitter and 40 ppw a row
+//!   whose near neighbours cannot meet the conditions alone leaves, without it, only
+//!   entries of weight ~e^{−30} to do so, and the constraint system cannot be
+//!   factored. At 20 % jitter the floor changes the error in the fourth digit.
 //!   Δx is the arrangement's nominal spacing, so on a graded set the weight does not
 //!   follow the local spacing.
 
@@ -44,6 +48,8 @@ use serde::{Deserialize, Serialize};
 pub const COMPACT_ALPHA: f64 = 6.0;
 /// γ of [`CorrectionObjective::Compact`].
 pub const COMPACT_GAMMA: f64 = 2.0;
+/// ω_min of [`CorrectionObjective::Compact`].
+pub const COMPACT_FLOOR: f64 = 1e-10;
 
 /// Which operator the global correction stays close to (`kernel.correction_objective`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -89,7 +95,7 @@ impl CorrectionObjective {
             CorrectionObjective::Compact => {
                 let along = d[axis] * d[axis];
                 let across = d.iter().map(|x| x * x).sum::<f64>() - along;
-                (-COMPACT_ALPHA * (along + COMPACT_GAMMA * across)).exp()
+                (-COMPACT_ALPHA * (along + COMPACT_GAMMA * across)).exp() + COMPACT_FLOOR
             }
         }
     }
@@ -107,8 +113,9 @@ mod tests {
             |d: [f64; 3], axis| CorrectionObjective::Compact.weight(&k, 0.0, 1.0, 2, 1.0, d, axis);
         let yee = w([0.5, 0.0, 0.0], 0);
         let across = w([0.5, 1.0, 0.0], 0);
-        assert!((yee - (-1.5f64).exp()).abs() < 1e-15);
-        assert!((across / yee - (-12.0f64).exp()).abs() < 1e-15);
+        assert!((yee - (-1.5f64).exp() - COMPACT_FLOOR).abs() < 1e-15);
+        assert!((across - (-13.5f64).exp() - COMPACT_FLOOR).abs() < 1e-15);
+        assert!(across / yee < 1e-5);
         // The same offset is "across" for the other axis.
         assert!(w([0.5, 0.0, 0.0], 1) < yee);
     }

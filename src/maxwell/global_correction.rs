@@ -96,14 +96,16 @@ pub struct GlobalCorrectionReport {
 }
 
 /// Relative ridge `μ = RIDGE · max_m S_mm` added to the diagonal of a constraint system
-/// of degree p ≥ 2 that the plain Cholesky factorisation refuses (a non-positive pivot;
-/// at p = 1 that stays an error). The systems
+/// of degree p ≥ 2, or of the compact objective, that the plain Cholesky factorisation
+/// refuses (a non-positive pivot; at p = 1 with the SPH objective that stays an error).
+/// The systems
 /// carry near-null vectors: for every polynomial Φ(x, y) of degree ≤ p the multipliers
 /// `α_i(d) = V_i Φ(x_i, x_i + d)` on E rows and `β_k(d) = −W_k Φ(y_k − d, y_k)` on H rows
 /// cancel on every entry whose E and H rows are both constrained
 /// (`α_i(d_ik) + (V_i/W_k) β_k(d_ik) = 0`), so only the free edge rows keep them from
 /// being null. For p ≥ 2 their eigenvalues fall below rounding on sets of a few
-/// hundred particles. The ridge solves `(S + μ I) λ = r` instead, i.e. imposes the
+/// hundred particles; at p = 1 the compact objective's weights (down to e^{−30}) leave
+/// them as weakly held on a 400² lattice. The ridge solves `(S + μ I) λ = r` instead, i.e. imposes the
 /// constraints in the least-squares sense with weight 1/μ (Tikhonov). Along those
 /// directions the right-hand side is `Σ_i V_i ∂_yΦ(x_i, x_i) + Σ_k W_k ∂_xΦ(y_k, y_k)`,
 /// a boundary term when both quadratures are exact
@@ -187,9 +189,10 @@ struct Block {
 /// target and the weights ω of the least-squares distance; `eps` is the permittivity
 /// folded into the E rows.
 ///
-/// A system of degree ≥ 2 that the plain Cholesky factorisation refuses is solved again
-/// with the relative ridge `RIDGE` = 1e-14 on its diagonal (its near-null vectors are described there) and
-/// counted in [`GlobalCorrectionReport::ridged_blocks`].
+/// A system of degree ≥ 2, or of the compact objective at any degree, that the plain
+/// Cholesky factorisation refuses is solved again with the relative ridge `RIDGE` =
+/// 1e-14 on its diagonal (its near-null vectors are described there) and counted in
+/// [`GlobalCorrectionReport::ridged_blocks`].
 ///
 /// Errors name the row that makes the constraint system infeasible (too few
 /// neighbours or a degenerate spread of them) with its position and neighbour count.
@@ -305,9 +308,11 @@ pub fn correct_curl_global(
         let lambda = system
             .solve_direct(&rhs, 0.0)
             .or_else(|e| {
-                if degree < 2 {
-                    // No near-null vector of degree 1 falls below rounding (README): a
-                    // refused factorisation means conditions that truly conflict.
+                if degree < 2 && objective.starts_from_sph() {
+                    // With kernel weights no near-null vector of degree 1 falls below
+                    // rounding (README): a refused factorisation means conditions that
+                    // truly conflict. The compact objective's weights span e^{-30}, which
+                    // pushes them below rounding on large sets (a 400² lattice).
                     return Err(e);
                 }
                 report.ridged_blocks += 1;

@@ -320,18 +320,24 @@ mod tests {
         let set = jittered_2d(n, 3, 0.2);
         let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 2.0, true)
             .unwrap();
+        assert_linear_functions_exact(&v, n);
+    }
+
+    /// Asserts that the volumes of `v` integrate 1, x and y exactly over [0, n]².
+    fn assert_linear_functions_exact(v: &ParticleSet, n: usize) {
         let area = (n * n) as f64;
         let sum: f64 = v.volumes().iter().sum();
-        let mx: f64 = (0..v.len())
-            .map(|i| v.volumes()[i] * v.position(i)[0])
-            .sum();
-        let my: f64 = (0..v.len())
-            .map(|i| v.volumes()[i] * v.position(i)[1])
-            .sum();
         let exact_m = area * n as f64 / 2.0;
         assert!((sum - area).abs() < 1e-9 * area, "{sum} vs {area}");
-        assert!((mx - exact_m).abs() < 1e-9 * exact_m, "{mx} vs {exact_m}");
-        assert!((my - exact_m).abs() < 1e-9 * exact_m, "{my} vs {exact_m}");
+        for a in 0..2 {
+            let m: f64 = (0..v.len())
+                .map(|i| v.volumes()[i] * v.position(i)[a])
+                .sum();
+            assert!(
+                (m - exact_m).abs() < 1e-9 * exact_m,
+                "axis {a}: {m} vs {exact_m}"
+            );
+        }
     }
 
     #[test]
@@ -345,13 +351,7 @@ mod tests {
             let v =
                 moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 4.0, false)
                     .unwrap();
-            let area = (n * n) as f64;
-            let sum: f64 = v.volumes().iter().sum();
-            let mx: f64 = (0..v.len())
-                .map(|i| v.volumes()[i] * v.position(i)[0])
-                .sum();
-            assert!((sum - area).abs() < 1e-9 * area, "{sum} vs {area}");
-            assert!((mx - area * n as f64 / 2.0).abs() < 1e-9 * area * n as f64);
+            assert_linear_functions_exact(&v, n);
             if lattice {
                 for i in 0..v.len() {
                     let p = v.position(i);
