@@ -7,7 +7,8 @@ at 10, 20 and 40 particles per wavelength in the eps_r = 4 dielectric (dx = 0.1,
 0.025 m, i.e. 20/40/80 per vacuum wavelength; the PML stays 1 m thick; case
 `tmz_body_fitted` is data/scenes/cylinder_tmz_dielectric_body_fitted.toml, the TMz
 cylinder on body-fitted rings with the global correction; `tmz_body_fitted_compact` the
-same with the compact objective and moment-fitted volumes) with the
+same with the compact objective and moment-fitted volumes, `tez_body_fitted_compact` its TEz
+counterpart) with the
 cylinder centre shifted by 0, 1/4 and 1/2 dx along x and y, and prints the rel L2 of
 the DFT field at f0 (annulus r in [a, a + lambda0] and inside; for a PEC cylinder the
 annulus alone) next to MEEP's from bench/results/meep_cylinder_mie.json (same cell
@@ -32,9 +33,11 @@ SCENES = {
     "tez_pec": "cylinder_tez_pec.toml",
     "tmz_body_fitted": "cylinder_tmz_dielectric_body_fitted.toml",
     "tmz_body_fitted_compact": "cylinder_tmz_dielectric_body_fitted_compact.toml",
+    "tez_body_fitted_compact": "cylinder_tez_dielectric_body_fitted_compact.toml",
 }
 MEEP_CASE = {"tmz": "tm_dielectric", "tez": "te_dielectric", "tmz_pec": "tm_pec", "tez_pec": "te_pec",
-             "tmz_body_fitted": "tm_dielectric", "tmz_body_fitted_compact": "tm_dielectric"}
+             "tmz_body_fitted": "tm_dielectric", "tmz_body_fitted_compact": "tm_dielectric",
+             "tez_body_fitted_compact": "te_dielectric"}
 
 
 def variant(text, dx, shift, b=None, correction=None, rings=None):
