@@ -36,8 +36,8 @@
 //! On a lattice the box-clipped cells are the trapezoid rule (particles on the coarse
 //! nodes) or the midpoint rule (particles half a spacing off), both exact for the
 //! piecewise-linear hats but not for the piecewise-quadratic `φ_n (x_a − X_n,a)`. So the
-//! first moments move lattice volumes: on a TMz Yee set of 60² cells by 0.63–1.22 of
-//! Δx² in the interior, and the corrected operator on that lattice is no longer Yee's
+//! first moments move lattice volumes: on a 24² lattice to 0.630–1.222 of Δx² in the
+//! interior (unit test below), and the corrected operator on that lattice is no longer Yee's
 //! (README, *Irregular particles*). The hats alone are met by the lattice cells, leave
 //! them unchanged, and still make every linear function exact over the box (the hats
 //! reproduce linear functions).
@@ -366,16 +366,22 @@ mod tests {
                 }
             }
         }
-        // With the first moments the same lattice's cells move.
+        // With the first moments the same lattice's interior cells (Δx² = 1) move.
         let set = jittered_2d(n, 3, 0.0);
         let v = moment_fitted_volumes(&set, &[0.0, 0.0], &[n as f64, n as f64], 1.0, 4.0, true)
             .unwrap();
-        let moved = v
-            .volumes()
+        let interior: Vec<f64> = (0..v.len())
+            .filter(|&i| {
+                let p = v.position(i);
+                (0..2).all(|a| p[a] >= 1.0 && p[a] <= n as f64 - 1.0)
+            })
+            .map(|i| v.volumes()[i])
+            .collect();
+        let (lo, hi) = interior
             .iter()
-            .map(|x| (x - 1.0).abs())
-            .fold(0.0, f64::max);
-        assert!(moved > 0.1, "{moved}");
+            .fold((f64::INFINITY, 0.0f64), |(l, h), &x| (l.min(x), h.max(x)));
+        println!("moments on a {n}² lattice: interior volumes {lo:.3}..{hi:.3} of Δx²");
+        assert!(lo < 0.9 && hi > 1.1, "{lo} {hi}");
     }
 
     #[test]
