@@ -8,7 +8,17 @@ with c*dt_max/dx and the correction's solve time.
     cargo build --release && python3 bench/compact_correction_table.py [--ppw 10 20 40]
 
 Results: bench/results/compact_correction_table.json. Each 40-ppw case takes about a
-minute (the correction's sparse Cholesky).
+minute (the correction's sparse Cholesky). The graded set's table (README, "Graded
+sets"):
+
+    python3 bench/compact_correction_table.py --scene graded_2d_line_current_compact \
+        --volumes nominal --jitter 0
+    python3 bench/compact_correction_table.py --scene graded_2d_line_current_compact \
+        --volumes nominal --jitter 0 0.1 0.2 --ppw 10 20 \
+        --out bench/results/graded_2d_volumes_jitter.json
+
+(the first writes bench/results/graded_2d_line_current_compact_table.json; "hats" and
+"moments" volumes are refused on a graded set).
 """
 import argparse
 import json
@@ -38,8 +48,11 @@ def main():
     ap.add_argument("--ppw", nargs="+", type=int, default=[10, 20, 40], choices=sorted(DX))
     ap.add_argument("--jitter", nargs="+", type=float, default=[0.0, 0.1, 0.2, 0.3])
     ap.add_argument("--volumes", nargs="+", default=["hats", "moments"])
+    ap.add_argument("--scene", default="irregular_2d_line_current_compact",
+                    help="the compact-objective scene of data/scenes (without .toml)")
+    ap.add_argument("--out", help="results file (default: bench/results/<table>.json)")
     args = ap.parse_args()
-    compact = open(os.path.join(SCENES, "irregular_2d_line_current_compact.toml")).read()
+    compact = open(os.path.join(SCENES, args.scene + ".toml")).read()
     yee = open(os.path.join(SCENES, "validation_2d_line_current_tmz.toml")).read()
     rows = []
     for ppw in args.ppw:
@@ -60,7 +73,9 @@ def main():
                            solve_s=g.get("seconds"), build_s=summary["build_s"])
             rows.append(row)
             print(json.dumps(row), flush=True)
-    out = os.path.join(ROOT, "bench", "results", "compact_correction_table.json")
+    name = ("compact_correction_table" if args.scene == "irregular_2d_line_current_compact"
+            else args.scene + "_table")
+    out = args.out or os.path.join(ROOT, "bench", "results", name + ".json")
     with open(out, "w") as f:
         json.dump(rows, f, indent=1)
     # Ratios to Yee and observed orders.

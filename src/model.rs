@@ -163,7 +163,7 @@ impl Model {
         }
         if let Some(g) = crate::scene::grading(scene)? {
             for set in arrangement.sets.iter_mut() {
-                *set = g.apply(set);
+                *set = g.apply(set, scene.domain.dx);
             }
         }
         if scene.domain.jitter > 0.0 {

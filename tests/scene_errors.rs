@@ -368,6 +368,20 @@ fn grading_of_a_particle_file() {
 }
 
 #[test]
+fn grading_with_fitted_volumes() {
+    for rule in ["hats", "moments"] {
+        assert_scene_error(
+            &graded(
+                "{ axis = \"z\", ratio = 2.0 }",
+                &format!("volumes = \"{rule}\""),
+            ),
+            "domain.volumes",
+            &["graded", "\"nominal\""],
+        );
+    }
+}
+
+#[test]
 fn grading_of_a_periodic_axis() {
     let text = graded("{ axis = \"z\", ratio = 2.0 }", "") + "\n[boundary]\nz = \"periodic\"\n";
     assert_scene_error(&text, "domain.grading", &["periodic"]);

@@ -9,11 +9,25 @@
 //! ```
 //! so the faces stay in place, the map is smooth and monotone, and the local spacing
 //! x'(ξ)·Δx grows from Δx·ln r/(r − 1) at the lower face to r times that at the upper
-//! one (for r = 2: 0.69 Δx to 1.39 Δx, the mean spacing Δx). The volume of every
-//! particle is multiplied by the Jacobian x'(ξ) at its own lattice coordinate (the
-//! mapped cell's length to second order), so the volumes of a set still sum to the
-//! domain's measure up to the map's O(Δx²) quadrature error. Staggered sets (Yee)
+//! one (for r = 2: 0.69 Δx to 1.39 Δx, the mean spacing Δx). Staggered sets (Yee)
 //! are mapped by the same x(ξ), so E and H particles stay interleaved.
+//!
+//! Volumes: a lattice particle at ξ owns the cell `[a, c] = [ξ − Δx/2, ξ + Δx/2] ∩
+//! [lo, lo + L]` along the axis; its volume is multiplied by the mapped cell's length
+//! over the cell's own,
+//!
+//! ```text
+//! V ← V · (x(c) − x(a)) / (c − a),
+//! ```
+//!
+//! so every set's volumes still tile the domain exactly, and on a staggered lattice an
+//! E particle's volume along the axis is the distance between its two mapped H
+//! neighbours (and the other way round). That is what makes the nonuniform Yee pair
+//! `(H_{i+½} − H_{i−½}) / (x_{i+½} − x_{i−½})`, `C_HE = −M_H⁻¹ C_EHᵀ M_E`, exact for
+//! linear fields in both directions, so that the global correction's compact objective
+//! can return it (README, *Graded sets*). The Jacobian x'(ξ) alone (the midpoint rule
+//! for the same length) misses it by O(Δx²) and the correction then has to widen the
+//! stencil to meet its conditions.
 
 use super::ParticleSet;
 
@@ -45,15 +59,20 @@ impl Grading {
         )
     }
 
-    /// `set` with its coordinates along the axis mapped and its volumes multiplied by
-    /// the Jacobian.
-    pub fn apply(&self, set: &ParticleSet) -> ParticleSet {
+    /// `set`, a lattice of spacing `dx`, with its coordinates along the axis mapped and
+    /// its volumes multiplied by the mapped length of each particle's cell over the
+    /// cell's own (module doc).
+    pub fn apply(&self, set: &ParticleSet, dx: f64) -> ParticleSet {
         let mut coords: Vec<Vec<f64>> = (0..set.dim()).map(|a| set.axis(a).to_vec()).collect();
         let mut volumes = set.volumes().to_vec();
+        let hi = self.lo + self.length;
         for (x, v) in coords[self.axis].iter_mut().zip(volumes.iter_mut()) {
-            let (mapped, jacobian) = self.map(*x);
-            *x = mapped;
-            *v *= jacobian;
+            let a = (*x - 0.5 * dx).max(self.lo);
+            let c = (*x + 0.5 * dx).min(hi);
+            if c > a {
+                *v *= (self.map(c).0 - self.map(a).0) / (c - a);
+            }
+            *x = self.map(*x).0;
         }
         ParticleSet::new(coords, volumes)
     }
@@ -99,10 +118,10 @@ mod tests {
             length: 1.0,
             ratio: 2.0,
         };
-        let graded = g.apply(&set);
+        let graded = g.apply(&set, dx);
         let total: f64 = graded.volumes().iter().sum();
-        // Midpoint rule for ∫ x'(ξ) dξ = 1: error ≤ L Δx² max|x'''| / 24.
-        assert!((total - 1.0).abs() < 1e-5, "{total}");
+        // The mapped cells tile [0, 1].
+        assert!((total - 1.0).abs() < 1e-13, "{total}");
         let x = graded.axis(0);
         assert!(x.windows(2).all(|w| w[1] > w[0]), "monotone");
         // Neighbour gaps scale as r^s: the last gap over the first is r^((n − 2)/n).
@@ -110,6 +129,40 @@ mod tests {
         let last = x[n - 1] - x[n - 2];
         let expected = 2f64.powf((n - 2) as f64 / n as f64);
         assert!((last / first - expected).abs() < 1e-12, "{}", last / first);
+    }
+
+    #[test]
+    fn a_volume_is_the_gap_between_the_mapped_neighbours_of_the_other_set() {
+        // Staggered 1-D lattice on [0, 1]: nodes at i·Δx (half cells at the faces) and
+        // midpoints at (i + ½)·Δx.
+        let n = 40;
+        let dx = 1.0 / n as f64;
+        let nodes = ParticleSet::new(
+            vec![(0..=n).map(|i| i as f64 * dx).collect()],
+            (0..=n)
+                .map(|i| if i == 0 || i == n { 0.5 * dx } else { dx })
+                .collect(),
+        );
+        let mids = ParticleSet::new(
+            vec![(0..n).map(|i| (i as f64 + 0.5) * dx).collect()],
+            vec![dx; n],
+        );
+        let g = Grading {
+            axis: 0,
+            lo: 0.0,
+            length: 1.0,
+            ratio: 2.0,
+        };
+        let (e, h) = (g.apply(&nodes, dx), g.apply(&mids, dx));
+        for i in 1..n {
+            let gap = h.axis(0)[i] - h.axis(0)[i - 1];
+            assert!((e.volumes()[i] - gap).abs() < 1e-15, "E {i}");
+        }
+        assert!((e.volumes()[0] - h.axis(0)[0]).abs() < 1e-15, "E face cell");
+        for k in 0..n {
+            let gap = e.axis(0)[k + 1] - e.axis(0)[k];
+            assert!((h.volumes()[k] - gap).abs() < 1e-15, "H {k}");
+        }
     }
 
     #[test]
@@ -121,6 +174,6 @@ mod tests {
             length: 1.0,
             ratio: 1.0,
         };
-        assert_eq!(g.apply(&set), set);
+        assert_eq!(g.apply(&set, 0.5), set);
     }
 }

@@ -165,8 +165,8 @@ fn axis_index(scene: &Scene, name: &str, key: &str) -> Result<usize> {
 }
 
 /// The grading map of `domain.grading` (none without the key), checked: an axis of the
-/// scene, a ratio in [1/8, 8], a generated lattice (not a particle file) and not a
-/// periodic axis.
+/// scene, a ratio in [1/8, 8], a generated lattice (not a particle file), not a
+/// periodic axis, and volumes that are not fitted to hats or moments.
 pub fn grading(scene: &Scene) -> Result<Option<crate::particles::Grading>> {
     let Some(g) = &scene.domain.grading else {
         return Ok(None);
@@ -194,6 +194,14 @@ pub fn grading(scene: &Scene) -> Result<Option<crate::particles::Grading>> {
                 "axis {} is periodic (boundary): a graded spacing does not repeat across the faces",
                 g.axis
             ),
+        ));
+    }
+    if scene.domain.volumes.moment_fit().is_some() {
+        return Err(Error::scene(
+            "domain.volumes",
+            "the hat and moment fits assume a uniform lattice and on a graded one break the \
+             nonuniform Yee pair the correction needs; use \"nominal\" (the mapped cells) \
+             with domain.grading",
         ));
     }
     let (lo, hi) = scene.bounds();
