@@ -14,6 +14,7 @@ TMz and TEz dielectric cylinder, from the committed results of
 bench/sph_cylinder_mie.py and bench/meep_cylinder_mie.py:
 
     /usr/bin/python3 bench/plot_cylinder.py --convergence bench/results/cylinder_convergence.png
+    /usr/bin/python3 bench/plot_cylinder.py --convergence-pec bench/results/cylinder_pec_convergence.png
 
 (combined rel L2 over the annulus r in [a, a + lambda0] and the inside; MEEP's
 resolution res per lambda0 is res/2 particles per wavelength in the eps_r = 4
@@ -90,8 +91,47 @@ def convergence(png, results=os.path.join(HERE, "results")):
     print(png)
 
 
+def convergence_pec(png, results=os.path.join(HERE, "results")):
+    """The PEC cylinder: annulus rel L2 against particles per vacuum wavelength, the
+    staircase (cases tmz_pec, tez_pec), the body-fitted rings (*_pec_body_fitted_compact)
+    and MEEP, each shift."""
+    sph = json.load(open(os.path.join(results, "sph_cylinder_mie.json")))
+    meep = json.load(open(os.path.join(results, "meep_cylinder_mie.json")))["runs"]
+    panels = [("tmz", "tm_pec", "TMz (Ez), PEC"), ("tez", "te_pec", "TEz (Hz), PEC")]
+    colours = {0.0: "C0", 0.25: "C1", 0.5: "C2"}
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 4.4), dpi=120, sharey=True)
+    for ax, (pol, meep_case, title) in zip(axes, panels):
+        for shift, colour in colours.items():
+            for case, style, name in [(f"{pol}_pec_body_fitted_compact", "o-", "sph-op rings"),
+                                      (f"{pol}_pec", "^:", "sph-op staircase")]:
+                rows = sorted((2 * r["ppw"], r["annulus"]) for r in sph
+                              if r["case"] == case and r["shift"] == shift)
+                if rows:
+                    ax.loglog(*zip(*rows), style, color=colour, label=f"{name}, shift {shift:g} dx")
+            rows = sorted((r["res"], r["err"]["annulus"]) for r in meep
+                          if r["case"] == meep_case and r["shift"] == shift)
+            if rows:
+                ax.loglog(*zip(*rows), "s--", color=colour, mfc="none", label=f"MEEP, shift {shift:g} dx")
+        ppw = np.array([20.0, 80.0])
+        ax.loglog(ppw, 0.05 * (ppw / 20.0) ** -2, ":", color="grey", label="slope -2")
+        ax.loglog(ppw, 0.1 * (ppw / 20.0) ** -1, "-.", color="grey", label="slope -1")
+        ax.set_xticks([20, 40, 80], ["20", "40", "80"])
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        ax.set_xlabel("particles per vacuum wavelength")
+        ax.set_title(title)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("rel L2 of the total field vs Mie (annulus)")
+    axes[1].legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+    print(png)
+
+
 if __name__ == "__main__":
     if sys.argv[1] == "--convergence":
         convergence(sys.argv[2])
+    elif sys.argv[1] == "--convergence-pec":
+        convergence_pec(sys.argv[2])
     else:
         main(sys.argv[1], sys.argv[2])

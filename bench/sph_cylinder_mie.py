@@ -8,7 +8,8 @@ at 10, 20 and 40 particles per wavelength in the eps_r = 4 dielectric (dx = 0.1,
 `tmz_body_fitted` is data/scenes/cylinder_tmz_dielectric_body_fitted.toml, the TMz
 cylinder on body-fitted rings with the global correction; `tmz_body_fitted_compact` the
 same with the compact objective and moment-fitted volumes, `tez_body_fitted_compact` its TEz
-counterpart) with the
+counterpart; `tmz_pec_body_fitted_compact` the PEC cylinder on rings whose Ez ring lies
+on the surface, data/scenes/cylinder_tmz_pec_body_fitted_compact.toml) with the
 cylinder centre shifted by 0, 1/4 and 1/2 dx along x and y, and prints the rel L2 of
 the DFT field at f0 (annulus r in [a, a + lambda0] and inside; for a PEC cylinder the
 annulus alone) next to MEEP's from bench/results/meep_cylinder_mie.json (same cell
@@ -34,10 +35,13 @@ SCENES = {
     "tmz_body_fitted": "cylinder_tmz_dielectric_body_fitted.toml",
     "tmz_body_fitted_compact": "cylinder_tmz_dielectric_body_fitted_compact.toml",
     "tez_body_fitted_compact": "cylinder_tez_dielectric_body_fitted_compact.toml",
+    "tmz_pec_body_fitted_compact": "cylinder_tmz_pec_body_fitted_compact.toml",
+    "tez_pec_body_fitted_compact": "cylinder_tez_pec_body_fitted_compact.toml",
 }
 MEEP_CASE = {"tmz": "tm_dielectric", "tez": "te_dielectric", "tmz_pec": "tm_pec", "tez_pec": "te_pec",
              "tmz_body_fitted": "tm_dielectric", "tmz_body_fitted_compact": "tm_dielectric",
-             "tez_body_fitted_compact": "te_dielectric"}
+             "tez_body_fitted_compact": "te_dielectric", "tmz_pec_body_fitted_compact": "tm_pec",
+             "tez_pec_body_fitted_compact": "te_pec"}
 
 
 def variant(text, dx, shift, b=None, correction=None, rings=None):
@@ -112,7 +116,7 @@ def main():
         pass
     print("\ncase     ppw(diel)  sph-op (min-max over shifts)           MEEP (combined; PEC: annulus)")
     for case in args.cases:
-        key = "annulus" if case.endswith("_pec") else "combined"
+        key = "annulus" if "_pec" in case else "combined"
         for ppw in args.ppw:
             c = [r[key] for r in rows if r["case"] == case and r["ppw"] == ppw
                  and (r.get("b"), r.get("correction"), r.get("rings")) == variant_key]

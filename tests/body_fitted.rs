@@ -25,6 +25,7 @@ const FITTED: BodyFitted = BodyFitted {
     radius: 1.0,
     rings: 2,
     dx: DX,
+    e_on_circle: None,
 };
 
 fn lattice(pol: Polarization) -> Arrangement {
@@ -55,15 +56,24 @@ fn min_distance(set: &ParticleSet) -> f64 {
 
 #[test]
 fn rings_keep_half_a_spacing_and_sit_on_their_circles() {
-    for pol in [Polarization::TMz, Polarization::TEz] {
+    // `on_circle`: the lattice node set (default), the E sets, the H sets.
+    let choices = [None, Some(true), Some(false)];
+    for (pol, e_on_circle) in [Polarization::TMz, Polarization::TEz]
+        .into_iter()
+        .flat_map(|p| choices.map(|c| (p, c)))
+    {
         let plain = lattice(pol);
-        let fitted = FITTED.apply(&plain);
+        let rings = BodyFitted {
+            e_on_circle,
+            ..FITTED
+        };
+        let fitted = rings.apply(&plain);
         assert_eq!(fitted.component_set, plain.component_set);
-        let node = fitted.set_of(if pol == Polarization::TMz {
-            Component::Ez
-        } else {
-            Component::Hz
-        });
+        let node_components: Vec<Component> = match (e_on_circle, pol) {
+            (Some(true), _) | (None, Polarization::TMz) => pol.e_components().to_vec(),
+            _ => pol.h_components().to_vec(),
+        };
+        let node: Vec<usize> = node_components.iter().map(|&c| fitted.set_of(c)).collect();
         for (k, set) in fitted.sets.iter().enumerate() {
             let d = min_distance(set);
             println!(
@@ -73,7 +83,7 @@ fn rings_keep_half_a_spacing_and_sit_on_their_circles() {
                 d / DX
             );
             assert!(d >= 0.5 * DX * (1.0 - 1e-9), "set {k}: min distance {d}");
-            let radii = if k == node {
+            let radii = if node.contains(&k) {
                 FITTED.node_radii()
             } else {
                 FITTED.staggered_radii()

@@ -1,5 +1,6 @@
-//! The committed dielectric-cylinder scene against the Mie series at 10 and 20
-//! particles per wavelength in the dielectric.
+//! The committed cylinder scenes against the Mie series at Δx = 0.1 and 0.05 m: the
+//! dielectric cylinder (10 and 20 particles per wavelength in the dielectric) and the
+//! PEC cylinder, staircased and on body-fitted rings.
 
 use sph_op::scene::parse_scene;
 use sph_op::simulation::{RunOptions, Simulation};
@@ -50,4 +51,42 @@ fn pec_cylinder_converges_at_first_order_on_the_staircase() {
     println!("PEC order {order:.3}");
     assert!(fine < 0.06, "20 ppw: {fine:e}");
     assert!(order >= 0.8, "order {order:.3}");
+}
+
+/// The PEC cylinder on body-fitted rings whose Ez ring lies on the surface (held at
+/// zero there: tangential E = 0 on the circle itself), with the compact objective:
+/// second order, and below the staircase's error at the same Δx.
+#[test]
+fn pec_cylinder_on_body_fitted_rings_is_second_order_and_beats_the_staircase() {
+    let rings = "data/scenes/cylinder_tmz_pec_body_fitted_compact.toml";
+    let coarse = scene_error(rings, 0.1);
+    let fine = scene_error(rings, 0.05);
+    let staircase = scene_error("data/scenes/cylinder_tmz_pec.toml", 0.05);
+    let order = (coarse / fine).log2();
+    println!(
+        "PEC on rings: order {order:.3}; at dx 0.05 {fine:.4e} against the staircase's \
+         {staircase:.4e} ({:.2}x)",
+        fine / staircase
+    );
+    assert!(order >= 1.8, "order {order:.3}");
+    assert!(fine <= 0.5 * staircase, "{fine:e} against {staircase:e}");
+}
+
+/// TEz on a PEC cylinder fitted by rings whose E particles lie on the surface
+/// (`on_circle = "e"`: only E·t held at zero there, `tests/pec_surface.rs`): well
+/// below the staircase's error at the same Δx, and converging faster than it.
+#[test]
+fn tez_pec_cylinder_on_body_fitted_rings_beats_the_staircase() {
+    let rings = "data/scenes/cylinder_tez_pec_body_fitted_compact.toml";
+    let coarse = scene_error(rings, 0.1);
+    let fine = scene_error(rings, 0.05);
+    let staircase = scene_error("data/scenes/cylinder_tez_pec.toml", 0.05);
+    let order = (coarse / fine).log2();
+    println!(
+        "TEz PEC on rings: order {order:.3}; at dx 0.05 {fine:.4e} against the staircase's \
+         {staircase:.4e} ({:.2}x)",
+        fine / staircase
+    );
+    assert!(order >= 1.5, "order {order:.3}");
+    assert!(fine <= 0.5 * staircase, "{fine:e} against {staircase:e}");
 }

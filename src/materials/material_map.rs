@@ -1,5 +1,6 @@
 //! The per-entry materials of the E and H vectors and how they enter the operators.
 
+use super::pec_surface::{surface_projection, SurfacePair};
 use crate::maxwell::CurlOperators;
 
 /// Material values per field-vector entry, relative to ε0 and μ0.
@@ -24,6 +25,12 @@ pub struct MaterialMap {
     pub sigma_m: Vec<f64>,
     /// Whether the E entry lies in a perfect electric conductor (held at 0).
     pub pec: Vec<bool>,
+    /// In-plane E particles on a PEC surface (2-D body-fitted rings): the entries of
+    /// their x and y components and the unit normal `n` there. Only the tangential
+    /// component is held at zero ([`MaterialMap::apply`]).
+    pub pec_surface: Vec<SurfacePair>,
+    /// Whether the H entry is a body-fitted particle inside a PEC object (held at 0).
+    pub h_in_pec: Vec<bool>,
     /// Number of entries (E and H) whose cell or position met an object.
     pub touched: usize,
 }
@@ -50,6 +57,23 @@ impl MaterialMap {
     /// `M_E C_EH` and `(M_H C_HE)ᵀ`; so `M_E C_EH = −(M_H C_HE)ᵀ` holds afterwards
     /// whenever it held before: a skew-adjoint pair stays skew-adjoint in the new
     /// energy inner product, and lossless media conserve the discrete energy.
+    ///
+    /// Every H entry of [`MaterialMap::h_in_pec`] has its row of C_HE and its column of
+    /// C_EH zeroed, as a PEC E entry (the same argument keeps the pair skew-adjoint).
+    ///
+    /// For every particle of [`MaterialMap::pec_surface`], the projection onto the
+    /// normal that is orthogonal in the energy inner product, `P = n nᵀ M / (nᵀ M n)` on
+    /// its (Ex, Ey) entries with their weights `M = diag(w_x, w_y)` (identity
+    /// elsewhere), is applied on both sides:
+    ///
+    /// ```text
+    /// C_EH ← P C_EH,     C_HE ← C_HE P,
+    /// ```
+    /// so E stays in the range of P, span(n) (its tangential part is zero on the
+    /// surface, E·t = 0, and its normal part, which a surface charge carries, is free).
+    /// `M_E P = n nᵀ M_E·(…)` is symmetric, so `M_E P = Pᵀ M_E` and `M_E P C_EH =
+    /// −(M_H C_HE P)ᵀ`: the pair stays skew-adjoint. (The two weights of a particle
+    /// differ when the volumes are fitted per set, `domain.volumes = "moments"`.)
     pub fn apply(
         &self,
         ops: &mut CurlOperators,
@@ -77,8 +101,27 @@ impl MaterialMap {
                 }
             }
         }
+        if self.h_in_pec.iter().any(|&p| p) {
+            let h_zero: Vec<f64> = self
+                .h_in_pec
+                .iter()
+                .map(|&z| if z { 0.0 } else { 1.0 })
+                .collect();
+            scale_rows(&mut ops.c_he, &h_zero);
+            let indices: Vec<u32> = ops.c_eh.indices().to_vec();
+            for (v, j) in ops.c_eh.data_mut().iter_mut().zip(indices) {
+                if self.h_in_pec[j as usize] {
+                    *v = 0.0;
+                }
+            }
+        }
         for (w, e) in e_weights.iter_mut().zip(&self.eps_r) {
             *w *= e / eps_bg_r;
+        }
+        if !self.pec_surface.is_empty() {
+            let p = surface_projection(&self.pec_surface, e_weights);
+            ops.c_eh = &p * &ops.c_eh;
+            ops.c_he = &ops.c_he * &p;
         }
         for (w, m) in h_weights.iter_mut().zip(&self.mu_r) {
             *w *= m / mu_bg_r;

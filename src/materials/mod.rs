@@ -4,6 +4,7 @@
 mod at_point;
 mod cell_average;
 mod material_map;
+mod pec_surface;
 mod region;
 mod sampling;
 

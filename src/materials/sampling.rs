@@ -3,6 +3,7 @@
 use super::at_point::ON_INTERFACE_FRACTION;
 use super::cell_average::CellAverage;
 use super::material_map::MaterialMap;
+use super::pec_surface::{outside_fraction, SurfaceEntries};
 use super::region::{Material, Region};
 use crate::maxwell::ComponentBlock;
 use crate::particles::{Arrangement, Component, Polarization};
@@ -39,7 +40,13 @@ impl MaterialMap {
     ///   Hz) and the 1-D Ex, Hy are parallel to every interface and get `⟨ε⟩`, `⟨μ⟩`.
     ///   σ and σ_m are arithmetic means.
     /// - PEC (both modes, staircase): an E entry is PEC when the last object containing
-    ///   its particle position is a PEC object.
+    ///   its particle position is a PEC object; except, in 2-D, an in-plane E particle
+    ///   sampled at its position (`at_position`) that lies on the PEC object's
+    ///   boundary: its Ex and Ey entries go to [`MaterialMap::pec_surface`] with the
+    ///   boundary's normal, so that only the tangential component is held at zero,
+    ///   and their ε is multiplied by the part of the cell outside the conductor;
+    ///   H particles sampled at their position inside a PEC object are marked in
+    ///   [`MaterialMap::h_in_pec`] (`super::pec_surface`).
     ///
     /// # Panics
     /// If an object is invalid (validated scenes have none).
@@ -146,22 +153,57 @@ impl MaterialMap {
             sigma: Vec::new(),
             sigma_m: Vec::new(),
             pec: Vec::new(),
+            pec_surface: Vec::new(),
+            h_in_pec: Vec::new(),
             touched: 0,
         };
+        // In-plane E particles placed on a PEC boundary (body-fitted rings in TEz).
+        let mut on_pec_surface = SurfaceEntries::default();
         for b in e_blocks {
             let axis = in_plane_axis(pol, b.component);
-            for (cell, owner) in stats(b.set).iter().take(b.len) {
+            let set = &arr.sets[b.set];
+            for (i, (cell, owner)) in stats(b.set).iter().take(b.len).enumerate() {
+                let entry = map.eps_r.len();
                 map.eps_r.push(cell.effective(true, axis));
                 map.sigma.push(cell.sigma);
-                map.pec.push(owner.is_some_and(|k| regions[k].material.pec));
+                let in_pec = owner.is_some_and(|k| regions[k].material.pec);
+                let p = set.position(i);
+                let surface = match (axis, *owner) {
+                    (Some(a), Some(k))
+                        if dim == 2
+                            && in_pec
+                            && at_position(p)
+                            && regions[k].shape.signed_distance(p).abs()
+                                <= ON_INTERFACE_FRACTION * arr.dx =>
+                    {
+                        Some((
+                            a,
+                            regions[k].shape.normal(p),
+                            outside_fraction(&regions[k], arr.dx),
+                        ))
+                    }
+                    _ => None,
+                };
+                map.pec.push(in_pec && surface.is_none());
+                if let Some((a, n, fraction)) = surface {
+                    on_pec_surface.add(p, a, entry, n, fraction);
+                }
                 map.touched += usize::from(cell.touched);
             }
         }
+        map.pec_surface = on_pec_surface.into_pairs(&mut map.eps_r, &mut map.pec);
         for b in h_blocks {
             let axis = in_plane_axis(pol, b.component);
-            for (cell, _) in stats(b.set).iter().take(b.len) {
+            let set = &arr.sets[b.set];
+            for (i, (cell, owner)) in stats(b.set).iter().take(b.len).enumerate() {
                 map.mu_r.push(cell.effective(false, axis));
                 map.sigma_m.push(cell.sigma_m);
+                let p = set.position(i);
+                map.h_in_pec.push(owner.is_some_and(|k| {
+                    regions[k].material.pec
+                        && at_position(p)
+                        && regions[k].shape.signed_distance(p) < -ON_INTERFACE_FRACTION * arr.dx
+                }));
                 map.touched += usize::from(cell.touched);
             }
         }

@@ -42,6 +42,10 @@ pub struct BodyFitted {
     pub rings: usize,
     /// Radial spacing of the rings, the lattice spacing Δx (m).
     pub dx: f64,
+    /// Which sets get the node rings (one of them on the circle): `Some(true)` the E
+    /// components' sets, `Some(false)` the H components' sets, `None` the set of the
+    /// lattice nodes (Ez in TMz, Hz in TEz).
+    pub e_on_circle: Option<bool>,
 }
 
 /// Which rings a set gets.
@@ -147,20 +151,27 @@ impl BodyFitted {
         ParticleSet::new(vec![x, y], v)
     }
 
-    /// The 2-D Yee arrangement `arr` with its sets fitted to the circle: the set of
-    /// Ez (TMz) or Hz (TEz) gets the node rings, every other set the staggered rings.
+    /// The 2-D Yee arrangement `arr` with its sets fitted to the circle: the sets
+    /// chosen by `e_on_circle` get the node rings, every other set the staggered
+    /// rings.
     ///
     /// # Panics
     /// If `arr` is not two-dimensional (scenes refuse other dimensions first).
     pub fn apply(&self, arr: &Arrangement) -> Arrangement {
         assert_eq!(arr.polarization.dim(), 2, "body-fitted rings: 2-D only");
-        let node_set = arr.set_of(match arr.polarization.e_components() {
-            [Component::Ez] => Component::Ez,
-            _ => Component::Hz,
-        });
+        let pol = arr.polarization;
+        let node_components: Vec<Component> = match self.e_on_circle {
+            Some(true) => pol.e_components().to_vec(),
+            Some(false) => pol.h_components().to_vec(),
+            None => vec![match pol.e_components() {
+                [Component::Ez] => Component::Ez,
+                _ => Component::Hz,
+            }],
+        };
+        let node_sets: Vec<usize> = node_components.iter().map(|&c| arr.set_of(c)).collect();
         let mut out = arr.clone();
         for (k, set) in out.sets.iter_mut().enumerate() {
-            let kind = if k == node_set {
+            let kind = if node_sets.contains(&k) {
                 RingKind::Node
             } else {
                 RingKind::Staggered

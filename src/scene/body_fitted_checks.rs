@@ -87,6 +87,7 @@ pub fn body_fitted(scene: &Scene) -> Result<Option<BodyFitted>> {
         radius: spec.radius,
         rings: spec.rings,
         dx: d.dx,
+        e_on_circle: spec.on_circle.map(|f| f == super::spec::FieldOnCircle::E),
     };
     let reach = fitted.outer_radius();
     let (lo, hi) = scene.bounds();

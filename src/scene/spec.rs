@@ -534,8 +534,8 @@ pub struct GradingSpec {
     pub ratio: f64,
 }
 
-/// `domain.body_fitted = { center = [x, y], radius = a, rings = n }`: particle rings
-/// conforming to a circle.
+/// `domain.body_fitted = { center = [x, y], radius = a, rings = n, on_circle = "e" }`:
+/// particle rings conforming to a circle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodyFittedSpec {
@@ -546,6 +546,21 @@ pub struct BodyFittedSpec {
     /// Node rings n on either side of the one on the circle (default 2).
     #[serde(default = "default_rings")]
     pub rings: usize,
+    /// Which field's particles lie on the circle: `"e"` or `"h"`. Default: the set of
+    /// the lattice nodes (Ez in TMz: `"e"`; Hz in TEz: `"h"`). A PEC circle in TEz needs
+    /// `"e"`, so that its tangential E is held at zero on the surface itself.
+    #[serde(default)]
+    pub on_circle: Option<FieldOnCircle>,
+}
+
+/// The field whose particles lie on a body-fitted circle (`domain.body_fitted.on_circle`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FieldOnCircle {
+    /// The E components' sets get the node rings (one of them on the circle).
+    E,
+    /// The H components' sets get the node rings.
+    H,
 }
 
 fn default_rings() -> usize {
