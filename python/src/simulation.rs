@@ -287,7 +287,7 @@ impl PySimulation {
         py: Python<'py>,
     ) -> (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>) {
         let (e, h) = self.sim.stepper.energy_weights();
-        (PyArray1::from_slice(py, e), PyArray1::from_slice(py, h))
+        (PyArray1::from_vec(py, e), PyArray1::from_vec(py, h))
     }
 
     /// The CSR arrays of C_EH (`which = "eh"`) or C_HE (`"he"`) as NumPy arrays that

@@ -262,6 +262,10 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
             .iter()
             .map(|s| (8 * (s.dim() + 1) * s.len()) as u64)
             .sum::<u64>();
+    // The stepper needs no particle positions: the arrangement goes before it is
+    // built, so the stepping phase's peak is the stepper's own.
+    let particles = arr.particle_count();
+    drop(arr);
     let mut st = Stepper::new(ops, ew, hw);
     st.set_operator_storage(case.storage_mode());
     st.set_fused(case.fused());
@@ -288,7 +292,7 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     };
     Ok(CaseResult {
         case: case.clone(),
-        particles: arr.particle_count(),
+        particles,
         unknowns,
         nnz,
         bytes_per_step: bytes,

@@ -131,8 +131,8 @@ pub fn write_petsc_export(
     let (we, wh) = st.energy_weights();
     write_petsc_vector(&put("E0.petsc"), st.e(), &order_e, index)?;
     write_petsc_vector(&put("H0.petsc"), st.h(), &order_h, index)?;
-    write_petsc_vector(&put("energy_weights_E.petsc"), we, &order_e, index)?;
-    write_petsc_vector(&put("energy_weights_H.petsc"), wh, &order_h, index)?;
+    write_petsc_vector(&put("energy_weights_E.petsc"), &we, &order_e, index)?;
+    write_petsc_vector(&put("energy_weights_H.petsc"), &wh, &order_h, index)?;
     for (name, order) in [("perm_E.npy", &order_e), ("perm_H.npy", &order_h)] {
         let v: Vec<i64> = order.iter().map(|&i| i as i64).collect();
         write_atomic(&put(name), &npy_bytes_i64(&v))?;

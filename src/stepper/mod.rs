@@ -5,6 +5,7 @@ mod fused_schedule;
 mod fused_step;
 mod loss;
 mod patch_bound;
+mod run_length;
 mod shared_field;
 mod spmv;
 mod stability;
@@ -16,6 +17,7 @@ mod value_store;
 pub use active_set::{ActiveRows, ActiveSet};
 pub use fused_schedule::{FusedSchedule, TILE_NNZ};
 pub use loss::LossRows;
+pub use run_length::RunLengthWeights;
 pub use spmv::{RowPartition, SpmvKernel};
 pub use stability::{
     lambda_bounds, patch_lambda_lower, skew_defect, stable_dt, whole_side_lambda_bounds,

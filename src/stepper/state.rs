@@ -4,6 +4,7 @@ use super::active_set::ActiveSet;
 use super::fused_schedule::FusedSchedule;
 use super::fused_step::{FusedPass, TileEntries, TileWork};
 use super::loss::LossRows;
+use super::run_length::RunLengthWeights;
 use super::SpmvKernel;
 use super::{csr_bytes, OperatorStorage, ValueStore};
 use crate::boundary::PmlStage;
@@ -147,8 +148,8 @@ pub struct Stepper {
     e: Vec<f64>,
     h: Vec<f64>,
     e_prev: Vec<f64>,
-    e_weights: Vec<f64>,
-    h_weights: Vec<f64>,
+    e_weights: RunLengthWeights,
+    h_weights: RunLengthWeights,
     drives: Vec<Drive>,
     n: usize,
     dt_max: Option<f64>,
@@ -178,7 +179,8 @@ struct FusedState {
 
 impl Stepper {
     /// A stepper with zero fields. `e_weights = ε V` and `h_weights = μ V` per entry
-    /// define the discrete energy.
+    /// define the discrete energy (kept as runs of equal values,
+    /// [`RunLengthWeights`]).
     pub fn new(ops: CurlOperators, e_weights: Vec<f64>, h_weights: Vec<f64>) -> Self {
         assert_eq!(e_weights.len(), ops.e_len(), "stepper: E weights");
         assert_eq!(h_weights.len(), ops.h_len(), "stepper: H weights");
@@ -194,8 +196,8 @@ impl Stepper {
             ke,
             kh,
             ops,
-            e_weights,
-            h_weights,
+            e_weights: RunLengthWeights::from_slice(&e_weights),
+            h_weights: RunLengthWeights::from_slice(&h_weights),
             drives: Vec::new(),
             n: 0,
             dt_max: None,
@@ -513,9 +515,14 @@ impl Stepper {
         &self.drives
     }
 
-    /// Energy weights `(ε V per E entry, μ V per H entry)`.
-    pub fn energy_weights(&self) -> (&[f64], &[f64]) {
-        (&self.e_weights, &self.h_weights)
+    /// Energy weights `(ε V per E entry, μ V per H entry)`, expanded from their runs.
+    pub fn energy_weights(&self) -> (Vec<f64>, Vec<f64>) {
+        (self.e_weights.to_vec(), self.h_weights.to_vec())
+    }
+
+    /// Bytes held by the energy weights' runs (E, H).
+    pub fn energy_weight_bytes(&self) -> (usize, usize) {
+        (self.e_weights.bytes(), self.h_weights.bytes())
     }
 
     /// Records dt_max, quoted in the non-finite error.
@@ -679,14 +686,14 @@ impl Stepper {
             let hh: f64 = self
                 .h
                 .iter()
-                .zip(&self.h_weights)
+                .zip(self.h_weights.iter())
                 .map(|(h, w)| h * h * w)
                 .sum();
             let ee: f64 = self
                 .e_prev
                 .iter()
                 .zip(&self.e)
-                .zip(&self.e_weights)
+                .zip(self.e_weights.iter())
                 .map(|((a, b), w)| a * b * w)
                 .sum();
             Some(0.5 * (hh + ee))

@@ -1,0 +1,98 @@
+//! The energy weights of a stepper, stored as runs of equal values.
+//!
+//! The weights `w = ε V` (or `μ V`) of a lattice are one value over each line of
+//! interior particles, with other values only at the faces, at material interfaces
+//! and in layers; stored as runs `(end, value)`, the 8 bytes per entry of a plain
+//! vector shrink to 16 bytes per run (TMz 2000²: 12 M entries, some 10⁴ runs). The
+//! values are the same bits as the vector's, so the discrete energy
+//! `½ Σ w_i x_i y_i` is summed from the same products in the same order.
+
+/// A vector of `f64` stored as consecutive runs of bitwise-equal values.
+///
+/// # Invariants
+/// `ends` is strictly increasing, its last element is the length, and `values` has
+/// one value per run; two consecutive runs have bitwise-different values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunLengthWeights {
+    ends: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl RunLengthWeights {
+    /// The runs of `w`.
+    pub fn from_slice(w: &[f64]) -> Self {
+        let (mut ends, mut values) = (Vec::new(), Vec::new());
+        for (i, &v) in w.iter().enumerate() {
+            if values
+                .last()
+                .is_some_and(|&last: &f64| last.to_bits() == v.to_bits())
+            {
+                *ends.last_mut().expect("a run") = i + 1;
+            } else {
+                ends.push(i + 1);
+                values.push(v);
+            }
+        }
+        RunLengthWeights { ends, values }
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.ends.last().copied().unwrap_or(0)
+    }
+
+    /// True when there is no entry.
+    pub fn is_empty(&self) -> bool {
+        self.ends.is_empty()
+    }
+
+    /// Number of runs.
+    pub fn runs(&self) -> usize {
+        self.values.len()
+    }
+
+    /// The entries in order.
+    pub fn iter(&self) -> impl Iterator<Item = f64> + '_ {
+        let starts = std::iter::once(0).chain(self.ends.iter().copied());
+        starts
+            .zip(self.ends.iter().zip(&self.values))
+            .flat_map(|(start, (&end, &v))| std::iter::repeat_n(v, end - start))
+    }
+
+    /// The entries as a plain vector.
+    pub fn to_vec(&self) -> Vec<f64> {
+        self.iter().collect()
+    }
+
+    /// Bytes held by the runs.
+    pub fn bytes(&self) -> usize {
+        self.ends.len() * std::mem::size_of::<usize>() + self.values.len() * 8
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_give_back_the_vector_bit_for_bit() {
+        let w = vec![0.5, 1.0, 1.0, 1.0, 0.1 + 0.2, 0.3, 0.3, -0.0, 0.0, 2.0];
+        let r = RunLengthWeights::from_slice(&w);
+        let back = r.to_vec();
+        assert_eq!(back.len(), w.len());
+        for (a, b) in back.iter().zip(&w) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        // 0.1 + 0.2 and 0.3 differ in the last bit, −0 and +0 in the sign.
+        assert_eq!(r.runs(), 7);
+        assert_eq!(r.len(), 10);
+    }
+
+    #[test]
+    fn an_empty_vector_has_no_run() {
+        let r = RunLengthWeights::from_slice(&[]);
+        assert!(r.is_empty());
+        assert_eq!(r.len(), 0);
+        assert_eq!(r.iter().count(), 0);
+    }
+}
