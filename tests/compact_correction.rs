@@ -6,6 +6,9 @@
 #[path = "common/energy_drift.rs"]
 mod energy_drift;
 use energy_drift::max_energy_drift;
+#[path = "common/pulse_1d.rs"]
+mod pulse_1d_scene;
+use pulse_1d_scene::pulse_1d_scene;
 #[path = "common/tmz_patch.rs"]
 mod tmz_patch;
 use sph_op::scene::parse_scene;
@@ -16,6 +19,13 @@ use tmz_patch::tmz_patch;
 
 fn scene(text: &str) -> sph_op::scene::Scene {
     parse_scene(text, "<test>", Path::new(".")).expect("scene parses")
+}
+
+/// rel L2 against the exact solution of a run of the scene `text`.
+fn line_current_error(text: &str) -> f64 {
+    let mut sim = Simulation::new(scene(text)).expect("builds");
+    let summary = sim.run(&RunOptions::default()).expect("runs");
+    summary.error.expect("reference").rel_l2
 }
 
 /// The TMz Yee patch of the global-correction tests at b = 0.8 Δx with the compact
@@ -149,14 +159,13 @@ fn compact_objective_on_the_graded_line_current_is_second_order_and_within_1_5_o
         .expect("scene file");
     let yee = std::fs::read_to_string("data/scenes/validation_2d_line_current_tmz.toml")
         .expect("scene file");
-    let error = |text: &str| {
-        let mut sim = Simulation::new(scene(text)).expect("builds");
-        let summary = sim.run(&RunOptions::default()).expect("runs");
-        summary.error.expect("reference").rel_l2
-    };
     let coarse = graded.replace("dx = 0.1\n", "dx = 0.2\n");
     assert_ne!(coarse, graded);
-    let (e10, e20, e_yee) = (error(&coarse), error(&graded), error(&yee));
+    let (e10, e20, e_yee) = (
+        line_current_error(&coarse),
+        line_current_error(&graded),
+        line_current_error(&yee),
+    );
     let order = (e10 / e20).log2();
     println!(
         "TMz line current graded 2x: compact, mapped-cell volumes, rel L2 {e10:.4} (10 ppw \
@@ -182,35 +191,6 @@ fn drift_over_1e5_steps(text: &str) -> f64 {
     max_energy_drift(&mut sim.stepper, 100_000)
 }
 
-/// The 1-D pulse of the global-correction tests (60 m, w = 1 m, Courant 0.9) on a
-/// staggered lattice of spacing `dx`; `extra` goes into `[domain]` and `kernel` is the
-/// `[kernel]` table's body.
-fn pulse_1d(dx: f64, extra: &str, kernel: &str) -> String {
-    format!(
-        r#"
-[domain]
-polarization = "1d"
-layout = "staggered"
-size = [60.0]
-dx = {dx}
-{extra}
-[kernel]
-name = "cubic"
-{kernel}
-[time]
-duration = 1.0006922855944561e-7
-courant = 0.9
-[initial]
-center = 15.0
-width = 1.0
-direction = 1.0
-amplitude = 1.0
-[reference]
-kind = "pulse_1d"
-"#
-    )
-}
-
 #[test]
 fn compact_objective_on_the_graded_1d_pulse_is_second_order() {
     let error = |text: &str| {
@@ -223,12 +203,12 @@ fn compact_objective_on_the_graded_1d_pulse_is_second_order() {
     };
     let mut previous: Option<f64> = None;
     for dx in [0.1, 0.05, 0.025] {
-        let (e, c_dt) = error(&pulse_1d(
+        let (e, c_dt) = error(&pulse_1d_scene(
             dx,
             "grading = { axis = \"z\", ratio = 2.0 }",
-            "b = 0.8\ncorrection = \"global\"\ncorrection_objective = \"compact\"",
+            "name = \"cubic\"\nb = 0.8\ncorrection = \"global\"\ncorrection_objective = \"compact\"",
         ));
-        let (e_yee, _) = error(&pulse_1d(dx, "", "b = \"auto\""));
+        let (e_yee, _) = error(&pulse_1d_scene(dx, "", "name = \"cubic\"\nb = \"auto\""));
         let order = previous.map(|p| (p / e).log2());
         println!(
             "1-D pulse graded 2x, compact, dx {dx}: rel L2 {e:.4e} (order {order:.2?}), \
@@ -271,12 +251,7 @@ fn compact_objective_on_the_jittered_line_current_is_within_1_5_of_yee() {
         .expect("scene file");
     let yee = std::fs::read_to_string("data/scenes/validation_2d_line_current_tmz.toml")
         .expect("scene file");
-    let error = |text: &str| {
-        let mut sim = Simulation::new(scene(text)).expect("builds");
-        let summary = sim.run(&RunOptions::default()).expect("runs");
-        summary.error.expect("reference").rel_l2
-    };
-    let (e_jit, e_yee) = (error(&jittered), error(&yee));
+    let (e_jit, e_yee) = (line_current_error(&jittered), line_current_error(&yee));
     println!(
         "TMz line current, 20 ppw: compact, 20 % jitter, hat volumes {e_jit:.4} against Yee {e_yee:.4} ({:.2}x)",
         e_jit / e_yee

@@ -5,7 +5,10 @@
 
 #[path = "common/energy_drift.rs"]
 mod energy_drift;
+#[path = "common/pulse_1d.rs"]
+mod pulse_1d_scene;
 use energy_drift::max_energy_drift;
+use pulse_1d_scene::pulse_1d_scene;
 #[path = "common/observed_order.rs"]
 mod observed_order;
 use observed_order::check_observed_order;
@@ -28,30 +31,10 @@ fn scene(text: &str) -> sph_op::scene::Scene {
 /// The 1-D travelling Gaussian pulse of `data/scenes/validation_1d_pulse.toml` (width
 /// 1 m on a 60 m line, compared with the exact pulse after 100 ns) at spacing `dx`.
 fn pulse_1d(dx: f64, jitter: f64, b: &str, volumes: &str, correction: &str) -> String {
-    format!(
-        r#"
-[domain]
-polarization = "1d"
-layout = "staggered"
-size = [60.0]
-dx = {dx}
-jitter = {jitter}
-volumes = "{volumes}"
-[kernel]
-name = "cubic"
-b = {b}
-correction = "{correction}"
-[time]
-duration = 1.0006922855944561e-7
-courant = 0.9
-[initial]
-center = 15.0
-width = 1.0
-direction = 1.0
-amplitude = 1.0
-[reference]
-kind = "pulse_1d"
-"#
+    pulse_1d_scene(
+        dx,
+        &format!("jitter = {jitter}\nvolumes = \"{volumes}\""),
+        &format!("name = \"cubic\"\nb = {b}\ncorrection = \"{correction}\""),
     )
 }
 
