@@ -61,6 +61,22 @@ def main(run, prefix, comp="Ez", eps=4.0, radius=1.0, wavelength=2.0):
         print(f"{prefix}_{name}.png")
 
 
+def finish_axes(ax, ticks, xlabel, title):
+    """Ticks at the resolutions run, labels and grid of one convergence panel."""
+    ax.set_xticks(ticks, [str(t) for t in ticks])
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+    ax.set_xlabel(xlabel)
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def save(fig, png):
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+    print(png)
+
+
 def convergence(png, results=os.path.join(HERE, "results")):
     sph = json.load(open(os.path.join(results, "sph_cylinder_mie.json")))
     meep = json.load(open(os.path.join(results, "meep_cylinder_mie.json")))["runs"]
@@ -78,17 +94,10 @@ def convergence(png, results=os.path.join(HERE, "results")):
                 ax.loglog(*zip(*rows), "s--", color=colour, mfc="none", label=f"MEEP, shift {shift:g} dx")
         ppw = np.array([10.0, 40.0])
         ax.loglog(ppw, 0.1 * (ppw / 10.0) ** -2, ":", color="grey", label="slope -2")
-        ax.set_xticks([10, 20, 40], ["10", "20", "40"])
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("particles per wavelength in the dielectric")
-        ax.set_title(title)
-        ax.grid(True, which="both", alpha=0.3)
+        finish_axes(ax, [10, 20, 40], "particles per wavelength in the dielectric", title)
     axes[0].set_ylabel("rel L2 of the total field vs Mie")
     axes[1].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(png)
-    plt.close(fig)
-    print(png)
+    save(fig, png)
 
 
 def convergence_pec(png, results=os.path.join(HERE, "results")):
@@ -115,17 +124,10 @@ def convergence_pec(png, results=os.path.join(HERE, "results")):
         ppw = np.array([20.0, 80.0])
         ax.loglog(ppw, 0.05 * (ppw / 20.0) ** -2, ":", color="grey", label="slope -2")
         ax.loglog(ppw, 0.1 * (ppw / 20.0) ** -1, "-.", color="grey", label="slope -1")
-        ax.set_xticks([20, 40, 80], ["20", "40", "80"])
-        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
-        ax.set_xlabel("particles per vacuum wavelength")
-        ax.set_title(title)
-        ax.grid(True, which="both", alpha=0.3)
+        finish_axes(ax, [20, 40, 80], "particles per vacuum wavelength", title)
     axes[0].set_ylabel("rel L2 of the total field vs Mie (annulus)")
     axes[1].legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(png)
-    plt.close(fig)
-    print(png)
+    save(fig, png)
 
 
 if __name__ == "__main__":

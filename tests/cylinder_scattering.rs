@@ -53,20 +53,29 @@ fn pec_cylinder_converges_at_first_order_on_the_staircase() {
     assert!(order >= 0.8, "order {order:.3}");
 }
 
+/// The rings scene `rings` at Δx = 0.1 and 0.05 m against the staircase scene
+/// `staircase` at 0.05 m: (observed order, rings' error at 0.05, staircase's error).
+fn rings_against_the_staircase(rings: &str, staircase: &str) -> (f64, f64, f64) {
+    let coarse = scene_error(rings, 0.1);
+    let fine = scene_error(rings, 0.05);
+    let stair = scene_error(staircase, 0.05);
+    let order = (coarse / fine).log2();
+    println!(
+        "{rings}: order {order:.3}; at dx 0.05 {fine:.4e} against the staircase's \
+         {stair:.4e} ({:.2}x)",
+        fine / stair
+    );
+    (order, fine, stair)
+}
+
 /// The PEC cylinder on body-fitted rings whose Ez ring lies on the surface (held at
 /// zero there: tangential E = 0 on the circle itself), with the compact objective:
 /// second order, and below the staircase's error at the same Δx.
 #[test]
 fn pec_cylinder_on_body_fitted_rings_is_second_order_and_beats_the_staircase() {
-    let rings = "data/scenes/cylinder_tmz_pec_body_fitted_compact.toml";
-    let coarse = scene_error(rings, 0.1);
-    let fine = scene_error(rings, 0.05);
-    let staircase = scene_error("data/scenes/cylinder_tmz_pec.toml", 0.05);
-    let order = (coarse / fine).log2();
-    println!(
-        "PEC on rings: order {order:.3}; at dx 0.05 {fine:.4e} against the staircase's \
-         {staircase:.4e} ({:.2}x)",
-        fine / staircase
+    let (order, fine, staircase) = rings_against_the_staircase(
+        "data/scenes/cylinder_tmz_pec_body_fitted_compact.toml",
+        "data/scenes/cylinder_tmz_pec.toml",
     );
     assert!(order >= 1.8, "order {order:.3}");
     assert!(fine <= 0.5 * staircase, "{fine:e} against {staircase:e}");
@@ -77,15 +86,9 @@ fn pec_cylinder_on_body_fitted_rings_is_second_order_and_beats_the_staircase() {
 /// below the staircase's error at the same Δx, and converging faster than it.
 #[test]
 fn tez_pec_cylinder_on_body_fitted_rings_beats_the_staircase() {
-    let rings = "data/scenes/cylinder_tez_pec_body_fitted_compact.toml";
-    let coarse = scene_error(rings, 0.1);
-    let fine = scene_error(rings, 0.05);
-    let staircase = scene_error("data/scenes/cylinder_tez_pec.toml", 0.05);
-    let order = (coarse / fine).log2();
-    println!(
-        "TEz PEC on rings: order {order:.3}; at dx 0.05 {fine:.4e} against the staircase's \
-         {staircase:.4e} ({:.2}x)",
-        fine / staircase
+    let (order, fine, staircase) = rings_against_the_staircase(
+        "data/scenes/cylinder_tez_pec_body_fitted_compact.toml",
+        "data/scenes/cylinder_tez_pec.toml",
     );
     assert!(order >= 1.5, "order {order:.3}");
     assert!(fine <= 0.5 * staircase, "{fine:e} against {staircase:e}");

@@ -2,6 +2,7 @@
 
 use super::pec_surface::{surface_projection, SurfacePair};
 use crate::maxwell::CurlOperators;
+use crate::operator::SparseMatrix;
 
 /// Material values per field-vector entry, relative to ε0 and μ0.
 ///
@@ -84,37 +85,12 @@ impl MaterialMap {
     ) {
         assert_eq!(self.eps_r.len(), ops.e_len(), "MaterialMap: E length");
         assert_eq!(self.mu_r.len(), ops.h_len(), "MaterialMap: H length");
-        let e_scale: Vec<f64> = self
-            .eps_r
-            .iter()
-            .zip(&self.pec)
-            .map(|(&e, &pec)| if pec { 0.0 } else { eps_bg_r / e })
-            .collect();
+        let e_scale: Vec<f64> = self.eps_r.iter().map(|&e| eps_bg_r / e).collect();
         let h_scale: Vec<f64> = self.mu_r.iter().map(|&m| mu_bg_r / m).collect();
         scale_rows(&mut ops.c_eh, &e_scale);
         scale_rows(&mut ops.c_he, &h_scale);
-        if self.pec.iter().any(|&p| p) {
-            let indices: Vec<u32> = ops.c_he.indices().to_vec();
-            for (v, j) in ops.c_he.data_mut().iter_mut().zip(indices) {
-                if self.pec[j as usize] {
-                    *v = 0.0;
-                }
-            }
-        }
-        if self.h_in_pec.iter().any(|&p| p) {
-            let h_zero: Vec<f64> = self
-                .h_in_pec
-                .iter()
-                .map(|&z| if z { 0.0 } else { 1.0 })
-                .collect();
-            scale_rows(&mut ops.c_he, &h_zero);
-            let indices: Vec<u32> = ops.c_eh.indices().to_vec();
-            for (v, j) in ops.c_eh.data_mut().iter_mut().zip(indices) {
-                if self.h_in_pec[j as usize] {
-                    *v = 0.0;
-                }
-            }
-        }
+        hold_at_zero(&mut ops.c_eh, &mut ops.c_he, &self.pec);
+        hold_at_zero(&mut ops.c_he, &mut ops.c_eh, &self.h_in_pec);
         for (w, e) in e_weights.iter_mut().zip(&self.eps_r) {
             *w *= e / eps_bg_r;
         }
@@ -129,7 +105,24 @@ impl MaterialMap {
     }
 }
 
-fn scale_rows(m: &mut crate::operator::SparseMatrix, scale: &[f64]) {
+/// Holds the entries marked in `held` at zero: their rows of `rows` (the operator that
+/// updates them) and their columns of `cols` (the one that reads them) are zeroed, so
+/// they keep their initial value, 0, and nothing sees them.
+fn hold_at_zero(rows: &mut SparseMatrix, cols: &mut SparseMatrix, held: &[bool]) {
+    if !held.iter().any(|&h| h) {
+        return;
+    }
+    let keep: Vec<f64> = held.iter().map(|&h| if h { 0.0 } else { 1.0 }).collect();
+    scale_rows(rows, &keep);
+    let indices: Vec<u32> = cols.indices().to_vec();
+    for (v, j) in cols.data_mut().iter_mut().zip(indices) {
+        if held[j as usize] {
+            *v = 0.0;
+        }
+    }
+}
+
+fn scale_rows(m: &mut SparseMatrix, scale: &[f64]) {
     let indptr: Vec<usize> = m.indptr().raw_storage().to_vec();
     let data = m.data_mut();
     for (i, s) in scale.iter().enumerate() {

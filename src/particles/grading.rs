@@ -103,6 +103,16 @@ mod tests {
         }
     }
 
+    /// The map of [0, 1] whose spacing doubles from x = 0 to x = 1.
+    fn doubling_on_the_unit_interval() -> Grading {
+        Grading {
+            axis: 0,
+            lo: 0.0,
+            length: 1.0,
+            ratio: 2.0,
+        }
+    }
+
     #[test]
     fn volumes_of_a_graded_lattice_sum_to_the_length() {
         // 1-D lattice of 100 cells on [0, 1], particles at cell centres.
@@ -112,12 +122,7 @@ mod tests {
             vec![(0..n).map(|i| (i as f64 + 0.5) * dx).collect()],
             vec![dx; n],
         );
-        let g = Grading {
-            axis: 0,
-            lo: 0.0,
-            length: 1.0,
-            ratio: 2.0,
-        };
+        let g = doubling_on_the_unit_interval();
         let graded = g.apply(&set, dx);
         let total: f64 = graded.volumes().iter().sum();
         // The mapped cells tile [0, 1].
@@ -147,12 +152,7 @@ mod tests {
             vec![(0..n).map(|i| (i as f64 + 0.5) * dx).collect()],
             vec![dx; n],
         );
-        let g = Grading {
-            axis: 0,
-            lo: 0.0,
-            length: 1.0,
-            ratio: 2.0,
-        };
+        let g = doubling_on_the_unit_interval();
         let (e, h) = (g.apply(&nodes, dx), g.apply(&mids, dx));
         for i in 1..n {
             let gap = h.axis(0)[i] - h.axis(0)[i - 1];
