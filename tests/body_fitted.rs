@@ -410,6 +410,14 @@ fn scenes_the_rings_do_not_fit_are_refused_naming_the_key() {
             "ring",
             "unknown field",
         ),
+        (
+            base.replace(
+                fitted,
+                "body_fitted = { center = [0.13, -0.07], radius = 1.0, on_circle = \"x\" }",
+            ),
+            "domain.body_fitted.on_circle",
+            "expected `e` or `h`",
+        ),
     ];
     for (text, key, words) in cases {
         let msg = refusal(&text);
