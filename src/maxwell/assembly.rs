@@ -5,9 +5,9 @@ use super::{
     e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
 };
 use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
-use crate::neighbours::CellList;
+use crate::neighbours::{NeighbourSource, SearchedSet};
 use crate::operator::{AssemblyStats, ResidualStats, SparseMatrix};
-use crate::particles::{Arrangement, Component};
+use crate::particles::{Arrangement, Component, Periodicity};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -45,6 +45,28 @@ pub struct TermConsistency {
     pub grad0: ResidualStats,
     /// (9).
     pub grad1: ResidualStats,
+}
+
+impl TermConsistency {
+    /// The residual statistics of term `t` of polarization `pol`, named
+    /// `"<target> <- <source> d/d<axis>"`.
+    pub(super) fn of(
+        pol: crate::particles::Polarization,
+        t: &CurlTerm,
+        grad0: ResidualStats,
+        grad1: ResidualStats,
+    ) -> Self {
+        TermConsistency {
+            term: format!(
+                "{} <- {} d/d{}",
+                t.target.name(),
+                t.source.name(),
+                axis_name(pol.dim(), t.axis)
+            ),
+            grad0,
+            grad1,
+        }
+    }
 }
 
 /// What the assembly did and how consistent the result is.
@@ -134,38 +156,25 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
     drop_tolerance: f64,
 ) -> (CurlOperators, AssemblyReport) {
     let pol = arr.polarization;
-    let blocks = |comps: &[Component]| -> Vec<ComponentBlock> {
-        let mut offset = 0;
-        comps
-            .iter()
-            .map(|&c| {
-                let set = arr.set_of(c);
-                let len = arr.sets[set].len();
-                let b = ComponentBlock {
-                    component: c,
-                    set,
-                    offset,
-                    len,
-                };
-                offset += len;
-                b
-            })
-            .collect()
+    let set_len = |c: Component| {
+        let set = arr.set_of(c);
+        (set, arr.sets[set].len())
     };
-    let e_blocks = blocks(pol.e_components());
-    let h_blocks = blocks(pol.h_components());
+    let e_blocks = component_blocks(pol.e_components(), set_len);
+    let h_blocks = component_blocks(pol.h_components(), set_len);
     let radius = kernel.support() * b;
-    let cells: Vec<CellList> = arr
+    let sets: Vec<SearchedSet> = arr
         .sets
         .iter()
-        .map(|s| CellList::periodic(s, radius, arr.periodicity))
+        .map(|s| SearchedSet::new(s, radius, arr.periodicity))
         .collect();
     let ctx = Context {
-        arr,
+        sets: &sets,
         kernel,
         b,
         radius,
-        cells: &cells,
+        periodicity: arr.periodicity,
+        dx: arr.dx,
         drop_tolerance,
     };
     let mut stats = AssemblyStats::default();
@@ -207,56 +216,121 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
                 radius,
                 arr.periodicity,
             );
-            TermConsistency {
-                term: format!(
-                    "{} <- {} d/d{}",
-                    t.target.name(),
-                    t.source.name(),
-                    axis_name(pol.dim(), t.axis)
-                ),
-                grad0,
-                grad1,
-            }
+            TermConsistency::of(pol, t, grad0, grad1)
         })
         .collect();
     (ops, AssemblyReport { terms, stats })
 }
 
-/// Rows per parallel task of the assembly.
-const CHUNK_ROWS: usize = 2048;
-
-/// What every row of an assembly needs.
-struct Context<'a, K: ?Sized> {
-    arr: &'a Arrangement,
-    kernel: &'a K,
-    b: f64,
-    radius: f64,
-    cells: &'a [CellList],
-    drop_tolerance: f64,
+/// The consecutive blocks of components `comps` in a field vector; `set_len(c)` is
+/// the set index and particle count of component `c`.
+pub(super) fn component_blocks(
+    comps: &[Component],
+    set_len: impl Fn(Component) -> (usize, usize),
+) -> Vec<ComponentBlock> {
+    let mut offset = 0;
+    comps
+        .iter()
+        .map(|&c| {
+            let (set, len) = set_len(c);
+            let b = ComponentBlock {
+                component: c,
+                set,
+                offset,
+                len,
+            };
+            offset += len;
+            b
+        })
+        .collect()
 }
 
-/// The entries of one chunk of [`CHUNK_ROWS`] rows, in row order.
+/// Rows per parallel task of the assembly.
+pub(super) const CHUNK_ROWS: usize = 2048;
+
+/// What every row of an assembly needs: the sets (each with its neighbour search),
+/// the kernel and b, the periodic axes and the nominal spacing Δx (which snaps
+/// lattice offsets, [`snap_lattice_offset`]).
+pub(super) struct Context<'a, K: ?Sized, S> {
+    pub(super) sets: &'a [S],
+    pub(super) kernel: &'a K,
+    pub(super) b: f64,
+    pub(super) radius: f64,
+    pub(super) periodicity: Periodicity,
+    pub(super) dx: f64,
+    pub(super) drop_tolerance: f64,
+}
+
+/// The entries of one chunk of rows, in row order.
 #[derive(Default)]
-struct ChunkEntries {
+pub(super) struct ChunkEntries {
     /// Entries per row.
-    counts: Vec<usize>,
+    pub(super) counts: Vec<usize>,
     /// Columns.
-    indices: Vec<u32>,
+    pub(super) indices: Vec<u32>,
     /// Values.
-    data: Vec<f64>,
+    pub(super) data: Vec<f64>,
     /// Neighbour pairs examined (inside the support).
-    pairs: usize,
+    pub(super) pairs: usize,
 }
 
 /// One term of a row block: source set, column offset, axis and factor sign·scale.
-struct RowTerm {
+pub(super) struct RowTerm {
     set: usize,
     col_offset: usize,
     axis: usize,
     factor: f64,
 }
 
-impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
+/// Per row block, the terms its rows sum.
+pub(super) type RowPlan = Vec<(ComponentBlock, Vec<RowTerm>)>;
+
+/// The plan of an operator with rows `row_blocks` and columns `col_blocks`: each row
+/// block's terms with factor `sign · scale`.
+pub(super) fn row_plan(
+    row_blocks: &[ComponentBlock],
+    col_blocks: &[ComponentBlock],
+    terms: &[CurlTerm],
+    scale: f64,
+) -> RowPlan {
+    row_blocks
+        .iter()
+        .map(|rb| {
+            let rts = terms
+                .iter()
+                .filter(|t| t.target == rb.component)
+                .map(|t| {
+                    let cb = col_blocks
+                        .iter()
+                        .find(|c| c.component == t.source)
+                        .expect("source block");
+                    RowTerm {
+                        set: cb.set,
+                        col_offset: cb.offset,
+                        axis: t.axis,
+                        factor: f64::from(t.sign) * scale,
+                    }
+                })
+                .collect();
+            (*rb, rts)
+        })
+        .collect()
+}
+
+impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
+    /// The rows `rows` of the operator of `plan`.
+    pub(super) fn chunk(&self, plan: &RowPlan, rows: std::ops::Range<usize>) -> ChunkEntries {
+        let mut buf = Vec::new();
+        let mut out = ChunkEntries::default();
+        for i in rows {
+            out.pairs += self.row(plan, i, &mut buf);
+            out.counts.push(buf.len());
+            out.indices.extend(buf.iter().map(|e| e.0));
+            out.data.extend(buf.iter().map(|e| e.1));
+        }
+        out
+    }
+
     /// Assembles one operator with rows `row_blocks` and columns `col_blocks`.
     fn operator(
         &self,
@@ -266,28 +340,7 @@ impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
         scale: f64,
         stats: &mut AssemblyStats,
     ) -> SparseMatrix {
-        let plan: Vec<(ComponentBlock, Vec<RowTerm>)> = row_blocks
-            .iter()
-            .map(|rb| {
-                let rts = terms
-                    .iter()
-                    .filter(|t| t.target == rb.component)
-                    .map(|t| {
-                        let cb = col_blocks
-                            .iter()
-                            .find(|c| c.component == t.source)
-                            .expect("source block");
-                        RowTerm {
-                            set: cb.set,
-                            col_offset: cb.offset,
-                            axis: t.axis,
-                            factor: f64::from(t.sign) * scale,
-                        }
-                    })
-                    .collect();
-                (*rb, rts)
-            })
-            .collect();
+        let plan = row_plan(row_blocks, col_blocks, terms, scale);
         let rows: usize = row_blocks.iter().map(|b| b.len).sum();
         let cols: usize = col_blocks.iter().map(|b| b.len).sum();
         let chunks = rows.div_ceil(CHUNK_ROWS);
@@ -295,17 +348,7 @@ impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
         let t0 = Instant::now();
         let assembled: Vec<ChunkEntries> = (0..chunks)
             .into_par_iter()
-            .map(|c| {
-                let mut buf = Vec::new();
-                let mut out = ChunkEntries::default();
-                for i in c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows) {
-                    out.pairs += self.row(&plan, i, &mut buf);
-                    out.counts.push(buf.len());
-                    out.indices.extend(buf.iter().map(|e| e.0));
-                    out.data.extend(buf.iter().map(|e| e.1));
-                }
-                out
-            })
+            .map(|c| self.chunk(&plan, c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows)))
             .collect();
         let mut indptr = Vec::with_capacity(rows + 1);
         indptr.push(0usize);
@@ -343,29 +386,23 @@ impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
 
     /// The sorted entries `(column, value)` of global row `i` into `out`; returns the
     /// number of neighbour pairs examined (inside the support).
-    fn row(
-        &self,
-        plan: &[(ComponentBlock, Vec<RowTerm>)],
-        i: usize,
-        out: &mut Vec<(u32, f64)>,
-    ) -> usize {
+    fn row(&self, plan: &RowPlan, i: usize, out: &mut Vec<(u32, f64)>) -> usize {
         out.clear();
         let (rb, rts) = plan
             .iter()
             .find(|(b, _)| i >= b.offset && i < b.offset + b.len)
             .expect("row in a block");
-        let target = &self.arr.sets[rb.set];
+        let target = &self.sets[rb.set];
         let dim = target.dim();
         let p = target.position(i - rb.offset);
         let r2max = self.radius * self.radius;
-        let periodic = self.arr.periodicity;
-        let half = 0.5 * self.arr.dx;
+        let periodic = self.periodicity;
+        let half = 0.5 * self.dx;
         let mut pairs = 0;
         for rt in rts {
-            let source = &self.arr.sets[rt.set];
-            let vol = source.volumes();
+            let source = &self.sets[rt.set];
             let start = out.len();
-            self.cells[rt.set].for_each_candidate(p, |j| {
+            source.for_each_candidate(p, |j| {
                 let dx = snap_lattice_offset(
                     periodic.displacement(p, source.position(j as usize), dim),
                     dim,
@@ -377,7 +414,7 @@ impl<K: SmoothingKernel + ?Sized> Context<'_, K> {
                     let g = self.kernel.gradient(dx, self.b, dim)[rt.axis];
                     out.push((
                         (rt.col_offset + j as usize) as u32,
-                        rt.factor * (vol[j as usize] * g),
+                        rt.factor * (source.volume(j as usize) * g),
                     ));
                 }
             });

@@ -9,6 +9,7 @@ mod curl_terms;
 mod global_correction;
 mod lattice_offsets;
 mod skew;
+mod streamed_assembly;
 mod term_blocks;
 
 pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
@@ -21,6 +22,8 @@ pub use global_correction::{
 };
 pub use lattice_offsets::{snap_lattice_offset, LATTICE_OFFSET_TOLERANCE};
 pub use skew::{negative_adjoint, pair_operators, Pairing};
+pub use streamed_assembly::{assemble_curl_streamed, RowBlock, StreamedCurl};
 pub use term_blocks::{
-    all_terms, row_moments, term_gradient, term_residual_stats, term_residual_stats_periodic,
+    all_terms, entry_moments, row_moments, term_gradient, term_residual_stats,
+    term_residual_stats_periodic,
 };

@@ -134,14 +134,40 @@ pub fn row_moments(
     periodicity: &crate::particles::Periodicity,
     axis: usize,
 ) -> (f64, [f64; 3]) {
-    let dim = source.dim();
+    let entries = m.outer_view(row).expect("row in range");
+    entry_moments(
+        entries.iter().map(|(j, &v)| (j, v)),
+        p,
+        cb,
+        scale,
+        |k| source.position(k),
+        source.dim(),
+        periodicity,
+        axis,
+    )
+}
+
+/// [`row_moments`] over the entries `(column, value)` of one row, in column order,
+/// with the source particle `k` of block `cb` at `source_position(k)` in `dim`
+/// dimensions.
+#[allow(clippy::too_many_arguments)]
+pub fn entry_moments(
+    entries: impl Iterator<Item = (usize, f64)>,
+    p: [f64; 3],
+    cb: super::ComponentBlock,
+    scale: f64,
+    source_position: impl Fn(usize) -> [f64; 3],
+    dim: usize,
+    periodicity: &crate::particles::Periodicity,
+    axis: usize,
+) -> (f64, [f64; 3]) {
     let (mut s0, mut s1) = (0.0, [0.0; 3]);
-    for (j, &v) in m.outer_view(row).expect("row in range").iter() {
+    for (j, v) in entries {
         if j < cb.offset || j >= cb.offset + cb.len {
             continue;
         }
         let g = v * scale;
-        let d = periodicity.displacement(source.position(j - cb.offset), p, dim);
+        let d = periodicity.displacement(source_position(j - cb.offset), p, dim);
         s0 += g;
         for r in 0..dim {
             s1[r] += d[r] * g;

@@ -121,6 +121,18 @@ impl ResidualAccumulator {
         }
     }
 
+    /// Adds the rows of `other` (fed after this one's): maxima and counts exactly,
+    /// the sums of squares in the order of the merges.
+    pub fn merge(&mut self, other: &ResidualAccumulator) {
+        self.k = self.k.max(other.k);
+        self.imax = self.imax.max(other.imax);
+        self.bmax = self.bmax.max(other.bmax);
+        self.isum += other.isum;
+        self.bsum += other.bsum;
+        self.ni += other.ni;
+        self.nb += other.nb;
+    }
+
     /// The statistics.
     pub fn finish(&self) -> ResidualStats {
         let k = self.k.max(1);

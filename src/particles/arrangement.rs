@@ -1,58 +1,7 @@
 //! The particle sets of a scene and which field component lives on which set.
 
-use super::{Component, Layout, ParticleSet, Periodicity, Polarization};
-use crate::error::{Error, Result};
-
-/// Offset of a lattice site in units of Δx: `half[a]` is true when the site sits at
-/// `i + ½` along axis `a` (see [`Layout`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Site {
-    half: [bool; 3],
-}
-
-impl Site {
-    const NODE: Site = Site { half: [false; 3] };
-
-    fn new(half: [bool; 3]) -> Self {
-        Site { half }
-    }
-
-    /// The site of component `c` in `layout` and `dim` dimensions.
-    ///
-    /// 2-D positions are given for TMz (Ez, Hx, Hy); TEz puts its dual components on
-    /// them (Hz where Ez is, Ex where Hx is, Ey where Hy is). 3-D `yee` is Yee's cell:
-    /// E on the edges (Ex at (i+½, j, k), Ey at (i, j+½, k), Ez at (i, j, k+½)) and H
-    /// on the faces (Hx at (i, j+½, k+½), Hy at (i+½, j, k+½), Hz at (i+½, j+½, k)),
-    /// whose (x, y) projection of Ez, Hx, Hy is the 2-D TMz Yee layout.
-    fn of(c: Component, layout: Layout, dim: usize) -> Site {
-        match (layout, dim) {
-            (Layout::Same, _) => Site::NODE,
-            (Layout::Staggered, _) => Site::new([!c.is_electric(), false, false]),
-            (Layout::Yee, 3) => Site::new(match c {
-                Component::Ex => [true, false, false],
-                Component::Ey => [false, true, false],
-                Component::Ez => [false, false, true],
-                Component::Hx => [false, true, true],
-                Component::Hy => [true, false, true],
-                Component::Hz => [true, true, false],
-            }),
-            (_, _) => {
-                // TMz roles; the dual swaps E and H.
-                let tmz = match c {
-                    Component::Ez | Component::Hz => 0,
-                    Component::Hx | Component::Ex => 1,
-                    Component::Hy | Component::Ey => 2,
-                };
-                match (layout, tmz) {
-                    (_, 0) => Site::NODE,
-                    (Layout::Collocated, _) => Site::new([true, true, false]),
-                    (_, 1) => Site::new([false, true, false]),
-                    _ => Site::new([true, false, false]),
-                }
-            }
-        }
-    }
-}
+use super::{Component, LatticeArrangement, Layout, ParticleSet, Periodicity, Polarization};
+use crate::error::Result;
 
 /// The particle sets of a scene with the component → set map.
 ///
@@ -103,65 +52,10 @@ impl Arrangement {
         origin: &[f64],
         periodic: &[bool],
     ) -> Result<Self> {
-        let dim = polarization.dim();
-        if periodic.len() != cells.len() {
-            return Err(Error::arg(
-                "periodic",
-                format!(
-                    "expected {} periodic flags, got {}",
-                    cells.len(),
-                    periodic.len()
-                ),
-            ));
-        }
-        layout.check_dim(dim, "layout")?;
-        if cells.len() != dim || origin.len() != dim {
-            return Err(Error::arg(
-                "cells",
-                format!("expected {dim} cell counts and origin coordinates"),
-            ));
-        }
-        if cells.contains(&0) {
-            return Err(Error::arg("cells", "every axis needs at least one cell"));
-        }
-        if !(dx.is_finite() && dx > 0.0) {
-            return Err(Error::arg(
-                "dx",
-                format!("spacing must be positive, got {dx}"),
-            ));
-        }
-        let mut sites: Vec<Site> = Vec::new();
-        let mut component_set = Vec::new();
-        let components = polarization
-            .e_components()
-            .iter()
-            .chain(polarization.h_components());
-        for &c in components {
-            let s = Site::of(c, layout, dim);
-            let idx = match sites.iter().position(|&t| t == s) {
-                Some(k) => k,
-                None => {
-                    sites.push(s);
-                    sites.len() - 1
-                }
-            };
-            component_set.push((c, idx));
-        }
-        let sets = sites
-            .iter()
-            .map(|&s| lattice_set(s, cells, dx, origin, periodic))
-            .collect();
-        let periods: Vec<Option<f64>> = (0..dim)
-            .map(|a| periodic[a].then(|| cells[a] as f64 * dx))
-            .collect();
-        Ok(Arrangement {
-            polarization,
-            layout: Some(layout),
-            dx,
-            sets,
-            component_set,
-            periodicity: Periodicity::new(origin, &periods),
-        })
+        Ok(
+            LatticeArrangement::new(layout, polarization, cells, dx, origin, periodic)?
+                .into_arrangement(),
+        )
     }
 
     /// Every component of `polarization` on the one set `set` (particles read from a
@@ -301,44 +195,4 @@ impl Arrangement {
             .map(|(_, s)| self.sets[*s].len())
             .sum()
     }
-}
-
-/// Generates the lattice sites of one kind, row-major (x fastest), which is cell order;
-/// node sites along a `periodic` axis stop one short of the end (its image is the first).
-fn lattice_set(
-    site: Site,
-    cells: &[usize],
-    dx: f64,
-    origin: &[f64],
-    periodic: &[bool],
-) -> ParticleSet {
-    let dim = cells.len();
-    // Per-axis: (number of points, offset in units of dx).
-    let axis_spec = |a: usize| -> (usize, f64) {
-        if site.half[a] {
-            (cells[a], 0.5)
-        } else if periodic[a] {
-            (cells[a], 0.0)
-        } else {
-            (cells[a] + 1, 0.0)
-        }
-    };
-    let specs: Vec<(usize, f64)> = (0..dim).map(axis_spec).collect();
-    let total: usize = specs.iter().map(|s| s.0).product();
-    let mut coords = vec![Vec::with_capacity(total); dim];
-    let mut idx = vec![0usize; dim];
-    for _ in 0..total {
-        for a in 0..dim {
-            coords[a].push(origin[a] + (idx[a] as f64 + specs[a].1) * dx);
-        }
-        for a in 0..dim {
-            idx[a] += 1;
-            if idx[a] < specs[a].0 {
-                break;
-            }
-            idx[a] = 0;
-        }
-    }
-    let volumes = vec![dx.powi(dim as i32); total];
-    ParticleSet::new(coords, volumes)
 }

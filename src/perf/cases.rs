@@ -1,13 +1,16 @@
 //! The benchmark cases: lattice scenes of given size and kernel width, assembled and
 //! stepped with random fields.
 
-use super::{peak_rss_bytes, reset_peak_rss, step_throughput, traffic_bytes_per_step, Throughput};
+use super::{
+    peak_rss_bytes, reset_peak_rss, step_throughput, streamed_lattice_stepper, traffic_bytes_of,
+    Throughput,
+};
 use crate::error::Result;
 use crate::kernel::KernelKind;
 use crate::maxwell::{
     assemble_curl, correct_curl_global, CorrectionObjective, CurlOperators, Medium,
 };
-use crate::particles::{jitter, Arrangement, Layout, Polarization};
+use crate::particles::{jitter, Arrangement, LatticeArrangement, Layout, Polarization};
 use crate::scan::SmoothingLength;
 use crate::simulation::weights;
 use crate::stepper::{OperatorStorage, Stepper};
@@ -225,6 +228,78 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     } else {
         Layout::Yee
     };
+    let built = if case.jitter == 0.0 && case.storage_mode() == OperatorStorage::Stencil {
+        build_streamed(case, layout)?
+    } else {
+        build_stored(case, layout)?
+    };
+    let Built {
+        mut st,
+        particles,
+        pairs,
+        assembly_s,
+        ideal,
+    } = built;
+    st.set_fused(case.fused());
+    let nnz = st.nnz();
+    let unknowns = st.e().len() + st.h().len();
+    let held = st.operator_bytes_held();
+    let bytes = traffic_bytes_of(&st.operator_shapes()) - st.value_bytes_saved();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    st.e_mut()
+        .iter_mut()
+        .for_each(|v| *v = rng.random_range(-1.0..1.0));
+    st.h_mut()
+        .iter_mut()
+        .for_each(|v| *v = rng.random_range(-1.0..1.0) * 2.6e-3);
+    // Rough cost at 8 GB/s decides the steps per repeat.
+    let steps = ((seconds * 8e9 / bytes) as usize).clamp(3, 2000);
+    let build_peak = peak_rss_bytes();
+    let reset = reset_peak_rss();
+    let throughput = step_throughput(&mut st, steps, repeats)?;
+    let stepping_peak = if reset { peak_rss_bytes() } else { None };
+    // The whole-case peak: the larger of the build's and the stepping's.
+    let peak_rss = match (build_peak, stepping_peak) {
+        (Some(b), Some(s)) => Some(b.max(s)),
+        (b, None) if !reset => peak_rss_bytes().or(b),
+        (b, _) => b,
+    };
+    Ok(CaseResult {
+        case: case.clone(),
+        particles,
+        unknowns,
+        nnz,
+        bytes_per_step: bytes,
+        pairs,
+        assembly_s,
+        pairs_per_s: pairs as f64 / assembly_s,
+        throughput,
+        peak_rss,
+        stepping_peak_rss: stepping_peak,
+        operator_bytes_held: (held.0 + held.1) as u64,
+        ideal_bytes: ideal,
+    })
+}
+
+/// A case's stepper, built and ready (fields zero), with what the build did.
+struct Built {
+    st: Stepper,
+    particles: usize,
+    pairs: usize,
+    assembly_s: f64,
+    ideal: u64,
+}
+
+/// Ideal bytes: operators (12 B/nnz + 8 B per row pointer), E and H, and the
+/// particles' coordinates and volumes (`8 (dim + 1)` B each).
+fn ideal_bytes(nnz: usize, unknowns: usize, particles: usize, dim: usize) -> u64 {
+    (12 * nnz + 8 * (unknowns + 2) + 8 * unknowns + 8 * (dim + 1) * particles) as u64
+}
+
+/// The stored path: the arrangement with its coordinates, the CSR matrices (with
+/// the global correction on a jittered set), then the stepper in the case's
+/// storage.
+fn build_stored(case: &Case, layout: Layout) -> Result<Built> {
     let dim = case.polarization.dim();
     let mut arr =
         Arrangement::lattice(layout, case.polarization, &case.cells, 1.0, &vec![0.0; dim])?;
@@ -253,56 +328,56 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     let assembly_s = t0.elapsed().as_secs_f64();
     let dt = 0.9 * safe_dt(&ops);
     ops.set_dt(dt);
-    let nnz = ops.nnz();
-    let unknowns = ops.e_len() + ops.h_len();
-    let traffic_f64 = traffic_bytes_per_step(&ops);
-    let ideal = (12 * nnz + 8 * (unknowns + 2) + 8 * unknowns) as u64
-        + arr
-            .sets
-            .iter()
-            .map(|s| (8 * (s.dim() + 1) * s.len()) as u64)
-            .sum::<u64>();
+    let ideal = ideal_bytes(
+        ops.nnz(),
+        ops.e_len() + ops.h_len(),
+        arr.particle_count(),
+        dim,
+    );
     // The stepper needs no particle positions: the arrangement goes before it is
     // built, so the stepping phase's peak is the stepper's own.
     let particles = arr.particle_count();
     drop(arr);
     let mut st = Stepper::new(ops, ew, hw);
     st.set_operator_storage(case.storage_mode());
-    st.set_fused(case.fused());
-    let held = st.operator_bytes_held();
-    let bytes = traffic_f64 - st.value_bytes_saved();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    st.e_mut()
-        .iter_mut()
-        .for_each(|v| *v = rng.random_range(-1.0..1.0));
-    st.h_mut()
-        .iter_mut()
-        .for_each(|v| *v = rng.random_range(-1.0..1.0) * 2.6e-3);
-    // Rough cost at 8 GB/s decides the steps per repeat.
-    let steps = ((seconds * 8e9 / bytes) as usize).clamp(3, 2000);
-    let build_peak = peak_rss_bytes();
-    let reset = reset_peak_rss();
-    let throughput = step_throughput(&mut st, steps, repeats)?;
-    let stepping_peak = if reset { peak_rss_bytes() } else { None };
-    // The whole-case peak: the larger of the build's and the stepping's.
-    let peak_rss = match (build_peak, stepping_peak) {
-        (Some(b), Some(s)) => Some(b.max(s)),
-        (b, None) if !reset => peak_rss_bytes().or(b),
-        (b, _) => b,
-    };
-    Ok(CaseResult {
-        case: case.clone(),
+    Ok(Built {
+        st,
         particles,
-        unknowns,
-        nnz,
-        bytes_per_step: bytes,
         pairs: report.stats.pairs,
         assembly_s,
-        pairs_per_s: report.stats.pairs as f64 / assembly_s,
-        throughput,
-        peak_rss,
-        stepping_peak_rss: stepping_peak,
-        operator_bytes_held: (held.0 + held.1) as u64,
-        ideal_bytes: ideal,
+        ideal,
+    })
+}
+
+/// The streamed path for a lattice in stencil storage
+/// ([`streamed_lattice_stepper`]): bitwise the operators, time step and fields of
+/// [`build_stored`], without coordinates or CSR matrices.
+fn build_streamed(case: &Case, layout: Layout) -> Result<Built> {
+    let dim = case.polarization.dim();
+    let none = vec![false; dim];
+    let lattice = LatticeArrangement::new(
+        layout,
+        case.polarization,
+        &case.cells,
+        1.0,
+        &vec![0.0; dim],
+        &none,
+    )?;
+    let t0 = Instant::now();
+    let (st, report) = streamed_lattice_stepper(
+        &lattice,
+        case.kernel.kernel().as_ref(),
+        case.b_over_dx,
+        Medium::vacuum(),
+        0.9,
+    )?;
+    let assembly_s = t0.elapsed().as_secs_f64();
+    let particles = lattice.particle_count();
+    Ok(Built {
+        ideal: ideal_bytes(st.nnz(), st.e().len() + st.h().len(), particles, dim),
+        st,
+        particles,
+        pairs: report.stats.pairs,
+        assembly_s,
     })
 }

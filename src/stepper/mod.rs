@@ -11,6 +11,7 @@ mod spmv;
 mod stability;
 mod state;
 mod stencil;
+mod stencil_builder;
 mod uniform_block;
 mod value_store;
 
@@ -25,4 +26,5 @@ pub use stability::{
 };
 pub use state::{Drive, DriveMode, DriveSignal, Stepper};
 pub use stencil::{StencilOperator, LANES, MIN_RUN};
+pub use stencil_builder::StencilBuilder;
 pub use value_store::{csr_bytes, csr_matrix_bytes, OperatorStorage, ValueStore};

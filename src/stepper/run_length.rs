@@ -36,6 +36,27 @@ impl RunLengthWeights {
         RunLengthWeights { ends, values }
     }
 
+    /// The vector of `len` copies of `value` for each `(len, value)` of `runs`, in
+    /// order (runs of length zero skipped, bitwise-equal neighbours joined), without
+    /// the vector ever being formed.
+    pub fn from_runs(runs: impl IntoIterator<Item = (usize, f64)>) -> Self {
+        let (mut ends, mut values): (Vec<usize>, Vec<f64>) = (Vec::new(), Vec::new());
+        let mut len = 0;
+        for (n, v) in runs.into_iter().filter(|r| r.0 > 0) {
+            len += n;
+            if values
+                .last()
+                .is_some_and(|last| last.to_bits() == v.to_bits())
+            {
+                *ends.last_mut().expect("a run") = len;
+            } else {
+                ends.push(len);
+                values.push(v);
+            }
+        }
+        RunLengthWeights { ends, values }
+    }
+
     /// Number of entries.
     pub fn len(&self) -> usize {
         self.ends.last().copied().unwrap_or(0)
@@ -73,6 +94,20 @@ impl RunLengthWeights {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn runs_given_as_lengths_are_the_runs_of_their_vector() {
+        let runs = [(3, 1.5), (0, 9.0), (2, 1.5), (4, -0.0), (1, 0.0)];
+        let w: Vec<f64> = runs
+            .iter()
+            .flat_map(|&(n, v)| std::iter::repeat_n(v, n))
+            .collect();
+        assert_eq!(
+            RunLengthWeights::from_runs(runs),
+            RunLengthWeights::from_slice(&w)
+        );
+        assert_eq!(RunLengthWeights::from_runs(runs).runs(), 3);
+    }
 
     #[test]
     fn runs_give_back_the_vector_bit_for_bit() {

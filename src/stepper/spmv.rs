@@ -23,16 +23,23 @@ impl RowPartition {
     /// Splits the rows of `a` into parts of about `NNZ_PER_TASK` nonzeros, at least
     /// one part per thread when the matrix is large enough.
     pub fn new(a: &SparseMatrix) -> Self {
-        let rows = a.rows();
         let indptr = a.indptr();
         let ptr = indptr.raw_storage();
-        let nnz = a.nnz();
+        Self::by_nnz(a.rows(), a.nnz(), |want| {
+            ptr.partition_point(|&x| x < want).min(a.rows())
+        })
+    }
+
+    /// The partition of [`RowPartition::new`] for a matrix of `rows` rows and `nnz`
+    /// nonzeros given by `row_at(want)`, the first row with at least `want` nonzeros
+    /// before it (e.g. [`super::StencilOperator::row_at_nnz`]).
+    pub fn by_nnz(rows: usize, nnz: usize, row_at: impl Fn(usize) -> usize) -> Self {
         let threads = rayon::current_num_threads().max(1);
         let parts = (nnz / NNZ_PER_TASK).max(threads).min(rows.max(1));
         let mut bounds = vec![0usize];
         for p in 1..parts {
             let want = nnz * p / parts;
-            let r = ptr.partition_point(|&x| x < want).min(rows);
+            let r = row_at(want).min(rows);
             if r > *bounds.last().unwrap() {
                 bounds.push(r);
             }
@@ -60,6 +67,14 @@ impl SpmvKernel {
     pub fn new(a: &SparseMatrix) -> Self {
         SpmvKernel {
             partition: RowPartition::new(a),
+        }
+    }
+
+    /// Prepares the partition of the matrix that `op` stores (the same as
+    /// [`SpmvKernel::new`] on it).
+    pub fn for_stencil(op: &super::StencilOperator) -> Self {
+        SpmvKernel {
+            partition: RowPartition::by_nnz(op.rows(), op.nnz(), |w| op.row_at_nnz(w)),
         }
     }
 

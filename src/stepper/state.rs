@@ -5,8 +5,8 @@ use super::fused_schedule::FusedSchedule;
 use super::fused_step::{FusedPass, TileEntries, TileWork};
 use super::loss::LossRows;
 use super::run_length::RunLengthWeights;
-use super::SpmvKernel;
 use super::{csr_bytes, OperatorStorage, ValueStore};
+use super::{SpmvKernel, StencilOperator};
 use crate::boundary::PmlStage;
 use crate::error::{Error, Result};
 use crate::maxwell::{ComponentBlock, CurlOperators};
@@ -204,6 +204,72 @@ impl Stepper {
             active: None,
             active_stale: false,
             values: (ValueStore::F64, ValueStore::F64),
+            scratch: Vec::new(),
+            loss: (None, None),
+            pml: (PmlStage::default(), PmlStage::default()),
+            fused: FusedState::default(),
+        }
+    }
+
+    /// A stepper with zero fields that steps from stencil storage built without a
+    /// CSR matrix (e.g. rows streamed from
+    /// [`crate::maxwell::assemble_curl_streamed`] into [`super::StencilBuilder`]):
+    /// `c_eh` and `c_he` scaled for the time step `shell.dt`, the E and H blocks of
+    /// `shell` (whose matrices are ignored) and the energy weights as runs. Stepping is bitwise
+    /// that of [`Stepper::new`] on the matrices the operators store, in stencil
+    /// storage.
+    ///
+    /// # Panics
+    /// If the shapes of the operators, the blocks and the weights disagree.
+    pub fn from_stencil(
+        shell: CurlOperators,
+        c_eh: StencilOperator,
+        c_he: StencilOperator,
+        e_weights: RunLengthWeights,
+        h_weights: RunLengthWeights,
+    ) -> Self {
+        let block_len = |b: &[ComponentBlock]| b.iter().map(|b| b.len).sum::<usize>();
+        let (e_len, h_len) = (block_len(&shell.e_blocks), block_len(&shell.h_blocks));
+        assert_eq!(
+            (c_eh.rows(), c_eh.cols()),
+            (e_len, h_len),
+            "stepper: C_EH shape"
+        );
+        assert_eq!(
+            (c_he.rows(), c_he.cols()),
+            (h_len, e_len),
+            "stepper: C_HE shape"
+        );
+        assert_eq!(e_weights.len(), e_len, "stepper: E weights");
+        assert_eq!(h_weights.len(), h_len, "stepper: H weights");
+        let ops = CurlOperators {
+            c_eh: SparseMatrix::zero((0, 0)),
+            c_he: SparseMatrix::zero((0, 0)),
+            ..shell
+        };
+        Stepper {
+            shapes: [
+                (c_eh.rows(), c_eh.cols(), c_eh.nnz()),
+                (c_he.rows(), c_he.cols(), c_he.nnz()),
+            ],
+            full: OnceLock::new(),
+            e: vec![0.0; e_len],
+            h: vec![0.0; h_len],
+            e_prev: Vec::new(),
+            ke: SpmvKernel::for_stencil(&c_eh),
+            kh: SpmvKernel::for_stencil(&c_he),
+            ops,
+            e_weights,
+            h_weights,
+            drives: Vec::new(),
+            n: 0,
+            dt_max: None,
+            active: None,
+            active_stale: false,
+            values: (
+                ValueStore::Stencil(Box::new(c_eh)),
+                ValueStore::Stencil(Box::new(c_he)),
+            ),
             scratch: Vec::new(),
             loss: (None, None),
             pml: (PmlStage::default(), PmlStage::default()),

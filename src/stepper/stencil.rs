@@ -30,9 +30,8 @@
 
 use super::spmv::{listed, row_dot, rows_add, split, Gather};
 use super::uniform_block::{uniform_block_add, BLOCK};
-use super::SpmvKernel;
+use super::{SpmvKernel, StencilBuilder};
 use crate::operator::SparseMatrix;
-use std::collections::HashMap;
 use std::mem::size_of;
 
 /// Shortest run of rows stored by stencil; shorter ones stay CSR.
@@ -45,30 +44,30 @@ pub const LANES: usize = 8;
 /// keys: past that, new value rows are stored as they come, undeduplicated, so the
 /// map's size is bounded by the rows (the memory estimate, `scene::budget`, counts
 /// on it).
-const MIN_VALUE_KEYS: usize = 16;
+pub(super) const MIN_VALUE_KEYS: usize = 16;
 
 /// Marks a piece of CSR rows.
-const CSR_PIECE: u32 = u32::MAX;
+pub(super) const CSR_PIECE: u32 = u32::MAX;
 
 /// Marks a piece of run rows whose value rows differ (each row's start is in
 /// `value_start`).
-const MIXED_VALUES: u32 = u32::MAX;
+pub(super) const MIXED_VALUES: u32 = u32::MAX;
 
 /// Consecutive rows `start .. start + len`, all with the stencil `stencil` or, if it
 /// is [`CSR_PIECE`], in the CSR remainder, where row `start` is remainder row `first`.
 /// A piece of run rows that all share one value row (at least [`LANES`] of them) has
 /// its start in `values`; otherwise `values` is [`MIXED_VALUES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Piece {
-    start: u32,
-    len: u32,
-    stencil: u32,
-    first: u32,
-    values: u32,
+pub(super) struct Piece {
+    pub(super) start: u32,
+    pub(super) len: u32,
+    pub(super) stencil: u32,
+    pub(super) first: u32,
+    pub(super) values: u32,
 }
 
 impl Piece {
-    fn end(&self) -> usize {
+    pub(super) fn end(&self) -> usize {
         (self.start + self.len) as usize
     }
 }
@@ -78,37 +77,29 @@ impl Piece {
 /// # Invariants
 /// The pieces cover `0..rows` in order without gaps or overlaps; pattern `s` has the
 /// entries `stencil_start[s] .. stencil_start[s + 1]` of `offsets`; row `i` of a run
-/// of pattern `s` has the values `values[value_start[i] ..][..len(s)]`; for every
+/// of pattern `s` has the values `values[v ..][..len(s)]`, `v` the piece's `values`
+/// when its rows share one value row, else `value_start[first + i − start]` (only
+/// the rows of mixed pieces have a value start); for every
 /// such row, `i + offsets[k]` is a valid column (a column of row `i` of the matrix the
 /// operator was built from). The CSR pieces' rows, in order, are the rows of the
 /// remainder `rem_ptr`, `rem_idx`, `rem_val` (once [`StencilOperator::build_from`]
 /// has attached it; `rem_ptr` is `[0]` before).
 #[derive(Debug, Clone)]
 pub struct StencilOperator {
-    rows: usize,
-    cols: usize,
-    nnz: usize,
-    pieces: Vec<Piece>,
-    stencil_start: Vec<usize>,
-    offsets: Vec<isize>,
-    values: Vec<f64>,
-    value_start: Vec<u32>,
-    value_rows: usize,
-    run_rows: usize,
-    run_nnz: usize,
-    rem_ptr: Vec<usize>,
-    rem_idx: Vec<u32>,
-    rem_val: Vec<f64>,
-}
-
-/// Whether row `j` has the same relative offsets as row `i`.
-fn same_offsets(ptr: &[usize], idx: &[u32], i: usize, j: usize) -> bool {
-    let (a, b) = (&idx[ptr[i]..ptr[i + 1]], &idx[ptr[j]..ptr[j + 1]]);
-    let shift = j as i64 - i as i64;
-    a.len() == b.len()
-        && a.iter()
-            .zip(b)
-            .all(|(&ca, &cb)| i64::from(cb) - i64::from(ca) == shift)
+    pub(super) rows: usize,
+    pub(super) cols: usize,
+    pub(super) nnz: usize,
+    pub(super) pieces: Vec<Piece>,
+    pub(super) stencil_start: Vec<usize>,
+    pub(super) offsets: Vec<isize>,
+    pub(super) values: Vec<f64>,
+    pub(super) value_start: Vec<u32>,
+    pub(super) value_rows: usize,
+    pub(super) run_rows: usize,
+    pub(super) run_nnz: usize,
+    pub(super) rem_ptr: Vec<usize>,
+    pub(super) rem_idx: Vec<u32>,
+    pub(super) rem_val: Vec<f64>,
 }
 
 impl StencilOperator {
@@ -202,123 +193,99 @@ impl StencilOperator {
 
     /// The runs and pieces of `a`, without the remainder.
     fn runs_of(a: &SparseMatrix) -> Self {
-        let rows = a.rows();
-        assert!(rows < u32::MAX as usize, "stencil operator: too many rows");
+        let mut builder = StencilBuilder::new(a.rows(), a.cols());
         let ptr = a.indptr();
-        let ptr = ptr.raw_storage();
-        let (idx, val) = (a.indices(), a.data());
-        let mut patterns: HashMap<Vec<isize>, u32> = HashMap::new();
-        let mut value_rows: HashMap<Vec<u64>, u32> = HashMap::new();
-        let mut op = StencilOperator {
+        builder.scan(ptr.raw_storage(), a.indices(), a.data(), false);
+        builder.finish()
+    }
+
+    /// The empty operator of shape `rows × cols` that [`StencilBuilder`] fills.
+    pub(super) fn empty(rows: usize, cols: usize) -> Self {
+        assert!(rows < u32::MAX as usize, "stencil operator: too many rows");
+        StencilOperator {
             rows,
-            cols: a.cols(),
-            nnz: a.nnz(),
+            cols,
+            nnz: 0,
             pieces: Vec::new(),
             stencil_start: vec![0],
             offsets: Vec::new(),
             values: Vec::new(),
-            value_start: vec![0; rows],
+            value_start: Vec::new(),
             value_rows: 0,
             run_rows: 0,
             run_nnz: 0,
             rem_ptr: vec![0],
             rem_idx: Vec::new(),
             rem_val: Vec::new(),
-        };
-        let mut csr_rows = 0u32;
-        let mut i = 0;
-        while i < rows {
-            let mut j = i + 1;
-            while j < rows && same_offsets(ptr, idx, i, j) {
-                j += 1;
-            }
-            let len = j - i;
-            let (s, e) = (ptr[i], ptr[i + 1]);
-            // Value starts must fit u32.
-            let fits = op.values.len() + len * (e - s) < u32::MAX as usize;
-            if len >= MIN_RUN && fits {
-                let offs: Vec<isize> = idx[s..e].iter().map(|&c| c as isize - i as isize).collect();
-                let next = (op.stencil_start.len() - 1) as u32;
-                let id = *patterns.entry(offs.clone()).or_insert_with(|| {
-                    op.offsets.extend_from_slice(&offs);
-                    op.stencil_start.push(op.offsets.len());
-                    next
-                });
-                for r in i..j {
-                    let row = &val[ptr[r]..ptr[r + 1]];
-                    let key: Vec<u64> = row.iter().map(|v| v.to_bits()).collect();
-                    op.value_start[r] = match value_rows.get(&key) {
-                        Some(&start) => start,
-                        None => {
-                            let at = op.values.len() as u32;
-                            op.values.extend_from_slice(row);
-                            op.value_rows += 1;
-                            if value_rows.len() < MIN_VALUE_KEYS.max(rows / 8) {
-                                value_rows.insert(key, at);
-                            }
-                            at
-                        }
-                    };
+        }
+    }
+
+    /// Start in `values` of the value row of row `i` of `piece`.
+    #[inline]
+    fn value_row(&self, piece: &Piece, i: usize) -> usize {
+        if piece.values == MIXED_VALUES {
+            self.value_start[piece.first as usize + i - piece.start as usize] as usize
+        } else {
+            piece.values as usize
+        }
+    }
+
+    /// Multiplies every value by `s` (as [`crate::maxwell::CurlOperators::set_dt`]
+    /// does to the CSR values, so the products stay bitwise those of the scaled
+    /// matrix).
+    pub fn scale_values(&mut self, s: f64) {
+        self.values.iter_mut().for_each(|v| *v *= s);
+        self.rem_val.iter_mut().for_each(|v| *v *= s);
+    }
+
+    /// `max_i Σ_j |a_ij|`, the ∞-norm, each row summed in the CSR order.
+    pub fn max_abs_row_sum(&self) -> f64 {
+        let mut best = 0.0f64;
+        let sum = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>();
+        for p in &self.pieces {
+            if p.stencil == CSR_PIECE {
+                for r in p.first as usize..p.first as usize + p.len as usize {
+                    best = best.max(sum(&self.rem_val[self.rem_ptr[r]..self.rem_ptr[r + 1]]));
                 }
-                op.push_run_pieces(i, j, id);
-                op.run_rows += len;
-                op.run_nnz += len * (e - s);
             } else {
-                match op.pieces.last_mut() {
-                    Some(p) if p.stencil == CSR_PIECE => p.len += len as u32,
-                    _ => op.pieces.push(Piece {
-                        start: i as u32,
-                        len: len as u32,
-                        stencil: CSR_PIECE,
-                        first: csr_rows,
-                        values: MIXED_VALUES,
-                    }),
+                let w = self.stencil_start[p.stencil as usize + 1]
+                    - self.stencil_start[p.stencil as usize];
+                let rows = if p.values == MIXED_VALUES { p.len } else { 1 };
+                for i in p.start as usize..p.start as usize + rows as usize {
+                    let v = self.value_row(p, i);
+                    best = best.max(sum(&self.values[v..v + w]));
                 }
-                csr_rows += len as u32;
             }
-            i = j;
         }
-        op.pieces.shrink_to_fit();
-        op.stencil_start.shrink_to_fit();
-        op.offsets.shrink_to_fit();
-        op.values.shrink_to_fit();
-        op
+        best
     }
 
-    /// Pieces for the run `i .. j` of stencil `id` (value starts already set): each
-    /// stretch of at least [`LANES`] rows with one value row is a piece of its own,
-    /// the rows between them are mixed pieces.
-    fn push_run_pieces(&mut self, i: usize, j: usize, id: u32) {
-        let mut mixed_from = i;
-        let mut r = i;
-        while r < j {
-            let s0 = self.value_start[r];
-            let same = self.value_start[r..j]
-                .iter()
-                .take_while(|&&s| s == s0)
-                .count();
-            if same >= LANES {
-                if mixed_from < r {
-                    self.push_piece(mixed_from, r, id, MIXED_VALUES);
+    /// The first row `r` with at least `want` stored entries in rows `0..r` (the
+    /// row count if there is none): the row-partition search of
+    /// [`super::spmv::RowPartition`] on CSR row pointers.
+    pub fn row_at_nnz(&self, want: usize) -> usize {
+        let mut before = 0;
+        for p in &self.pieces {
+            let len = |i: usize| -> usize {
+                if p.stencil == CSR_PIECE {
+                    let r = p.first as usize + i - p.start as usize;
+                    self.rem_ptr[r + 1] - self.rem_ptr[r]
+                } else {
+                    self.stencil_start[p.stencil as usize + 1]
+                        - self.stencil_start[p.stencil as usize]
                 }
-                self.push_piece(r, r + same, id, s0);
-                mixed_from = r + same;
+            };
+            if before >= want {
+                return p.start as usize;
             }
-            r += same;
+            for i in p.start as usize..p.end() {
+                if before >= want {
+                    return i;
+                }
+                before += len(i);
+            }
         }
-        if mixed_from < j {
-            self.push_piece(mixed_from, j, id, MIXED_VALUES);
-        }
-    }
-
-    fn push_piece(&mut self, start: usize, end: usize, stencil: u32, values: u32) {
-        self.pieces.push(Piece {
-            start: start as u32,
-            len: (end - start) as u32,
-            stencil,
-            first: 0,
-            values,
-        });
+        self.rows
     }
 
     /// Rows of the operator.
@@ -383,7 +350,7 @@ impl StencilOperator {
                 } else {
                     let k = p.stencil as usize;
                     let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
-                    let v = self.value_start[i] as usize;
+                    let v = self.value_row(p, i);
                     idx.extend(offs.iter().map(|&o| (i as isize + o) as u32));
                     val.extend_from_slice(&self.values[v..v + offs.len()]);
                 }
@@ -486,7 +453,15 @@ impl StencilOperator {
                 let k = piece.stencil as usize;
                 let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
                 if piece.values == MIXED_VALUES {
-                    run_add(offs, &self.values, &self.value_start[s..e], x, s, part)
+                    let from = piece.first as usize + s - piece.start as usize;
+                    run_add(
+                        offs,
+                        &self.values,
+                        &self.value_start[from..from + e - s],
+                        x,
+                        s,
+                        part,
+                    )
                 } else {
                     let v = &self.values[piece.values as usize..][..offs.len()];
                     uniform_run_add(offs, v, x, s, part)
@@ -548,7 +523,7 @@ impl StencilOperator {
                 } else {
                     let k = piece.stencil as usize;
                     let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
-                    let v = &self.values[self.value_start[i] as usize..][..offs.len()];
+                    let v = &self.values[self.value_row(&piece, i)..][..offs.len()];
                     let mut acc = 0.0;
                     for (&o, &vk) in offs.iter().zip(v) {
                         acc += vk * x[(i as isize + o) as usize];

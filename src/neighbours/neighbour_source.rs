@@ -1,0 +1,103 @@
+//! The particle sets an assembly reads: positions, volumes and the candidate
+//! neighbours of a point, from stored sets (searched with a [`CellList`]) or from
+//! lattices whose positions are computed ([`LatticeSet`]).
+
+use super::CellList;
+use crate::particles::{LatticeSet, ParticleSet, Periodicity};
+
+/// A source (and target) set of the gradient sums.
+pub trait NeighbourSource: Sync {
+    /// Spatial dimension.
+    fn dim(&self) -> usize;
+    /// Number of particles.
+    fn len(&self) -> usize;
+    /// True when the set holds no particle.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Position of particle `i`, padded with zeros to three entries.
+    fn position(&self, i: usize) -> [f64; 3];
+    /// Volume V_j of particle `j`.
+    fn volume(&self, j: usize) -> f64;
+    /// Axis-aligned bounding box `(min, max)`, padded with zeros (zeros if empty).
+    fn bounds(&self) -> ([f64; 3], [f64; 3]);
+    /// Calls `f(j)` for every particle that can lie within the search radius of `p`
+    /// (a superset of the neighbours), each at most once.
+    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32));
+}
+
+/// A stored set with its cell list for one search radius.
+#[derive(Debug)]
+pub struct SearchedSet<'a> {
+    /// The particles.
+    pub set: &'a ParticleSet,
+    /// Their cell list.
+    pub cells: CellList,
+}
+
+impl<'a> SearchedSet<'a> {
+    /// `set` with a cell list for `radius` along the axes of `periodicity`.
+    pub fn new(set: &'a ParticleSet, radius: f64, periodicity: Periodicity) -> Self {
+        SearchedSet {
+            set,
+            cells: CellList::periodic(set, radius, periodicity),
+        }
+    }
+}
+
+impl NeighbourSource for SearchedSet<'_> {
+    fn dim(&self) -> usize {
+        self.set.dim()
+    }
+    fn len(&self) -> usize {
+        self.set.len()
+    }
+    #[inline]
+    fn position(&self, i: usize) -> [f64; 3] {
+        self.set.position(i)
+    }
+    #[inline]
+    fn volume(&self, j: usize) -> f64 {
+        self.set.volumes()[j]
+    }
+    fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        self.set.bounds().unwrap_or(([0.0; 3], [0.0; 3]))
+    }
+    #[inline]
+    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32)) {
+        self.cells.for_each_candidate(p, f);
+    }
+}
+
+/// A lattice searched by index arithmetic within `radius` (no periodic axes).
+#[derive(Debug, Clone, Copy)]
+pub struct LatticeNeighbours {
+    /// The sites.
+    pub set: LatticeSet,
+    /// Search radius.
+    pub radius: f64,
+}
+
+impl NeighbourSource for LatticeNeighbours {
+    fn dim(&self) -> usize {
+        self.set.dim()
+    }
+    fn len(&self) -> usize {
+        self.set.len()
+    }
+    #[inline]
+    fn position(&self, i: usize) -> [f64; 3] {
+        self.set.position(i)
+    }
+    #[inline]
+    fn volume(&self, _j: usize) -> f64 {
+        self.set.volume()
+    }
+    fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        self.set.bounds()
+    }
+    #[inline]
+    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32)) {
+        self.set.for_each_in_box(p, self.radius, f);
+    }
+}
