@@ -402,12 +402,8 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
         for rt in rts {
             let source = &self.sets[rt.set];
             let start = out.len();
-            source.for_each_candidate(p, |j| {
-                let dx = snap_lattice_offset(
-                    periodic.displacement(p, source.position(j as usize), dim),
-                    dim,
-                    half,
-                );
+            source.for_each_candidate(p, |j, q| {
+                let dx = snap_lattice_offset(periodic.displacement(p, q, dim), dim, half);
                 let r2: f64 = dx[..dim].iter().map(|d| d * d).sum();
                 if r2 < r2max {
                     pairs += 1;

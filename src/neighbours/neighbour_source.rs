@@ -21,9 +21,9 @@ pub trait NeighbourSource: Sync {
     fn volume(&self, j: usize) -> f64;
     /// Axis-aligned bounding box `(min, max)`, padded with zeros (zeros if empty).
     fn bounds(&self) -> ([f64; 3], [f64; 3]);
-    /// Calls `f(j)` for every particle that can lie within the search radius of `p`
-    /// (a superset of the neighbours), each at most once.
-    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32));
+    /// Calls `f(j, x_j)` for every particle `j` that can lie within the search radius
+    /// of `p` (a superset of the neighbours), each at most once, with its position.
+    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32, [f64; 3]));
 }
 
 /// A stored set with its cell list for one search radius.
@@ -64,8 +64,9 @@ impl NeighbourSource for SearchedSet<'_> {
         self.set.bounds().unwrap_or(([0.0; 3], [0.0; 3]))
     }
     #[inline]
-    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32)) {
-        self.cells.for_each_candidate(p, f);
+    fn for_each_candidate(&self, p: [f64; 3], mut f: impl FnMut(u32, [f64; 3])) {
+        self.cells
+            .for_each_candidate(p, |j| f(j, self.set.position(j as usize)));
     }
 }
 
@@ -97,7 +98,7 @@ impl NeighbourSource for LatticeNeighbours {
         self.set.bounds()
     }
     #[inline]
-    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32)) {
+    fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32, [f64; 3])) {
         self.set.for_each_in_box(p, self.radius, f);
     }
 }

@@ -171,11 +171,7 @@ impl Arrangement {
     /// # Panics
     /// If the polarization does not carry `c`.
     pub fn set_of(&self, c: Component) -> usize {
-        self.component_set
-            .iter()
-            .find(|(k, _)| *k == c)
-            .map(|(_, s)| *s)
-            .unwrap_or_else(|| panic!("component {} not in this arrangement", c.name()))
+        set_index(&self.component_set, c)
     }
 
     /// The particle set of component `c`.
@@ -195,4 +191,15 @@ impl Arrangement {
             .map(|(_, s)| self.sets[*s].len())
             .sum()
     }
+}
+
+/// The set of component `c` in the component → set map `map`.
+///
+/// # Panics
+/// If `map` does not hold `c`.
+pub(super) fn set_index(map: &[(Component, usize)], c: Component) -> usize {
+    map.iter()
+        .find(|(k, _)| *k == c)
+        .map(|(_, s)| *s)
+        .unwrap_or_else(|| panic!("component {} not in this arrangement", c.name()))
 }

@@ -147,28 +147,39 @@ impl LatticeSet {
         (self.position(0), self.position(self.len() - 1))
     }
 
-    /// Calls `f(j)` for every particle `j` in the box of half-width `radius` around
-    /// `p`, widened to whole sites (a superset of the particles within `radius`), in
-    /// increasing `j`, each once.
-    pub fn for_each_in_box(&self, p: [f64; 3], radius: f64, mut f: impl FnMut(u32)) {
+    /// Calls `f(j, x_j)` for every particle `j` in the box of half-width `radius`
+    /// around `p`, widened by 1e-6 Δx per side against rounding (a superset of the
+    /// particles within `radius`), in increasing `j`, each once; `x_j` is
+    /// [`LatticeSet::position`]`(j)`.
+    pub fn for_each_in_box(&self, p: [f64; 3], radius: f64, mut f: impl FnMut(u32, [f64; 3])) {
+        const SLACK: f64 = 1e-6;
         let mut range = [(0usize, 0usize); 3];
         for (a, r) in range.iter_mut().enumerate().take(self.dim) {
             let at = |x: f64| (x - self.origin[a]) / self.dx - self.shift[a];
-            // A site outside [floor, ceil] of the box ends is at least about one
-            // spacing outside the ball, far beyond any rounding of the positions.
-            let (lo, hi) = (at(p[a] - radius).floor(), at(p[a] + radius).ceil());
+            let (lo, hi) = (
+                (at(p[a] - radius) - SLACK).ceil(),
+                (at(p[a] + radius) + SLACK).floor(),
+            );
             let last = (self.counts[a] - 1) as f64;
-            if hi.is_nan() || lo.is_nan() || hi < 0.0 || lo > last {
+            if hi.is_nan() || lo.is_nan() || hi < 0.0 || lo > last || lo > hi {
                 return;
             }
             *r = (lo.max(0.0) as usize, hi.min(last) as usize);
         }
         let [n0, n1, _] = self.counts;
+        let mut q = [0.0; 3];
         for k2 in range[2].0..=range[2].1 {
+            if self.dim > 2 {
+                q[2] = self.coordinate(2, k2);
+            }
             for k1 in range[1].0..=range[1].1 {
+                if self.dim > 1 {
+                    q[1] = self.coordinate(1, k1);
+                }
                 let row = (k2 * n1 + k1) * n0;
                 for k0 in range[0].0..=range[0].1 {
-                    f((row + k0) as u32);
+                    q[0] = self.coordinate(0, k0);
+                    f((row + k0) as u32, q);
                 }
             }
         }
@@ -282,11 +293,7 @@ impl LatticeArrangement {
     /// # Panics
     /// If the polarization does not carry `c`.
     pub fn set_of(&self, c: Component) -> usize {
-        self.component_set
-            .iter()
-            .find(|(k, _)| *k == c)
-            .map(|(_, s)| *s)
-            .unwrap_or_else(|| panic!("component {} not in this lattice", c.name()))
+        super::arrangement::set_index(&self.component_set, c)
     }
 
     /// Total number of particles over the distinct sets.
@@ -337,7 +344,10 @@ mod tests {
                 let r = 0.17;
                 let p = [0.01, -0.12, 0.05];
                 let mut got = Vec::new();
-                ls.for_each_in_box(p, r, |j| got.push(j));
+                ls.for_each_in_box(p, r, |j, q| {
+                    assert_eq!(q, ps.position(j as usize));
+                    got.push(j)
+                });
                 assert!(got.windows(2).all(|w| w[0] < w[1]));
                 for j in 0..ps.len() {
                     let q = ps.position(j);

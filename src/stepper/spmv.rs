@@ -74,7 +74,10 @@ impl SpmvKernel {
     /// [`SpmvKernel::new`] on it).
     pub fn for_stencil(op: &super::StencilOperator) -> Self {
         SpmvKernel {
-            partition: RowPartition::by_nnz(op.rows(), op.nnz(), |w| op.row_at_nnz(w)),
+            partition: {
+                let prefix = op.piece_nnz_prefix();
+                RowPartition::by_nnz(op.rows(), op.nnz(), |w| op.row_at_nnz(&prefix, w))
+            },
         }
     }
 

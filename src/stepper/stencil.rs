@@ -260,32 +260,56 @@ impl StencilOperator {
         best
     }
 
-    /// The first row `r` with at least `want` stored entries in rows `0..r` (the
-    /// row count if there is none): the row-partition search of
-    /// [`super::spmv::RowPartition`] on CSR row pointers.
-    pub fn row_at_nnz(&self, want: usize) -> usize {
+    /// Stored entries before each piece, and the total last (one more entry than
+    /// pieces): the index [`StencilOperator::row_at_nnz`] searches.
+    pub fn piece_nnz_prefix(&self) -> Vec<usize> {
+        let mut prefix = Vec::with_capacity(self.pieces.len() + 1);
         let mut before = 0;
+        prefix.push(0);
         for p in &self.pieces {
-            let len = |i: usize| -> usize {
-                if p.stencil == CSR_PIECE {
-                    let r = p.first as usize + i - p.start as usize;
-                    self.rem_ptr[r + 1] - self.rem_ptr[r]
-                } else {
-                    self.stencil_start[p.stencil as usize + 1]
-                        - self.stencil_start[p.stencil as usize]
-                }
+            before += if p.stencil == CSR_PIECE {
+                let r = p.first as usize;
+                self.rem_ptr[r + p.len as usize] - self.rem_ptr[r]
+            } else {
+                self.pattern_len(p) * p.len as usize
             };
-            if before >= want {
-                return p.start as usize;
-            }
-            for i in p.start as usize..p.end() {
-                if before >= want {
-                    return i;
-                }
-                before += len(i);
-            }
+            prefix.push(before);
         }
-        self.rows
+        prefix
+    }
+
+    /// Entries of every row of the run piece `p`.
+    fn pattern_len(&self, p: &Piece) -> usize {
+        self.stencil_start[p.stencil as usize + 1] - self.stencil_start[p.stencil as usize]
+    }
+
+    /// The first row `r` with at least `want` stored entries in rows `0..r` (the
+    /// row count if there is none), with `prefix` from
+    /// [`StencilOperator::piece_nnz_prefix`]: the row-partition search of
+    /// [`super::spmv::RowPartition`] on CSR row pointers, in O(log rows).
+    pub fn row_at_nnz(&self, prefix: &[usize], want: usize) -> usize {
+        let idx = prefix.partition_point(|&x| x < want);
+        if idx == 0 {
+            return 0;
+        }
+        if idx > self.pieces.len() {
+            return self.rows;
+        }
+        // The answer lies after the start of piece idx − 1, at the latest at its end.
+        let p = &self.pieces[idx - 1];
+        let need = want - prefix[idx - 1];
+        let start = p.start as usize;
+        let within = if p.stencil == CSR_PIECE {
+            let r = p.first as usize;
+            let ptr = &self.rem_ptr[r..=r + p.len as usize];
+            ptr.partition_point(|&x| x - ptr[0] < need)
+        } else {
+            match self.pattern_len(p) {
+                0 => p.len as usize,
+                w => need.div_ceil(w),
+            }
+        };
+        start + within.min(p.len as usize)
     }
 
     /// Rows of the operator.
@@ -627,7 +651,7 @@ fn run_add<X: Gather + ?Sized>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use sprs::TriMatI;
 
@@ -664,10 +688,15 @@ mod tests {
 
     /// A difference operator with irregular rows between runs (a CSR remainder).
     fn mixed(n: usize) -> SparseMatrix {
+        mixed_with(n, |_| 1.0 / 3.0)
+    }
+
+    /// [`mixed`] with the difference weight `v(i)` in row `i`.
+    pub(in crate::stepper) fn mixed_with(n: usize, v: impl Fn(usize) -> f64) -> SparseMatrix {
         let mut t = TriMatI::<f64, u32>::new((n, n + 3));
         for i in 0..n {
-            t.add_triplet(i, i, -1.0 / 3.0);
-            t.add_triplet(i, i + 1, 1.0 / 3.0);
+            t.add_triplet(i, i, -v(i));
+            t.add_triplet(i, i + 1, v(i));
             if i % 37 < 3 {
                 t.add_triplet(i, i + 3, 0.125 * i as f64);
             }

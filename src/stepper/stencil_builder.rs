@@ -238,25 +238,18 @@ impl StencilBuilder {
 mod tests {
     use super::*;
     use crate::operator::SparseMatrix;
+    use crate::stepper::stencil::tests::mixed_with;
     use crate::stepper::SpmvKernel;
-    use sprs::TriMatI;
 
     /// Runs, irregular rows and value rows that change along the runs.
     fn matrix(n: usize) -> SparseMatrix {
-        let mut t = TriMatI::<f64, u32>::new((n, n + 3));
-        for i in 0..n {
-            let v = if i % 50 < 20 {
+        mixed_with(n, |i| {
+            if i % 50 < 20 {
                 1.0 / 3.0
             } else {
                 0.1 * (i % 7) as f64
-            };
-            t.add_triplet(i, i, -v);
-            t.add_triplet(i, i + 1, v);
-            if i % 37 < 3 {
-                t.add_triplet(i, i + 3, 0.125 * i as f64);
             }
-        }
-        t.to_csr()
+        })
     }
 
     #[test]
@@ -310,18 +303,11 @@ mod tests {
         assert_eq!(op.max_abs_row_sum(), inf);
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
-        for want in [
-            0,
-            1,
-            17,
-            555,
-            a.nnz() / 2,
-            a.nnz() - 1,
-            a.nnz(),
-            a.nnz() + 5,
-        ] {
+        let prefix = op.piece_nnz_prefix();
+        assert_eq!(prefix.last(), Some(&a.nnz()));
+        for want in (0..=a.nnz() + 5).step_by(3).chain([a.nnz() - 1, a.nnz()]) {
             let r = ptr.partition_point(|&x| x < want).min(a.rows());
-            assert_eq!(op.row_at_nnz(want), r, "want {want}");
+            assert_eq!(op.row_at_nnz(&prefix, want), r, "want {want}");
         }
         let mut scaled = op.clone();
         scaled.scale_values(0.37);
