@@ -93,6 +93,31 @@ pub struct GlobalCorrectionReport {
     /// Blocks whose system was singular to working precision and was solved with the
     /// relative ridge 1e-14 on its diagonal (see [`correct_curl_global`]).
     pub ridged_blocks: usize,
+    /// Blocks with no free row (periodic along every axis) whose first E row was left
+    /// unconstrained, its conditions implied by the others (see [`pin_periodic_row`]).
+    pub pinned_rows: usize,
+}
+
+/// On a block where every E row and every H row is constrained (a set periodic along
+/// every axis) leaves the first E row unconstrained and returns true.
+///
+/// There the translation-invariant multipliers `α_i(d) = V_i ψ_m(d)` on E rows and
+/// `β_k(d) = −W_k ψ_m(d)` on H rows, one pair per monomial ψ_m, cancel on every entry
+/// (the near-null vectors of [`RIDGE`] with Φ(x, y) = ψ_m(y − x), which stay
+/// periodic), and no free edge row holds them: they are exactly null, the constraints
+/// are dependent and the plain Cholesky factorisation meets a zero pivot. Each of them
+/// is non-zero on every E row's multipliers, so dropping one E row's `q` conditions
+/// removes the null space; those conditions are implied by the others whenever the
+/// right-hand side is orthogonal to the null vectors, `Σ_i V_i = Σ_k W_k` for the
+/// degree-1 condition along the derivative's axis (true of nominal volumes on a
+/// periodic lattice, jittered or not). The operators' own residuals, every row
+/// included, are in the assembly report's terms as for any other scene.
+fn pin_periodic_row(e_free: &mut [bool], h_free: &[bool]) -> bool {
+    let all_constrained = e_free.iter().chain(h_free).all(|free| !free);
+    if all_constrained && !e_free.is_empty() {
+        e_free[0] = true;
+    }
+    all_constrained && !e_free.is_empty()
 }
 
 /// Relative ridge `μ = RIDGE · max_m S_mm` added to the diagonal of a constraint system
@@ -237,12 +262,14 @@ pub fn correct_curl_global(
         let factor = f64::from(t.sign) * ops.dt / eps;
         let block = extract_block(ops, rb.offset, rb.len, cb.offset, cb.len);
         let target_index = 1 + t.axis;
-        let e_free: Vec<bool> = (0..rb.len)
+        let mut e_free: Vec<bool> = (0..rb.len)
             .map(|i| !interior(xs.position(i), dim, lo, hi, radius, &periodic))
             .collect();
         let h_free: Vec<bool> = (0..cb.len)
             .map(|k| !interior(ys.position(k), dim, lo, hi, radius, &periodic))
             .collect();
+        let pinned = pin_periodic_row(&mut e_free, &h_free);
+        report.pinned_rows += usize::from(pinned);
         let e_id = numbering(&e_free);
         let h_id = numbering(&h_free);
         let n_e = e_id.iter().flatten().count();
@@ -308,11 +335,13 @@ pub fn correct_curl_global(
         let lambda = system
             .solve_direct(&rhs, 0.0)
             .or_else(|e| {
-                if degree < 2 && objective.starts_from_sph() {
+                if degree < 2 && objective.starts_from_sph() && !pinned {
                     // With kernel weights no near-null vector of degree 1 falls below
                     // rounding (README): a refused factorisation means conditions that
                     // truly conflict. The compact objective's weights span e^{-30}, which
-                    // pushes them below rounding on large sets (a 400² lattice).
+                    // pushes them below rounding on large sets (a 400² lattice). A
+                    // periodic lattice keeps null vectors of its symmetry after the
+                    // pin (`pin_periodic_row`), consistent ones: it takes the ridge.
                     return Err(e);
                 }
                 report.ridged_blocks += 1;
