@@ -94,7 +94,9 @@ pub struct GlobalCorrectionReport {
     /// relative ridge 1e-14 on its diagonal (see [`correct_curl_global`]).
     pub ridged_blocks: usize,
     /// Blocks with no free row (periodic along every axis) whose first E row was left
-    /// unconstrained, its conditions implied by the others (see [`pin_periodic_row`]).
+    /// out of the system, its conditions implied by the others (see
+    /// [`pin_periodic_row`]); it still counts in `constrained_rows`, and its
+    /// violation in `row_residual`.
     pub pinned_rows: usize,
 }
 
@@ -274,9 +276,11 @@ pub fn correct_curl_global(
         let h_id = numbering(&h_free);
         let n_e = e_id.iter().flatten().count();
         let n_h = h_id.iter().flatten().count();
-        report.constrained_rows += n_e;
+        // A pinned row counts as constrained: its conditions are implied, and its
+        // residual is measured below with the others.
+        report.constrained_rows += n_e + usize::from(pinned);
         report.constrained_columns += n_h;
-        report.free_rows += rb.len - n_e + cb.len - n_h;
+        report.free_rows += rb.len - n_e - usize::from(pinned) + cb.len - n_h;
         report.values += block.cols.len();
         report.blocks += 1;
         let n = q * (n_e + n_h);
@@ -380,7 +384,23 @@ pub fn correct_curl_global(
                 })
                 .fold(0.0, f64::max)
         };
-        let row_res = (0..n_e).map(violation).fold(0.0, f64::max);
+        let mut row_res = (0..n_e).map(violation).fold(0.0, f64::max);
+        if pinned {
+            let mut sums = vec![0.0; q];
+            let row = block.row_ptr[0]..block.row_ptr[1];
+            for (ps, &v) in system.psi[row.start * q..row.end * q]
+                .chunks_exact(q)
+                .zip(&written[row])
+            {
+                for (sum, &p) in sums.iter_mut().zip(ps) {
+                    *sum += p * v;
+                }
+            }
+            for (s, sum) in sums.iter().enumerate() {
+                let target = if s == target_index { 1.0 } else { 0.0 };
+                row_res = row_res.max((sum - target).abs());
+            }
+        }
         let col_res = (n_e..n_e + n_h).map(violation).fold(0.0, f64::max);
         report.row_residual = report.row_residual.max(row_res);
         report.column_residual = report.column_residual.max(col_res);
