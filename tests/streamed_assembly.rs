@@ -256,3 +256,30 @@ fn a_periodic_lattice_is_refused_naming_the_key() {
     .to_string();
     assert!(err.contains("periodic"), "{err}");
 }
+
+#[test]
+fn more_unknowns_than_the_indices_hold_are_refused_before_allocating() {
+    // 3 × 40 001² ≈ 4.8e9 unknowns: the lattice itself stores nothing per particle.
+    let lat = LatticeArrangement::new(
+        Layout::Yee,
+        Polarization::TMz,
+        &[40_000, 40_000],
+        1.0,
+        &[0.0, 0.0],
+        &[false, false],
+    )
+    .unwrap();
+    let err = assemble_curl_streamed(
+        &lat,
+        KernelKind::Cubic.kernel().as_ref(),
+        0.6,
+        Medium::vacuum(),
+        0.0,
+        100,
+        &mut |_| panic!("no row may be assembled"),
+        &mut |_| panic!("no row may be assembled"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("cells") && err.contains("2³² − 1"), "{err}");
+}

@@ -60,7 +60,8 @@ pub struct StreamedCurl {
 ///
 /// # Errors
 /// If the lattice has a periodic axis (not supported here; the stored arrangement
-/// and `assemble_curl` handle it) or `block_rows` is zero.
+/// and `assemble_curl` handle it), `block_rows` is zero, or the unknowns do not fit
+/// the operators' 32-bit indices.
 #[allow(clippy::too_many_arguments)]
 pub fn assemble_curl_streamed(
     lattice: &LatticeArrangement,
@@ -80,6 +81,19 @@ pub fn assemble_curl_streamed(
     }
     if block_rows == 0 {
         return Err(Error::arg("block_rows", "must be at least 1"));
+    }
+    // Columns are u32 (as on the stored path), and each operator's rows follow one
+    // another in its field vector.
+    let carried: usize = lattice
+        .component_set
+        .iter()
+        .map(|&(_, s)| lattice.sets[s].len())
+        .sum();
+    if carried >= u32::MAX as usize {
+        return Err(Error::arg(
+            "cells",
+            format!("{carried} unknowns: the operators index at most 2³² − 1"),
+        ));
     }
     Ok(with_concrete_kernel(
         kernel,
