@@ -95,7 +95,7 @@ pub struct GlobalCorrectionReport {
     pub ridged_blocks: usize,
     /// Blocks with no free row (periodic along every axis) whose first E row was left
     /// out of the system, its conditions implied by the others (see
-    /// [`pin_periodic_row`]); it still counts in `constrained_rows`, and its
+    /// `pin_periodic_row` in this module); it still counts in `constrained_rows`, and its
     /// violation in `row_residual`.
     pub pinned_rows: usize,
 }
