@@ -25,18 +25,7 @@ fn streamed(
     block_rows: usize,
 ) -> Streamed {
     let medium = Medium::vacuum();
-    let e_len: usize = lat
-        .component_set
-        .iter()
-        .filter(|(c, _)| c.is_electric())
-        .map(|&(_, s)| lat.sets[s].len())
-        .sum();
-    let h_len: usize = lat
-        .component_set
-        .iter()
-        .filter(|(c, _)| !c.is_electric())
-        .map(|&(_, s)| lat.sets[s].len())
-        .sum();
+    let (e_len, h_len) = (lat.field_len(true), lat.field_len(false));
     let mut eh = StencilBuilder::new(e_len, h_len);
     let mut he = StencilBuilder::new(h_len, e_len);
     let mut blocks_seen = 0;
@@ -231,6 +220,23 @@ fn a_stepper_from_streamed_stencils_steps_bitwise_like_the_csr_built_one() {
     }
 }
 
+/// The error `assemble_curl_streamed` refuses `lat` with, before any row is
+/// assembled.
+fn refusal(lat: &LatticeArrangement) -> String {
+    assemble_curl_streamed(
+        lat,
+        KernelKind::Cubic.kernel().as_ref(),
+        0.6,
+        Medium::vacuum(),
+        0.0,
+        100,
+        &mut |_| panic!("no row may be assembled"),
+        &mut |_| panic!("no row may be assembled"),
+    )
+    .unwrap_err()
+    .to_string()
+}
+
 #[test]
 fn a_periodic_lattice_is_refused_naming_the_key() {
     let lat = LatticeArrangement::new(
@@ -242,18 +248,7 @@ fn a_periodic_lattice_is_refused_naming_the_key() {
         &[true, false],
     )
     .unwrap();
-    let err = assemble_curl_streamed(
-        &lat,
-        KernelKind::Cubic.kernel().as_ref(),
-        0.6,
-        Medium::vacuum(),
-        0.0,
-        100,
-        &mut |_| {},
-        &mut |_| {},
-    )
-    .unwrap_err()
-    .to_string();
+    let err = refusal(&lat);
     assert!(err.contains("periodic"), "{err}");
 }
 
@@ -269,17 +264,6 @@ fn more_unknowns_than_the_indices_hold_are_refused_before_allocating() {
         &[false, false],
     )
     .unwrap();
-    let err = assemble_curl_streamed(
-        &lat,
-        KernelKind::Cubic.kernel().as_ref(),
-        0.6,
-        Medium::vacuum(),
-        0.0,
-        100,
-        &mut |_| panic!("no row may be assembled"),
-        &mut |_| panic!("no row may be assembled"),
-    )
-    .unwrap_err()
-    .to_string();
+    let err = refusal(&lat);
     assert!(err.contains("cells") && err.contains("2³² − 1"), "{err}");
 }

@@ -84,11 +84,7 @@ pub fn assemble_curl_streamed(
     }
     // Columns are u32 (as on the stored path), and each operator's rows follow one
     // another in its field vector.
-    let carried: usize = lattice
-        .component_set
-        .iter()
-        .map(|&(_, s)| lattice.sets[s].len())
-        .sum();
+    let carried = lattice.field_len(true) + lattice.field_len(false);
     if carried >= u32::MAX as usize {
         return Err(Error::arg(
             "cells",

@@ -296,6 +296,16 @@ impl LatticeArrangement {
         super::arrangement::set_index(&self.component_set, c)
     }
 
+    /// Length of the E field vector (`electric`) or of the H one: the particles of
+    /// every E (or H) component's set.
+    pub fn field_len(&self, electric: bool) -> usize {
+        self.component_set
+            .iter()
+            .filter(|(c, _)| c.is_electric() == electric)
+            .map(|&(_, s)| self.sets[s].len())
+            .sum()
+    }
+
     /// Total number of particles over the distinct sets.
     pub fn particle_count(&self) -> usize {
         self.sets.iter().map(LatticeSet::len).sum()

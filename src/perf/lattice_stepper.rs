@@ -33,15 +33,7 @@ pub fn streamed_lattice_stepper(
     medium: Medium,
     courant: f64,
 ) -> Result<(Stepper, AssemblyReport)> {
-    let len = |electric: bool| -> usize {
-        lattice
-            .component_set
-            .iter()
-            .filter(|(c, _)| c.is_electric() == electric)
-            .map(|&(_, s)| lattice.sets[s].len())
-            .sum()
-    };
-    let (e_len, h_len) = (len(true), len(false));
+    let (e_len, h_len) = (lattice.field_len(true), lattice.field_len(false));
     let mut eh = StencilBuilder::new(e_len, h_len);
     let mut he = StencilBuilder::new(h_len, e_len);
     let out = assemble_curl_streamed(
