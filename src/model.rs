@@ -264,6 +264,11 @@ impl Model {
                 *set = sph_volumes_periodic(set, k.as_ref(), b_v, periodicity);
             }
         }
+        if scene.domain.particles.is_some() {
+            // Last, so that every rule above sees the sets in the order given and the
+            // reordering changes nothing but the order (outputs come back in it).
+            arrangement = arrangement.into_scanline_order();
+        }
         let medium = Medium {
             eps: crate::units::EPS0 * scene.medium.eps_r,
             mu: crate::units::MU0 * scene.medium.mu_r,

@@ -425,3 +425,177 @@ fn the_committed_particle_file_scenes_are_the_jittered_global_scene_and_its_dual
     assert_eq!(bits(e.axis(0)), bits(generated.arrangement.sets[0].axis(0)));
     assert_eq!(h.len() + 1, e.len());
 }
+
+/// `set` with its particles in the fixed order k ↦ (7919·k) mod n (a permutation
+/// when n is not a multiple of 7919), and that order.
+fn shuffled(set: &ParticleSet) -> (ParticleSet, Vec<usize>) {
+    let n = set.len();
+    assert_ne!(n % 7919, 0);
+    let order: Vec<usize> = (0..n).map(|k| (7919 * k) % n).collect();
+    (set.permuted(&order), order)
+}
+
+/// A TMz line current in a 2 m × 2 m box (Δx = 0.1 m, b = 1.0 Δx) with a DFT of Ez
+/// and every component written at the end; `domain` are extra lines of its table.
+fn scene_tmz_outputs(domain: &str) -> String {
+    scene_tmz(domain).replace(
+        "[[source]]",
+        "[[dft]]\nfrequencies = [1.5e8]\ncomponents = [\"Ez\"]\n[[source]]",
+    )
+}
+
+fn run_to(scene: Scene, dir: &Path) -> Simulation {
+    let mut sim = Simulation::new(scene).unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.to_path_buf()),
+        ..RunOptions::default()
+    };
+    sim.run(&opts).unwrap();
+    sim
+}
+
+/// Coordinates (rows of `dim`) and the last snapshot of component `c` in run folder
+/// `dir`, and the raw element bytes of its DFT file `dft/<c>_0.npy` if there is one.
+fn outputs(dir: &Path, c: &str) -> (Vec<f64>, Vec<f64>, Option<Vec<u8>>) {
+    let (_, coords) = sph_op::io::read_npy_f64(&dir.join(format!("coords_{c}.npy"))).unwrap();
+    let mut snaps: Vec<_> = std::fs::read_dir(dir.join("snapshots"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            name.starts_with(&format!("{c}_")) && name.ends_with(".npy")
+        })
+        .collect();
+    snaps.sort();
+    let (_, last) = sph_op::io::read_npy_f64(snaps.last().expect("a snapshot")).unwrap();
+    let dft = std::fs::read(dir.join(format!("dft/{c}_0.npy")))
+        .ok()
+        .map(|bytes| {
+            // complex128 elements, 16 bytes each, after the header.
+            bytes[bytes.len() - 16 * last.len()..].to_vec()
+        });
+    (coords, last, dft)
+}
+
+fn positions(set: &ParticleSet) -> Vec<f64> {
+    (0..set.len())
+        .flat_map(|i| (0..set.dim()).map(move |a| set.axis(a)[i]))
+        .collect()
+}
+
+#[test]
+fn a_shuffled_lattice_file_is_stepped_as_the_lattice_and_written_in_the_file_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice = run_to(
+        parse(&scene_tmz_outputs(""), dir.path()),
+        &dir.path().join("lattice"),
+    );
+    let mut files = Vec::new();
+    let mut orders = Vec::new();
+    for (k, set) in lattice.arrangement.sets.iter().enumerate() {
+        let (s, order) = shuffled(set);
+        let file = format!("shuffled{k}.csv");
+        write_particles_csv(&dir.path().join(&file), &s).unwrap();
+        files.push(file);
+        orders.push(order);
+    }
+    let sets = format!(
+        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+        files[0], files[1], files[2]
+    );
+    let from_file = run_to(
+        parse(&scene_tmz_outputs(&sets), dir.path()),
+        &dir.path().join("file"),
+    );
+    // Stepped in the generator's order: the lattice's operators and fields, bitwise.
+    for (a, b) in lattice
+        .arrangement
+        .sets
+        .iter()
+        .zip(&from_file.arrangement.sets)
+    {
+        assert_eq!(bits(&positions(a)), bits(&positions(b)));
+    }
+    assert_same_bits(&lattice, &from_file);
+    // Written in the file's order: row i of every output is the file's particle i.
+    for (k, c) in ["Ez", "Hx", "Hy"].into_iter().enumerate() {
+        let (coords, snap, dft) = outputs(&dir.path().join("file"), c);
+        let (lat_coords, lat_snap, lat_dft) = outputs(&dir.path().join("lattice"), c);
+        let order = &orders[k];
+        assert_eq!(
+            bits(&coords),
+            bits(&positions(&lattice.arrangement.sets[k].permuted(order)))
+        );
+        assert_eq!(coords.len(), lat_coords.len());
+        let expect: Vec<f64> = order.iter().map(|&i| lat_snap[i]).collect();
+        assert_eq!(bits(&snap), bits(&expect), "{c} snapshot");
+        assert!(snap.iter().any(|v| *v != 0.0));
+        if let (Some(d), Some(ld)) = (dft, lat_dft) {
+            let expect: Vec<u8> = order
+                .iter()
+                .flat_map(|&i| ld[16 * i..16 * i + 16].to_vec())
+                .collect();
+            assert_eq!(d, expect, "{c} DFT");
+        } else {
+            assert_ne!(c, "Ez", "the Ez DFT is written");
+        }
+    }
+}
+
+#[test]
+fn a_jittered_set_gives_the_same_outputs_in_any_file_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let jittered = run(parse(
+        &scene_tmz_outputs("jitter = 0.2\nseed = 3"),
+        dir.path(),
+    ));
+    let mut given = Vec::new();
+    let mut mixed = Vec::new();
+    let mut orders = Vec::new();
+    for (k, set) in jittered.arrangement.sets.iter().enumerate() {
+        let (s, order) = shuffled(set);
+        for (name, set, list) in [("given", set, &mut given), ("mixed", &s, &mut mixed)] {
+            let file = format!("{name}{k}.csv");
+            write_particles_csv(&dir.path().join(&file), set).unwrap();
+            list.push(file);
+        }
+        orders.push(order);
+    }
+    let scene = |f: &[String]| {
+        let sets = format!(
+            "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+            f[0], f[1], f[2]
+        );
+        parse(&scene_tmz_outputs(&sets), dir.path())
+    };
+    let a = run_to(scene(&given), &dir.path().join("given"));
+    let b = run_to(scene(&mixed), &dir.path().join("mixed"));
+    // The same stepped order from either file, so bitwise the same run.
+    assert_same_bits(&a, &b);
+    for (k, c) in ["Ez", "Hx", "Hy"].into_iter().enumerate() {
+        let (ca, sa, da) = outputs(&dir.path().join("given"), c);
+        let (cb, sb, db) = outputs(&dir.path().join("mixed"), c);
+        let order = &orders[k];
+        let dim = 2;
+        let pick = |v: &[f64], width: usize| -> Vec<f64> {
+            order
+                .iter()
+                .flat_map(|&i| v[width * i..width * (i + 1)].to_vec())
+                .collect()
+        };
+        assert_eq!(bits(&cb), bits(&pick(&ca, dim)), "{c} coordinates");
+        assert_eq!(bits(&sb), bits(&pick(&sa, 1)), "{c} snapshot");
+        if let (Some(da), Some(db)) = (da, db) {
+            let expect: Vec<u8> = order
+                .iter()
+                .flat_map(|&i| da[16 * i..16 * i + 16].to_vec())
+                .collect();
+            assert_eq!(db, expect, "{c} DFT");
+        }
+    }
+    // A jittered lattice in its generator's order is already in scanline order (no
+    // row moves by half a spacing); the shuffled file was reordered.
+    let ez = a.arrangement.set_of(Component::Ez);
+    assert!(a.arrangement.given_order(ez).is_none());
+    assert!(b.arrangement.given_order(ez).is_some());
+}

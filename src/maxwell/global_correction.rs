@@ -526,9 +526,9 @@ fn infeasible(comp: &str, other: &str, index: usize, p: [f64; 3], count: usize, 
     Error::scene(
         "kernel.b",
         format!(
-            "the global correction is infeasible at {comp} particle {index} ({:.6}, {:.6}, \
-             {:.6}): {count} {other} neighbours in its support cannot fit the {q} \
-             polynomial conditions; choose a larger kernel.b",
+            "the global correction is infeasible at the {comp} particle at ({:.6}, {:.6}, \
+             {:.6}) (index {index} in the order stepped): {count} {other} neighbours in \
+             its support cannot fit the {q} polynomial conditions; choose a larger kernel.b",
             p[0], p[1], p[2]
         ),
     )

@@ -1,6 +1,10 @@
 //! The particle sets of a scene and which field component lives on which set.
 
-use super::{Component, LatticeArrangement, Layout, ParticleSet, Periodicity, Polarization};
+use super::scanline_order::{is_identity, scanline_order};
+use super::{
+    inverse_permutation, Component, LatticeArrangement, Layout, ParticleSet, Periodicity,
+    Polarization,
+};
 use crate::error::Result;
 
 /// The particle sets of a scene with the component → set map.
@@ -22,6 +26,11 @@ pub struct Arrangement {
     pub component_set: Vec<(Component, usize)>,
     /// Periodic axes; every gradient sum uses minimum-image displacements along them.
     pub periodicity: Periodicity,
+    /// The order the particles were given in, for sets that are stepped in another
+    /// ([`Self::into_scanline_order`]): `file_order[s] = Some(u)` where `u[i]` is the
+    /// index in `sets[s]` of the `i`-th particle as given; `None` (or no entry) when
+    /// set `s` is in the order given.
+    pub file_order: Vec<Option<Vec<usize>>>,
 }
 
 impl Arrangement {
@@ -74,6 +83,7 @@ impl Arrangement {
             sets: vec![set],
             component_set,
             periodicity: Periodicity::none(),
+            file_order: Vec::new(),
         }
     }
 
@@ -121,6 +131,7 @@ impl Arrangement {
             sets,
             component_set,
             periodicity: Periodicity::none(),
+            file_order: Vec::new(),
         }
     }
 
@@ -131,6 +142,10 @@ impl Arrangement {
     /// If `h` does not have the arrangement's dimension.
     pub fn with_h_set(mut self, h: ParticleSet) -> Self {
         assert_eq!(h.dim(), self.polarization.dim(), "dual set dimension");
+        assert!(
+            self.file_order.is_empty(),
+            "a dual set is generated before the sets are reordered"
+        );
         self.sets.push(h);
         let new = self.sets.len() - 1;
         for (c, s) in self.component_set.iter_mut() {
@@ -164,6 +179,35 @@ impl Arrangement {
     pub fn with_periodicity(mut self, periodicity: Periodicity) -> Self {
         self.periodicity = periodicity;
         self
+    }
+
+    /// Every set in scanline order ([`super::scanline_order`], rows `dx` thick), the
+    /// order the stepper reads fastest, with the order given kept in
+    /// the field `file_order` for the outputs. A set already in that order (every
+    /// generated lattice) is left alone and gets no entry.
+    pub fn into_scanline_order(mut self) -> Self {
+        let mut file_order = Vec::with_capacity(self.sets.len());
+        for set in self.sets.iter_mut() {
+            let order = scanline_order(set, self.dx);
+            if is_identity(&order) {
+                file_order.push(None);
+            } else {
+                *set = set.permuted(&order);
+                file_order.push(Some(inverse_permutation(&order)));
+            }
+        }
+        self.file_order = if file_order.iter().all(Option::is_none) {
+            Vec::new()
+        } else {
+            file_order
+        };
+        self
+    }
+
+    /// The order set `set` was given in (the field `file_order`): `u[i]` is the index
+    /// in the set of the `i`-th particle as given; `None` when the set is in that order.
+    pub fn given_order(&self, set: usize) -> Option<&[usize]> {
+        self.file_order.get(set)?.as_deref()
     }
 
     /// The set index of component `c`.

@@ -320,6 +320,7 @@ impl LatticeArrangement {
             sets: self.sets.iter().map(LatticeSet::to_particle_set).collect(),
             component_set: self.component_set,
             periodicity: self.periodicity,
+            file_order: Vec::new(),
         }
     }
 }

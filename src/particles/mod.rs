@@ -13,6 +13,7 @@ mod morton;
 mod particle_set;
 mod periodicity;
 mod quadrature_volumes;
+mod scanline_order;
 mod support_ball;
 mod volumes;
 
@@ -29,5 +30,6 @@ pub use morton::{inverse_permutation, morton_order};
 pub use particle_set::ParticleSet;
 pub use periodicity::Periodicity;
 pub use quadrature_volumes::quadrature_volumes;
+pub use scanline_order::scanline_order;
 pub use support_ball::ball_inside;
 pub use volumes::{voronoi_volumes, VolumeRule};

@@ -10,10 +10,13 @@ use crate::kernel::KernelKind;
 use crate::maxwell::{
     assemble_curl, correct_curl_global, CorrectionObjective, CurlOperators, Medium,
 };
-use crate::particles::{jitter, Arrangement, LatticeArrangement, Layout, Polarization};
+use crate::particles::{
+    jitter, morton_order, Arrangement, LatticeArrangement, Layout, Polarization,
+};
 use crate::scan::SmoothingLength;
 use crate::simulation::weights;
 use crate::stepper::{OperatorStorage, Stepper};
+use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use serde::Serialize;
 use std::time::Instant;
@@ -40,6 +43,12 @@ pub struct Case {
     /// Particle jitter as a fraction of Δx (0: the lattice); a jittered case gets the
     /// global correction of degree 1 (`kernel.correction = "global"`).
     pub jitter: f64,
+    /// Particle order: `generated` (the generator's), `shuffled` (every set in a fixed
+    /// random order, stepped so), `file` (shuffled, then put in scanline order as the
+    /// sets of a `domain.particles` scene are, [`Arrangement::into_scanline_order`]) or
+    /// `morton` (shuffled, then in Z-order, [`morton_order`] at Δx/2); the reordering
+    /// is timed with the assembly.
+    pub order: String,
 }
 
 impl Case {
@@ -116,6 +125,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         width: "nearest".into(),
         storage: "csr".into(),
         jitter: 0.0,
+        order: "generated".into(),
     });
     out.push(Case {
         name: format!("1d-{n1}-wide"),
@@ -126,6 +136,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         width: "wide".into(),
         storage: "csr".into(),
         jitter: 0.0,
+        order: "generated".into(),
     });
     let sizes: &[usize] = if quick {
         &[200, 400]
@@ -142,6 +153,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             width: "nearest".into(),
             storage: "csr".into(),
             jitter: 0.0,
+            order: "generated".into(),
         });
         out.push(Case {
             name: format!("tmz-{n}-wide"),
@@ -153,6 +165,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             width: "wide".into(),
             storage: "csr".into(),
             jitter: 0.0,
+            order: "generated".into(),
         });
     }
     // 3-D Yee cubes (six components), nearest neighbours: the 200³ (48 M unknowns)
@@ -168,6 +181,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
             width: "nearest".into(),
             storage: "csr".into(),
             jitter: 0.0,
+            order: "generated".into(),
         });
     }
     // A 20 %-jittered Yee set with the global correction (cubic, b = 0.8 Δx, the
@@ -182,6 +196,7 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         width: "global".into(),
         storage: "csr".into(),
         jitter: 0.2,
+        order: "generated".into(),
     });
     // Stencil storage on every case; its unfused A/B on the nearest-neighbour 2-D and
     // 3-D cases up to 4 M cells (not the 200³ cube, whose assembly alone takes
@@ -206,6 +221,38 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         })
         .collect();
     out.extend(variants);
+    // A particle file in a random order, stepped as given, as a `domain.particles`
+    // scene steps it, and in Z-order: the lattice on the second 2-D size (1000², the
+    // headline grid; stencil storage where runs form) and the jittered set above.
+    let jittered = out
+        .iter()
+        .find(|c| c.jitter > 0.0)
+        .expect("the jittered case")
+        .clone();
+    let n = sizes[1];
+    for order in ["shuffled", "file", "morton"] {
+        out.push(Case {
+            name: format!("tmz-{n}-nearest-{order}"),
+            polarization: Polarization::TMz,
+            cells: vec![n, n],
+            kernel: cubic,
+            b_over_dx: nearest(cubic, Layout::Yee, 2)?,
+            width: "nearest".into(),
+            storage: if order == "shuffled" {
+                "csr"
+            } else {
+                "stencil"
+            }
+            .into(),
+            jitter: 0.0,
+            order: order.into(),
+        });
+        out.push(Case {
+            name: format!("{}-{order}", jittered.name),
+            order: order.into(),
+            ..jittered.clone()
+        });
+    }
     Ok(out)
 }
 
@@ -228,11 +275,13 @@ pub fn run_case(case: &Case, seconds: f64, repeats: usize) -> Result<CaseResult>
     } else {
         Layout::Yee
     };
-    let built = if case.jitter == 0.0 && case.storage_mode() == OperatorStorage::Stencil {
-        build_streamed(case, layout)?
-    } else {
-        build_stored(case, layout)?
-    };
+    let generated = case.order == "generated";
+    let built =
+        if generated && case.jitter == 0.0 && case.storage_mode() == OperatorStorage::Stencil {
+            build_streamed(case, layout)?
+        } else {
+            build_stored(case, layout)?
+        };
     let Built {
         mut st,
         particles,
@@ -306,9 +355,27 @@ fn build_stored(case: &Case, layout: Layout) -> Result<Built> {
     for (n, set) in arr.sets.iter_mut().enumerate() {
         *set = jitter(set, case.jitter, 1.0, 7 + n as u64);
     }
+    if case.order != "generated" {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for set in arr.sets.iter_mut() {
+            let mut order: Vec<usize> = (0..set.len()).collect();
+            order.shuffle(&mut rng);
+            *set = set.permuted(&order);
+        }
+    }
     let medium = Medium::vacuum();
     let kernel = case.kernel.kernel();
     let t0 = Instant::now();
+    match case.order.as_str() {
+        "file" => arr = arr.into_scanline_order(),
+        "morton" => {
+            for set in arr.sets.iter_mut() {
+                let points: Vec<[f64; 3]> = (0..set.len()).map(|i| set.position(i)).collect();
+                *set = set.permuted(&morton_order(&points, dim, 0.5));
+            }
+        }
+        _ => {}
+    }
     let (mut ops, report) = assemble_curl(&arr, kernel.as_ref(), case.b_over_dx, medium, 0.0);
     let ew = weights(&arr, &ops.e_blocks, medium.eps);
     let hw = weights(&arr, &ops.h_blocks, medium.mu);

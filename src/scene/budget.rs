@@ -164,10 +164,12 @@ pub fn estimate(
     // stepping storage as it is built, whichever is larger; fields, energy weights,
     // active-set flags and the Lanczos vectors (≈ 12 f64 per unknown); coordinates
     // and volumes (4 f64 per particle and set, twice while jitter or volumes are
-    // computed).
+    // computed); for sets from files, the order they were given in (one index per
+    // particle, `Arrangement::into_scanline_order`).
     let csr = 12.0 * nonzeros + 8.0 * rows;
     let operators = (factor * csr).max(csr + stepping_storage_bytes(unknowns, nonzeros));
-    let bytes = operators + 96.0 * unknowns + 64.0 * set_particles;
+    let given_order = if file_particles.is_some() { 8.0 } else { 0.0 };
+    let bytes = operators + 96.0 * unknowns + (64.0 + given_order) * set_particles;
     SceneEstimate {
         particles_per_component: per_component,
         unknowns,

@@ -161,8 +161,14 @@ impl DftAccumulator {
     }
 
     /// Writes `dft/<component>_<index>.npy` and `dft/index.json` under `dir`; returns
-    /// the files written, relative to `dir`.
-    pub fn write(&self, dir: &Path) -> Result<Vec<String>> {
+    /// the files written, relative to `dir`. A component whose particles were given in
+    /// another order than stepped (`given_order(c) = Some(u)`, entry `i` at stepped
+    /// index `u[i]`) is written in the order given, as its `coords_<C>.npy`.
+    pub fn write<'s>(
+        &self,
+        dir: &Path,
+        given_order: impl Fn(Component) -> Option<&'s [usize]>,
+    ) -> Result<Vec<String>> {
         if self.channels.is_empty() {
             return Ok(Vec::new());
         }
@@ -172,7 +178,12 @@ impl DftAccumulator {
         let mut files = Vec::new();
         for ch in &self.channels {
             let name = format!("dft/{}_{}.npy", ch.component.name(), ch.index);
-            write_npy_c128(&dir.join(&name), &self.normalised(ch))?;
+            let values = self.normalised(ch);
+            let values = match given_order(ch.component) {
+                Some(order) => order.iter().map(|&k| values[k]).collect(),
+                None => values,
+            };
+            write_npy_c128(&dir.join(&name), &values)?;
             listed.push(DftFile {
                 component: ch.component.name().into(),
                 index: ch.index,

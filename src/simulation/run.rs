@@ -180,7 +180,7 @@ impl Simulation {
                     w.flush()?;
                 }
                 files.extend(snapshots.series_files());
-                files.extend(self.dft.write(dir)?);
+                files.extend(self.dft.write(dir, |c| self.given_order(c))?);
                 files.extend(energy.write_csv(dir)?.map(String::from));
                 Ok(())
             };

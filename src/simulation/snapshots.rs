@@ -26,28 +26,46 @@ impl Simulation {
         }
     }
 
-    /// The particles of component `c` in the `output.slice` of the scene (`None`: no
-    /// slice, every particle): [`Simulation::layer_indices`] of the slice's plane.
+    /// The particles of component `c` written by its outputs, in the order written:
+    /// those in the `output.slice` of the scene ([`Simulation::layer_indices`] of the
+    /// slice's plane), in the order the particles were given
+    /// ([`crate::particles::Arrangement::given_order`]). `None`: every particle, in the
+    /// order stepped, which is the order given.
     pub fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
-        let slice = self.scene.output.slice.as_ref()?;
-        let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
-        self.layer_indices(c, axis, slice.position)
+        let in_slice = match self.scene.output.slice.as_ref() {
+            Some(slice) => {
+                let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
+                Some((axis, slice.position))
+            }
+            None => None,
+        };
+        match in_slice {
+            Some((axis, position)) => self.layer_indices(c, axis, position),
+            None => self.given_order(c).map(<[usize]>::to_vec),
+        }
     }
 
     /// The particles of component `c` in the layer one Δx thick around the plane
     /// `x_axis = position`: the indices within its set whose coordinate along `axis`
     /// lies in `[position − Δx/2, position + Δx/2)` (one layer of any lattice, whatever
-    /// its staggering).
+    /// its staggering), in the order the particles were given.
     pub fn layer_indices(&self, c: Component, axis: usize, position: f64) -> Option<Vec<usize>> {
         let blk = self.stepper.block(c)?;
         let coords = self.arrangement.sets[blk.set].axis(axis);
         let half = 0.5 * self.arrangement.dx;
         let (lo, hi) = (position - half, position + half);
-        Some(
-            (0..coords.len())
-                .filter(|&i| coords[i] >= lo && coords[i] < hi)
-                .collect(),
-        )
+        let inside = |i: &usize| coords[*i] >= lo && coords[*i] < hi;
+        Some(match self.given_order(c) {
+            Some(order) => order.iter().copied().filter(inside).collect(),
+            None => (0..coords.len()).filter(inside).collect(),
+        })
+    }
+
+    /// The order component `c`'s particles were given in, when it is not the order
+    /// stepped ([`crate::particles::Arrangement::given_order`] of its set).
+    pub fn given_order(&self, c: Component) -> Option<&[usize]> {
+        let blk = self.stepper.block(c)?;
+        self.arrangement.given_order(blk.set)
     }
 }
 

@@ -167,6 +167,8 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             .map(|&(c, s)| (c, s as usize))
             .collect(),
         periodicity: Default::default(),
+        // Stored in the order stepped, with the coordinates (see `write`).
+        file_order: Vec::new(),
     };
     let operators = CurlOperators {
         polarization: header.polarization,

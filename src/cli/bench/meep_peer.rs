@@ -106,7 +106,9 @@ fn our_cases(results: &[serde_json::Value]) -> Vec<OurCase> {
         .map(|v| &v["result"])
         .filter(|r| {
             let dim = r["case"]["cells"].as_array().map_or(0, |c| c.len());
-            r["case"]["width"] == "nearest" && (dim == 2 || dim == 3)
+            // The generator's order only: MEEP's grid has no particle order.
+            let generated = r["case"]["order"].as_str().unwrap_or("generated") == "generated";
+            r["case"]["width"] == "nearest" && generated && (dim == 2 || dim == 3)
         })
         .map(|r| {
             let dim = r["case"]["cells"].as_array().map_or(0, |c| c.len());
