@@ -409,6 +409,33 @@ fn too_narrow_a_support_is_refused_naming_the_particle() {
 }
 
 #[test]
+fn a_system_the_factorisation_refuses_is_named_by_its_first_failing_particle() {
+    // Wendland C2, b = 1.6 Δx, 20 % jitter at Δx = w/40: the weights of entries at
+    // the edge of the support are tiny and the system loses positive definiteness in
+    // floating point (README, the 1-D kernel table).
+    let text = pulse_1d(0.025, 0.2, "1.6", "voronoi", "global")
+        .replace("name = \"cubic\"", "name = \"wendland-c2\"");
+    match Model::build(&scene(&text)) {
+        Err(Error::Scene { key, reason }) => {
+            assert_eq!(key, "kernel.correction");
+            assert!(reason.contains("could not be factored"), "{reason}");
+            // "the conditions of the Hy particle at (x, 0.000000, 0.000000) (index k
+            // in the order stepped)"
+            let at = reason.find("particle at (").expect("a particle is named");
+            let x: f64 = reason[at + "particle at (".len()..]
+                .split(',')
+                .next()
+                .and_then(|v| v.trim().parse().ok())
+                .expect("its x coordinate");
+            assert!((0.0..=60.0).contains(&x), "{reason}");
+            assert!(reason.contains("in the order stepped"), "{reason}");
+            assert!(reason.contains("kernel.b"), "{reason}");
+        }
+        other => panic!("expected a kernel.correction error, got {other:?}"),
+    }
+}
+
+#[test]
 fn voronoi_and_quadrature_volumes_are_refused_in_2d_and_a_bad_degree_names_its_key() {
     for rule in ["voronoi", "quadrature"] {
         let text =

@@ -52,7 +52,6 @@ use super::{e_terms, negative_adjoint, CorrectionObjective, CurlOperators};
 use crate::error::{Error, Result};
 use crate::kernel::SmoothingKernel;
 use crate::particles::{Arrangement, ParticleSet, Periodicity};
-use faer::linalg::solvers::Solve;
 use faer::sparse::{SparseColMat, Triplet};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -352,17 +351,40 @@ pub fn correct_curl_global(
                 system.solve_direct(&rhs, RIDGE)
             })
             .map_err(|e| {
-            Error::scene(
-                "kernel.correction",
-                format!(
-                    "the global correction's constraint system for {} <- {} d/d{} could not \
-                     be factored: {e}; choose a larger kernel.b or a lower kernel.correction_degree",
-                    t.target.name(),
-                    t.source.name(),
-                    super::axis_name(dim, t.axis)
-                ),
-            )
-        })?;
+                let why = match e {
+                    FactorFailure::Pivot { group } => {
+                        let (name, index, p) = if group < n_e {
+                            let i = position_of(&e_id, group);
+                            (t.target.name(), i, xs.position(i))
+                        } else {
+                            let k = position_of(&h_id, group - n_e);
+                            (t.source.name(), k, ys.position(k))
+                        };
+                        format!(
+                            "the conditions of the {name} particle at ({:.6}, {:.6}, {:.6}) \
+                             (index {index} in the order stepped) are redundant with or \
+                             conflict with those of the particles before it in the \
+                             elimination order (a non-positive pivot in the Cholesky \
+                             factorisation)",
+                            p[0], p[1], p[2]
+                        )
+                    }
+                    FactorFailure::OutOfMemory(what) => {
+                        format!("out of memory for the {what}")
+                    }
+                };
+                Error::scene(
+                    "kernel.correction",
+                    format!(
+                        "the global correction's constraint system for {} <- {} d/d{} could \
+                         not be factored: {why}; choose a larger kernel.b or a lower \
+                         kernel.correction_degree",
+                        t.target.name(),
+                        t.source.name(),
+                        super::axis_name(dim, t.axis)
+                    ),
+                )
+            })?;
         report.system_nnz += system.nnz_estimate();
         let g = system.corrected(&g0, &lambda);
         for (a, b) in g.iter().zip(&sph) {
@@ -413,6 +435,26 @@ pub fn correct_curl_global(
     };
     report.seconds = t0.elapsed().as_secs_f64();
     Ok(report)
+}
+
+/// The index `i` with `ids[i] = Some(id)` (the particle of multiplier group `id`).
+///
+/// # Panics
+/// If no entry holds `id` (groups are numbered from the entries).
+fn position_of(ids: &[Option<usize>], id: usize) -> usize {
+    ids.iter()
+        .position(|&x| x == Some(id))
+        .expect("every group has its particle")
+}
+
+/// Why [`System::solve_direct`] could not factor its system.
+#[derive(Debug, Clone, PartialEq)]
+enum FactorFailure {
+    /// The first non-positive pivot, at a multiplier of group `group` (its conditions
+    /// are linearly dependent on, or conflict with, those eliminated before it).
+    Pivot { group: usize },
+    /// An allocation of the named part failed.
+    OutOfMemory(&'static str),
 }
 
 /// Consecutive ids for the constrained (not free) entries.
@@ -732,10 +774,14 @@ impl System {
     }
 
     /// Solves `S λ = b` by faer's sparse Cholesky factorisation (lower triangle; AMD
-    /// ordering, supernodal).
+    /// ordering, supernodal). A refused factorisation names the multiplier group of
+    /// the first non-positive pivot, mapped back through the ordering.
     ///
     /// `ridge` > 0 adds `ridge · max_m S_mm` to the diagonal (see `RIDGE`).
-    fn solve_direct(&self, b: &[f64], ridge: f64) -> std::result::Result<Vec<f64>, String> {
+    fn solve_direct(&self, b: &[f64], ridge: f64) -> std::result::Result<Vec<f64>, FactorFailure> {
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::linalg::solvers::LltError;
+        use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
         let q = self.q;
         let n = self.len();
         let mut triplets: Vec<Triplet<usize, usize, f64>> = Vec::new();
@@ -767,16 +813,61 @@ impl System {
             }
         }
         let system = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &triplets)
-            .map_err(|e| format!("{e:?}"))?;
+            .map_err(|_| FactorFailure::OutOfMemory("constraint system"))?;
         drop(triplets);
-        let llt = system.sp_cholesky(faer::Side::Lower).map_err(|_| {
-            "its conditions are redundant or conflict (a non-positive pivot in the Cholesky \
-             factorisation)"
-                .to_string()
-        })?;
+        // As `sp_cholesky` does it (AMD, default parameters), in its two steps, so
+        // that the ordering is at hand to name a failed pivot.
+        let symbolic = factorize_symbolic_cholesky(
+            system.symbolic(),
+            faer::Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|_| FactorFailure::OutOfMemory("symbolic factorisation"))?;
+        let par = faer::get_global_parallelism();
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(symbolic.len_val())
+            .map_err(|_| FactorFailure::OutOfMemory("Cholesky factor"))?;
+        values.resize(symbolic.len_val(), 0.0);
+        let mut scratch = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|_| FactorFailure::OutOfMemory("factorisation workspace"))?;
+        let llt = symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                system.as_ref(),
+                faer::Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
+            .map_err(|e| match e {
+                // `index` is the order of the leading minor that is not positive: the
+                // pivot at column index − 1 of the permuted system.
+                LltError::NonPositivePivot { index } => {
+                    let column = index.saturating_sub(1).min(n - 1);
+                    let original = match symbolic.perm() {
+                        Some(p) => p.arrays().0[column],
+                        None => column,
+                    };
+                    FactorFailure::Pivot {
+                        group: original / q,
+                    }
+                }
+            })?;
         drop(system);
         let mut lambda = faer::Mat::<f64>::from_fn(n, 1, |i, _| b[i]);
-        llt.solve_in_place(&mut lambda);
+        let mut scratch = MemBuffer::try_new(symbolic.solve_in_place_scratch::<f64>(1, par))
+            .map_err(|_| FactorFailure::OutOfMemory("solve workspace"))?;
+        llt.solve_in_place_with_conj(
+            faer::Conj::No,
+            lambda.as_mut(),
+            par,
+            MemStack::new(&mut scratch),
+        );
         Ok((0..n).map(|i| lambda[(i, 0)]).collect())
     }
 }
@@ -794,6 +885,52 @@ mod tests {
         let m3 = monomials(3, 1);
         assert_eq!(m3, vec![[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]);
         assert_eq!(monomials(3, 2).len(), 10);
+    }
+
+    #[test]
+    fn a_refused_factorisation_names_a_group_of_the_dependent_conditions() {
+        // q = 1 (ψ = 1, ρ = 1): E row 0 and H row 0 hold only the entry (0, 0), so
+        // their conditions are the same row of C and S = C Ω Cᵀ is singular; E row 1
+        // holds (1, 1) and (1, 2), H row 1 only (1, 1), H row 2 is free, and these
+        // two conditions are independent of each other and of the first pair.
+        let block = Block {
+            row_ptr: vec![0, 1, 3],
+            cols: vec![0, 1, 2],
+            pos: vec![0, 1, 2],
+        };
+        let e_id = vec![Some(0), Some(1)];
+        let h_id = vec![Some(0), Some(1), None];
+        let system = System::new(
+            1,
+            &block,
+            &e_id,
+            &h_id,
+            2,
+            2,
+            vec![1.0; 3],
+            vec![1.0; 3],
+            vec![1.0; 3],
+        );
+        let failure = system.solve_direct(&[1.0; 4], 0.0).unwrap_err();
+        // Groups: E rows 0, 1 then H rows 2, 3; the dependent pair is {0, 2}.
+        match failure {
+            FactorFailure::Pivot { group } => assert!(group == 0 || group == 2, "{group}"),
+            other => panic!("{other:?}"),
+        }
+        // Without the duplicate (H row 0 free as well) it factors.
+        let h_id = vec![None, Some(0), None];
+        let system = System::new(
+            1,
+            &block,
+            &e_id,
+            &h_id,
+            2,
+            1,
+            vec![1.0; 3],
+            vec![1.0; 3],
+            vec![1.0; 3],
+        );
+        assert!(system.solve_direct(&[1.0; 3], 0.0).is_ok());
     }
 
     #[test]
