@@ -477,6 +477,14 @@ fn outputs(dir: &Path, c: &str) -> (Vec<f64>, Vec<f64>, Option<Vec<u8>>) {
     (coords, last, dft)
 }
 
+/// The complex128 elements `bytes` (16 bytes each) in the order `order`.
+fn complex_rows(bytes: &[u8], order: &[usize]) -> Vec<u8> {
+    order
+        .iter()
+        .flat_map(|&i| bytes[16 * i..16 * i + 16].to_vec())
+        .collect()
+}
+
 fn positions(set: &ParticleSet) -> Vec<f64> {
     (0..set.len())
         .flat_map(|i| (0..set.dim()).map(move |a| set.axis(a)[i]))
@@ -531,11 +539,7 @@ fn a_shuffled_lattice_file_is_stepped_as_the_lattice_and_written_in_the_file_ord
         assert_eq!(bits(&snap), bits(&expect), "{c} snapshot");
         assert!(snap.iter().any(|v| *v != 0.0));
         if let (Some(d), Some(ld)) = (dft, lat_dft) {
-            let expect: Vec<u8> = order
-                .iter()
-                .flat_map(|&i| ld[16 * i..16 * i + 16].to_vec())
-                .collect();
-            assert_eq!(d, expect, "{c} DFT");
+            assert_eq!(d, complex_rows(&ld, order), "{c} DFT");
         } else {
             assert_ne!(c, "Ez", "the Ez DFT is written");
         }
@@ -586,11 +590,7 @@ fn a_jittered_set_gives_the_same_outputs_in_any_file_order() {
         assert_eq!(bits(&cb), bits(&pick(&ca, dim)), "{c} coordinates");
         assert_eq!(bits(&sb), bits(&pick(&sa, 1)), "{c} snapshot");
         if let (Some(da), Some(db)) = (da, db) {
-            let expect: Vec<u8> = order
-                .iter()
-                .flat_map(|&i| da[16 * i..16 * i + 16].to_vec())
-                .collect();
-            assert_eq!(db, expect, "{c} DFT");
+            assert_eq!(db, complex_rows(&da, order), "{c} DFT");
         }
     }
     // A jittered lattice in its generator's order is already in scanline order (no

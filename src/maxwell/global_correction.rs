@@ -899,37 +899,30 @@ mod tests {
             pos: vec![0, 1, 2],
         };
         let e_id = vec![Some(0), Some(1)];
-        let h_id = vec![Some(0), Some(1), None];
-        let system = System::new(
-            1,
-            &block,
-            &e_id,
-            &h_id,
-            2,
-            2,
-            vec![1.0; 3],
-            vec![1.0; 3],
-            vec![1.0; 3],
-        );
-        let failure = system.solve_direct(&[1.0; 4], 0.0).unwrap_err();
+        let system = |h_id: &[Option<usize>]| {
+            let n_h = h_id.iter().flatten().count();
+            System::new(
+                1,
+                &block,
+                &e_id,
+                h_id,
+                2,
+                n_h,
+                vec![1.0; 3],
+                vec![1.0; 3],
+                vec![1.0; 3],
+            )
+        };
+        let failure = system(&[Some(0), Some(1), None])
+            .solve_direct(&[1.0; 4], 0.0)
+            .unwrap_err();
         // Groups: E rows 0, 1 then H rows 2, 3; the dependent pair is {0, 2}.
         match failure {
             FactorFailure::Pivot { group } => assert!(group == 0 || group == 2, "{group}"),
             other => panic!("{other:?}"),
         }
         // Without the duplicate (H row 0 free as well) it factors.
-        let h_id = vec![None, Some(0), None];
-        let system = System::new(
-            1,
-            &block,
-            &e_id,
-            &h_id,
-            2,
-            1,
-            vec![1.0; 3],
-            vec![1.0; 3],
-            vec![1.0; 3],
-        );
+        let system = system(&[None, Some(0), None]);
         assert!(system.solve_direct(&[1.0; 3], 0.0).is_ok());
     }
 

@@ -230,22 +230,22 @@ pub fn standard_cases(quick: bool) -> Result<Vec<Case>> {
         .expect("the jittered case")
         .clone();
     let n = sizes[1];
+    let lattice = out
+        .iter()
+        .find(|c| c.name == format!("tmz-{n}-nearest"))
+        .expect("the lattice case")
+        .clone();
     for order in ["shuffled", "file", "morton"] {
         out.push(Case {
-            name: format!("tmz-{n}-nearest-{order}"),
-            polarization: Polarization::TMz,
-            cells: vec![n, n],
-            kernel: cubic,
-            b_over_dx: nearest(cubic, Layout::Yee, 2)?,
-            width: "nearest".into(),
+            name: format!("{}-{order}", lattice.name),
             storage: if order == "shuffled" {
                 "csr"
             } else {
                 "stencil"
             }
             .into(),
-            jitter: 0.0,
             order: order.into(),
+            ..lattice.clone()
         });
         out.push(Case {
             name: format!("{}-{order}", jittered.name),
