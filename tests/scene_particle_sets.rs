@@ -599,3 +599,52 @@ fn a_jittered_set_gives_the_same_outputs_in_any_file_order() {
     assert!(a.arrangement.given_order(ez).is_none());
     assert!(b.arrangement.given_order(ez).is_some());
 }
+
+#[test]
+fn a_shuffled_3d_file_run_is_drawn_on_its_mid_plane_as_the_lattice_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = |domain: &str| {
+        format!(
+            r#"
+name = "sets_3d"
+[domain]
+polarization = "3d"
+layout = "yee"
+size = [0.6, 0.6, 0.6]
+dx = 0.1
+{domain}
+[kernel]
+b = 0.3
+[time]
+steps = 8
+[[source]]
+component = "Ez"
+type = "current"
+position = [0.3, 0.3, 0.3]
+profile = {{ kind = "ricker", frequency = 3.0e8 }}
+"#
+        )
+    };
+    let lattice = run_to(parse(&text(""), dir.path()), &dir.path().join("lattice"));
+    let names = ["Ex", "Ey", "Ez", "Hx", "Hy", "Hz"];
+    let files: Vec<String> = names
+        .iter()
+        .map(|c| {
+            let set = lattice.arrangement.set(Component::parse(c).unwrap());
+            let file = format!("cube_{c}.csv");
+            write_particles_csv(&dir.path().join(&file), &shuffled(set).0).unwrap();
+            format!("{c} = \"{file}\"")
+        })
+        .collect();
+    let domain = format!("particles = {{ {} }}", files.join(", "));
+    let from_file = run_to(parse(&text(&domain), dir.path()), &dir.path().join("file"));
+    assert_same_bits(&lattice, &from_file);
+    let draw = |sim: &Simulation, run: &str| {
+        sph_op::plot::write_run_figures(sim, &dir.path().join(run))
+            .unwrap_or_else(|e| panic!("{run}: {e}"))
+    };
+    // The components with particles in the mid layer, the same for both.
+    let drawn = draw(&lattice, "lattice");
+    assert!(!drawn.is_empty());
+    assert_eq!(draw(&from_file, "file"), drawn);
+}

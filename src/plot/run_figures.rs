@@ -56,10 +56,11 @@ pub fn write_run_figures(sim: &Simulation, run_dir: &Path) -> Result<Vec<String>
         .snapshot_components()
         .par_iter()
         .map(|&c| -> Result<Option<String>> {
-            // A 3-D run without `output.slice` is drawn on its mid plane z = centre.
-            let slice = match sim.slice_indices(c) {
-                None if dim == 3 => sim.layer_indices(c, 2, 0.5 * (lo[2] + hi[2])),
-                s => s,
+            // The particles on the plane (a 3-D run without `output.slice` is drawn on
+            // its mid plane z = centre), else every particle.
+            let slice = match plane {
+                Some((axis, position)) => sim.layer_indices(c, axis, position),
+                None => sim.slice_indices(c),
             };
             let blk = sim.stepper.block(c).expect("component");
             let set = &sim.arrangement.sets[blk.set];
