@@ -191,7 +191,7 @@ fn main() {
         "The magic's CR LF turned into LF, as a text-mode transfer would.".into(),
         b,
     );
-    for (name, version) in [("version_2.sphop", 2u32), ("version_0.sphop", 0)] {
+    for (name, version) in [("version_3.sphop", 3u32), ("version_0.sphop", 0)] {
         let mut b = v.bytes.clone();
         put_u32(&mut b, 8, version);
         rechecksum(&mut b);

@@ -648,3 +648,64 @@ profile = {{ kind = "ricker", frequency = 3.0e8 }}
     assert!(!drawn.is_empty());
     assert_eq!(draw(&from_file, "file"), drawn);
 }
+
+#[test]
+fn an_operator_file_keeps_the_order_given_and_refuses_one_that_is_not_a_permutation() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice = run(parse(&scene_tmz_outputs(""), dir.path()));
+    let mut files = Vec::new();
+    for (k, set) in lattice.arrangement.sets.iter().enumerate() {
+        let file = format!("given{k}.csv");
+        write_particles_csv(&dir.path().join(&file), &shuffled(set).0).unwrap();
+        files.push(file);
+    }
+    let sets = format!(
+        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+        files[0], files[1], files[2]
+    );
+    let text = scene_tmz_outputs(&sets);
+    let model = sph_op::simulation::Model::build(&parse(&text, dir.path())).unwrap();
+    let path = dir.path().join("ops.sphop");
+    sph_op::store::write_operator_file(&path, &model, &text).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()), 2);
+    let loaded = sph_op::store::read_operator_file(&path).unwrap().model;
+    for k in 0..model.arrangement.sets.len() {
+        assert_eq!(
+            loaded.arrangement.given_order(k),
+            model.arrangement.given_order(k)
+        );
+    }
+    // Stepped from the file, the outputs come in the file's order as a fresh run's.
+    let direct = run_to(parse(&text, dir.path()), &dir.path().join("direct"));
+    let mut from_ops = Simulation::from_model(parse(&text, dir.path()), loaded).unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.path().join("ops")),
+        ..RunOptions::default()
+    };
+    from_ops.run(&opts).unwrap();
+    assert_eq!(bits(direct.stepper.e()), bits(from_ops.stepper.e()));
+    for c in ["Ez", "Hx", "Hy"] {
+        let (ca, sa, _) = outputs(&dir.path().join("direct"), c);
+        let (cb, sb, _) = outputs(&dir.path().join("ops"), c);
+        assert_eq!(bits(&ca), bits(&cb), "{c} coordinates");
+        assert_eq!(bits(&sa), bits(&sb), "{c} snapshot");
+    }
+    // The last set's order with its first index repeated: refused, naming the set.
+    let n = model.arrangement.sets[2].len();
+    let mut bad = bytes.clone();
+    let end = bad.len() - 4;
+    let (first, last) = (end - 8 * n, end - 8);
+    let repeated: [u8; 8] = bad[first..first + 8].try_into().unwrap();
+    bad[last..end].copy_from_slice(&repeated);
+    let crc = crc32fast::hash(&bad[8..end]);
+    bad[end..].copy_from_slice(&crc.to_le_bytes());
+    let bad_path = dir.path().join("bad.sphop");
+    std::fs::write(&bad_path, &bad).unwrap();
+    let e = sph_op::store::read_operator_file(&bad_path).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("particle set 2") && text.contains("not a permutation"),
+        "{text}"
+    );
+}

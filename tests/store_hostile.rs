@@ -526,10 +526,10 @@ fn wrong_magic_is_not_an_operator_file() {
 }
 
 #[test]
-fn format_versions_other_than_1_are_refused() {
+fn format_versions_other_than_1_and_2_are_refused() {
     let s = Scratch::new();
     let fx = fx1();
-    for v in [2u32, 7, u32::MAX] {
+    for v in [3u32, 7, u32::MAX] {
         let mut b = fx.bytes.clone();
         put_u32(&mut b, 8, v);
         rechecksum(&mut b);
@@ -542,7 +542,7 @@ fn format_versions_other_than_1_are_refused() {
                 "newer sph-op",
             ],
         );
-        assert!(r.contains("reads version 1"), "{r}");
+        assert!(r.contains("reads versions 1 to 2"), "{r}");
     }
     let mut b = fx.bytes.clone();
     put_u32(&mut b, 8, 0);
@@ -1127,7 +1127,7 @@ const CORPUS: &[(&str, &str)] = &[
     ("magic_only.sphop", "8 bytes is too short"),
     ("wrong_magic.sphop", "wrong magic"),
     ("crlf_to_lf.sphop", "wrong magic"),
-    ("version_2.sphop", "newer sph-op"),
+    ("version_3.sphop", "newer sph-op"),
     ("version_0.sphop", "format version 0"),
     ("truncated_in_header.sphop", "header length"),
     ("truncated_in_payload.sphop", "needs more bytes than the"),

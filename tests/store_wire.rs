@@ -9,7 +9,8 @@ use sph_op::operator::SparseMatrix;
 use sph_op::scene::{parse_scene, Scene};
 use sph_op::simulation::{Model, Simulation};
 use sph_op::store::{
-    read_operator_file, write_operator_file, LoadedOperators, OperatorHeader, FORMAT_VERSION, MAGIC,
+    read_operator_file, write_operator_file, LoadedOperators, OperatorHeader, FORMAT_VERSION,
+    FORMAT_VERSION_WITHOUT_ORDER, MAGIC,
 };
 use std::path::Path;
 
@@ -118,11 +119,13 @@ fn framing_is_magic_version_header_length_and_crc32() {
         let n = b.len();
         assert_eq!(&b[..8], &MAGIC);
         assert_eq!(&b[..8], b"SPHOP\0\r\n");
+        // Lattices are stepped in the order given: version 1, without the order
+        // section.
         assert_eq!(
             u32::from_le_bytes(b[8..12].try_into().unwrap()),
-            FORMAT_VERSION
+            FORMAT_VERSION_WITHOUT_ORDER
         );
-        assert_eq!(FORMAT_VERSION, 1);
+        assert_eq!((FORMAT_VERSION_WITHOUT_ORDER, FORMAT_VERSION), (1, 2));
         assert!(20 + hlen(b) < n - 4);
         let crc = u32::from_le_bytes(b[n - 4..].try_into().unwrap());
         assert_eq!(

@@ -7,8 +7,15 @@ use serde::{Deserialize, Serialize};
 /// First 8 bytes of every operator file.
 pub const MAGIC: [u8; 8] = *b"SPHOP\0\r\n";
 
-/// Format version written by this build; files with a larger version are refused.
-pub const FORMAT_VERSION: u32 = 1;
+/// Newest format version this build reads and writes; files with a larger version
+/// are refused. Version 2 adds, after the matrices, per particle set the order its
+/// particles were given in (`Arrangement::file_order`: a u64 array of the set's size,
+/// or empty when the set is in that order). A model whose sets are all in the order
+/// given is written as version 1, byte for byte as before, so older builds read it.
+pub const FORMAT_VERSION: u32 = 2;
+
+/// The version of a file without the given-order section.
+pub const FORMAT_VERSION_WITHOUT_ORDER: u32 = 1;
 
 /// Sizes of one stored matrix.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

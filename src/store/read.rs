@@ -53,8 +53,8 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
     let version = u32::from_le_bytes(word);
     if version == 0 || version > FORMAT_VERSION {
         return Err(bad(format!(
-            "format version {version} is not supported by this build (reads version \
-             {FORMAT_VERSION}{})",
+            "format version {version} is not supported by this build (reads versions \
+             1 to {FORMAT_VERSION}{})",
             if version > FORMAT_VERSION {
                 "; the file was written by a newer sph-op"
             } else {
@@ -133,6 +133,24 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             .map_err(|(_, _, _, e)| bad(format!("{}: invalid CSR structure: {e}", m.name)))?;
         mats.push(mat);
     }
+    let mut file_order = Vec::new();
+    if version >= 2 {
+        for (k, &n) in header.set_sizes.iter().enumerate() {
+            let order: Option<Vec<u64>> = cr
+                .take_optional_array(n)
+                .map_err(|e| bad(format!("particle set {k}, order given: {e}")))?;
+            let order = match order {
+                Some(o) => Some(permutation(&o).ok_or_else(|| {
+                    bad(format!(
+                        "particle set {k}: the order given is not a permutation of its {n} \
+                         particles"
+                    ))
+                })?),
+                None => None,
+            };
+            file_order.push(order);
+        }
+    }
     if cr.remaining != 0 {
         return Err(bad(format!(
             "{} unexpected bytes after the payload",
@@ -167,8 +185,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             .map(|&(c, s)| (c, s as usize))
             .collect(),
         periodicity: Default::default(),
-        // Stored in the order stepped, with the coordinates (see `write`).
-        file_order: Vec::new(),
+        file_order,
     };
     let operators = CurlOperators {
         polarization: header.polarization,
@@ -205,6 +222,20 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
         model,
         bytes: size,
     })
+}
+
+/// `order` as indices when it holds every index below its length exactly once.
+fn permutation(order: &[u64]) -> Option<Vec<usize>> {
+    let n = order.len();
+    let mut seen = vec![false; n];
+    for &i in order {
+        let slot = seen.get_mut(usize::try_from(i).ok()?)?;
+        if *slot {
+            return None;
+        }
+        *slot = true;
+    }
+    Some(order.iter().map(|&i| i as usize).collect())
 }
 
 /// Consistency of the header's own fields (shapes, block tiling, numbers).

@@ -148,14 +148,35 @@ impl<R: Read> CrcReader<R> {
     /// Reads one bincode Vec of `T`, checking the claimed length against `expected`
     /// and against the bytes left before allocating.
     pub fn take_array<T: Pod>(&mut self, expected: u64) -> Result<Vec<T>, String> {
-        let mut len = [0u8; 8];
-        self.take(&mut len).map_err(describe)?;
-        let n = u64::from_le_bytes(len);
+        let n = self.take_length()?;
         if n != expected {
             return Err(format!(
                 "array claims {n} elements where the header says {expected}"
             ));
         }
+        self.take_elements(n)
+    }
+
+    /// An array of `expected` elements, or an empty one (`None`).
+    pub fn take_optional_array<T: Pod>(&mut self, expected: u64) -> Result<Option<Vec<T>>, String> {
+        match self.take_length()? {
+            0 => Ok(None),
+            n if n == expected => self.take_elements(n).map(Some),
+            n => Err(format!(
+                "array claims {n} elements where the header says 0 or {expected}"
+            )),
+        }
+    }
+
+    /// The u64 length prefix of an array.
+    fn take_length(&mut self) -> Result<u64, String> {
+        let mut len = [0u8; 8];
+        self.take(&mut len).map_err(describe)?;
+        Ok(u64::from_le_bytes(len))
+    }
+
+    /// `n` elements of an array whose length prefix has been read.
+    fn take_elements<T: Pod>(&mut self, n: u64) -> Result<Vec<T>, String> {
         let bytes = n
             .checked_mul(std::mem::size_of::<T>() as u64)
             .filter(|&b| b <= self.remaining)

@@ -1,6 +1,8 @@
 //! Writing an operator file.
 
-use super::format::{MatrixInfo, OperatorHeader, FORMAT_VERSION, MAGIC};
+use super::format::{
+    MatrixInfo, OperatorHeader, FORMAT_VERSION, FORMAT_VERSION_WITHOUT_ORDER, MAGIC,
+};
 use super::wire::{encode_header, CrcWriter};
 use crate::error::Result;
 use crate::io::write_atomic_with;
@@ -67,11 +69,18 @@ pub fn header_of(model: &Model, scene: &str) -> OperatorHeader {
 /// Returns the number of bytes written.
 pub fn write_operator_file(path: &Path, model: &Model, scene: &str) -> Result<u64> {
     let header = encode_header(&header_of(model, scene));
+    let arr = &model.arrangement;
+    let reordered = (0..arr.sets.len()).any(|k| arr.given_order(k).is_some());
+    let version = if reordered {
+        FORMAT_VERSION
+    } else {
+        FORMAT_VERSION_WITHOUT_ORDER
+    };
     let mut size = 0;
     write_atomic_with(path, |w| {
         w.write_all(&MAGIC)?;
         let mut cw = CrcWriter::new(w);
-        cw.put(&FORMAT_VERSION.to_le_bytes())?;
+        cw.put(&version.to_le_bytes())?;
         cw.put(&(header.len() as u64).to_le_bytes())?;
         cw.put(&header)?;
         for set in &model.arrangement.sets {
@@ -85,6 +94,15 @@ pub fn write_operator_file(path: &Path, model: &Model, scene: &str) -> Result<u6
             cw.put_array(m.indptr().raw_storage())?;
             cw.put_array(m.indices())?;
             cw.put_array(m.data())?;
+        }
+        if reordered {
+            for k in 0..arr.sets.len() {
+                let order: Vec<u64> = arr
+                    .given_order(k)
+                    .map(|o| o.iter().map(|&i| i as u64).collect())
+                    .unwrap_or_default();
+                cw.put_array(&order)?;
+            }
         }
         let crc = cw.crc.clone().finalize();
         size = MAGIC.len() as u64 + cw.written + 4;
