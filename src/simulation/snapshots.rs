@@ -32,15 +32,11 @@ impl Simulation {
     /// ([`crate::particles::Arrangement::given_order`]). `None`: every particle, in the
     /// order stepped, which is the order given.
     pub fn slice_indices(&self, c: Component) -> Option<Vec<usize>> {
-        let in_slice = match self.scene.output.slice.as_ref() {
+        match self.scene.output.slice.as_ref() {
             Some(slice) => {
                 let axis = crate::scene::slice_axis(&self.scene, slice).ok()?;
-                Some((axis, slice.position))
+                self.layer_indices(c, axis, slice.position)
             }
-            None => None,
-        };
-        match in_slice {
-            Some((axis, position)) => self.layer_indices(c, axis, position),
             None => self.given_order(c).map(<[usize]>::to_vec),
         }
     }
