@@ -156,6 +156,77 @@ fn streamed_rows_are_the_stored_assembly_bitwise_with_its_report() {
 }
 
 #[test]
+fn a_generated_lattice_is_searched_by_index_arithmetic_with_the_cell_list_operators_bitwise() {
+    for (lat, kind, b) in lattices() {
+        let arr = lat.clone().into_arrangement();
+        assert!(arr.lattice_sources().is_some(), "{:?}", lat.polarization);
+        let mut searched = arr.clone();
+        searched.lattice_sites.clear();
+        assert!(searched.lattice_sources().is_none());
+        for drop in [0.0, 1e-9] {
+            let assemble = |a: &sph_op::particles::Arrangement| {
+                assemble_curl(a, kind.kernel().as_ref(), b, Medium::vacuum(), drop)
+            };
+            let ((by_index, r1), (by_cells, r2)) = (assemble(&arr), assemble(&searched));
+            let what = format!("{:?} b {b} drop {drop}", lat.polarization);
+            for (m, n) in [
+                (&by_index.c_eh, &by_cells.c_eh),
+                (&by_index.c_he, &by_cells.c_he),
+            ] {
+                assert_eq!(m.indptr().raw_storage(), n.indptr().raw_storage(), "{what}");
+                assert_eq!(m.indices(), n.indices(), "{what}");
+                assert_eq!(bits(m.data()), bits(n.data()), "{what}");
+            }
+            assert_eq!(r1.stats.pairs, r2.stats.pairs, "{what}");
+            assert_eq!(r1.stats.dropped, r2.stats.dropped, "{what}");
+            for (a, e) in r1.terms.iter().zip(&r2.terms) {
+                assert_eq!(a.grad0.interior_max, e.grad0.interior_max, "{what}");
+                assert_eq!(a.grad1.boundary_max, e.grad1.boundary_max, "{what}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_changed_or_periodic_lattice_is_searched_with_cell_lists() {
+    let lat = |periodic: &[bool]| {
+        LatticeArrangement::new(
+            Layout::Yee,
+            Polarization::TMz,
+            &[12, 10],
+            0.1,
+            &[0.0, 0.0],
+            periodic,
+        )
+        .expect("lattice")
+        .into_arrangement()
+    };
+    assert!(lat(&[false, false]).lattice_sources().is_some());
+    assert!(
+        lat(&[true, false]).lattice_sources().is_none(),
+        "periodic axis"
+    );
+    let mut moved = lat(&[false, false]);
+    let set = &moved.sets[0];
+    let mut coords: Vec<Vec<f64>> = (0..2)
+        .map(|a| (0..set.len()).map(|i| set.position(i)[a]).collect())
+        .collect();
+    coords[0][5] += 1e-3;
+    let volumes = set.volumes().to_vec();
+    moved.sets[0] = sph_op::particles::ParticleSet::new(coords, volumes);
+    assert!(moved.lattice_sources().is_none(), "a moved particle");
+    let mut reweighted = lat(&[false, false]);
+    let set = &reweighted.sets[1];
+    let coords: Vec<Vec<f64>> = (0..2)
+        .map(|a| (0..set.len()).map(|i| set.position(i)[a]).collect())
+        .collect();
+    let mut volumes = set.volumes().to_vec();
+    volumes[0] *= 1.5;
+    reweighted.sets[1] = sph_op::particles::ParticleSet::new(coords, volumes);
+    assert!(reweighted.lattice_sources().is_none(), "a changed volume");
+}
+
+#[test]
 fn a_stepper_from_streamed_stencils_steps_bitwise_like_the_csr_built_one() {
     for (lat, kind, b) in lattices() {
         let arr = lat.clone().into_arrangement();

@@ -5,7 +5,7 @@ use super::{
     e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
 };
 use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
-use crate::neighbours::{NeighbourSource, SearchedSet};
+use crate::neighbours::{LatticeNeighbours, NeighbourSource, SearchedSet};
 use crate::operator::{AssemblyStats, ResidualStats, SparseMatrix};
 use crate::particles::{Arrangement, Component, Periodicity};
 use rayon::prelude::*;
@@ -163,35 +163,46 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
     let e_blocks = component_blocks(pol.e_components(), set_len);
     let h_blocks = component_blocks(pol.h_components(), set_len);
     let radius = kernel.support() * b;
-    let sets: Vec<SearchedSet> = arr
-        .sets
-        .iter()
-        .map(|s| SearchedSet::new(s, radius, arr.periodicity))
-        .collect();
-    let ctx = Context {
-        sets: &sets,
-        kernel,
-        b,
-        radius,
-        periodicity: arr.periodicity,
-        dx: arr.dx,
-        drop_tolerance,
+    // Generated lattices are searched by index arithmetic (the candidates a cell list
+    // would give, in another order; each entry is one pair's value, so the operators
+    // are bitwise the same), anything else with cell lists.
+    let (c_eh, c_he, stats) = match arr.lattice_sources() {
+        Some(sites) => {
+            let sets: Vec<LatticeNeighbours> = sites
+                .iter()
+                .map(|&set| LatticeNeighbours { set, radius })
+                .collect();
+            assemble_pair(
+                arr,
+                &sets,
+                kernel,
+                b,
+                radius,
+                medium,
+                drop_tolerance,
+                &e_blocks,
+                &h_blocks,
+            )
+        }
+        None => {
+            let sets: Vec<SearchedSet> = arr
+                .sets
+                .iter()
+                .map(|s| SearchedSet::new(s, radius, arr.periodicity))
+                .collect();
+            assemble_pair(
+                arr,
+                &sets,
+                kernel,
+                b,
+                radius,
+                medium,
+                drop_tolerance,
+                &e_blocks,
+                &h_blocks,
+            )
+        }
     };
-    let mut stats = AssemblyStats::default();
-    let c_eh = ctx.operator(
-        &e_blocks,
-        &h_blocks,
-        e_terms(pol),
-        1.0 / medium.eps,
-        &mut stats,
-    );
-    let c_he = ctx.operator(
-        &h_blocks,
-        &e_blocks,
-        h_terms(pol),
-        1.0 / medium.mu,
-        &mut stats,
-    );
     let ops = CurlOperators {
         polarization: pol,
         e_blocks,
@@ -220,6 +231,48 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
         })
         .collect();
     (ops, AssemblyReport { terms, stats })
+}
+
+/// The two operators of [`assemble_curl`] with the neighbour search `sets` (one per
+/// set of `arr`), and the statistics of their pairs.
+#[allow(clippy::too_many_arguments)]
+fn assemble_pair<K: SmoothingKernel + ?Sized, S: NeighbourSource>(
+    arr: &Arrangement,
+    sets: &[S],
+    kernel: &K,
+    b: f64,
+    radius: f64,
+    medium: Medium,
+    drop_tolerance: f64,
+    e_blocks: &[ComponentBlock],
+    h_blocks: &[ComponentBlock],
+) -> (SparseMatrix, SparseMatrix, AssemblyStats) {
+    let pol = arr.polarization;
+    let ctx = Context {
+        sets,
+        kernel,
+        b,
+        radius,
+        periodicity: arr.periodicity,
+        dx: arr.dx,
+        drop_tolerance,
+    };
+    let mut stats = AssemblyStats::default();
+    let c_eh = ctx.operator(
+        e_blocks,
+        h_blocks,
+        e_terms(pol),
+        1.0 / medium.eps,
+        &mut stats,
+    );
+    let c_he = ctx.operator(
+        h_blocks,
+        e_blocks,
+        h_terms(pol),
+        1.0 / medium.mu,
+        &mut stats,
+    );
+    (c_eh, c_he, stats)
 }
 
 /// The consecutive blocks of components `comps` in a field vector; `set_len(c)` is

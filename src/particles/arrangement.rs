@@ -2,8 +2,8 @@
 
 use super::scanline_order::{is_identity, scanline_order};
 use super::{
-    inverse_permutation, Component, LatticeArrangement, Layout, ParticleSet, Periodicity,
-    Polarization,
+    inverse_permutation, Component, LatticeArrangement, LatticeSet, Layout, ParticleSet,
+    Periodicity, Polarization,
 };
 use crate::error::Result;
 
@@ -31,6 +31,10 @@ pub struct Arrangement {
     /// index in `sets[s]` of the `i`-th particle as given; `None` (or no entry) when
     /// set `s` is in the order given.
     pub file_order: Vec<Option<Vec<usize>>>,
+    /// The lattice sites each set was generated as (one per set, empty for sets read
+    /// from a file or a store). A set changed afterwards (jitter, reordering) keeps its
+    /// entry: [`Self::lattice_sources`] checks the stored positions against it.
+    pub lattice_sites: Vec<LatticeSet>,
 }
 
 impl Arrangement {
@@ -84,6 +88,7 @@ impl Arrangement {
             component_set,
             periodicity: Periodicity::none(),
             file_order: Vec::new(),
+            lattice_sites: Vec::new(),
         }
     }
 
@@ -132,6 +137,7 @@ impl Arrangement {
             component_set,
             periodicity: Periodicity::none(),
             file_order: Vec::new(),
+            lattice_sites: Vec::new(),
         }
     }
 
@@ -208,6 +214,21 @@ impl Arrangement {
     /// in the set of the `i`-th particle as given; `None` when the set is in that order.
     pub fn given_order(&self, set: usize) -> Option<&[usize]> {
         self.file_order.get(set)?.as_deref()
+    }
+
+    /// The lattice sites of every set, when every set still holds exactly the sites
+    /// it was generated as (positions bitwise, volumes equal) and no axis is periodic:
+    /// then a neighbour search can be index arithmetic on the sites instead of a cell
+    /// list, with the same candidates. `None` otherwise.
+    pub fn lattice_sources(&self) -> Option<&[LatticeSet]> {
+        let untouched = !self.periodicity.any()
+            && self.lattice_sites.len() == self.sets.len()
+            && self
+                .lattice_sites
+                .iter()
+                .zip(&self.sets)
+                .all(|(sites, set)| sites.holds(set));
+        untouched.then_some(self.lattice_sites.as_slice())
     }
 
     /// The set index of component `c`.

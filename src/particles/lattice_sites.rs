@@ -10,6 +10,7 @@
 
 use super::{Arrangement, Component, Layout, ParticleSet, Periodicity, Polarization};
 use crate::error::{Error, Result};
+use rayon::prelude::*;
 
 /// Offset of a lattice site in units of Δx: `half[a]` is true when the site sits at
 /// `i + ½` along axis `a` (see [`Layout`]).
@@ -185,6 +186,19 @@ impl LatticeSet {
         }
     }
 
+    /// True when `set` holds exactly these sites: the same count and dimension, every
+    /// position bitwise [`LatticeSet::position`] and every volume [`LatticeSet::volume`].
+    pub fn holds(&self, set: &ParticleSet) -> bool {
+        let volume = self.volume();
+        set.dim() == self.dim
+            && set.len() == self.len()
+            && set.volumes().par_iter().all(|&v| v == volume)
+            && (0..set.len()).into_par_iter().all(|i| {
+                let (p, q) = (set.position(i), self.position(i));
+                (0..self.dim).all(|a| p[a].to_bits() == q[a].to_bits())
+            })
+    }
+
     /// The positions and volumes stored as a [`ParticleSet`], bitwise
     /// [`LatticeSet::position`].
     pub fn to_particle_set(&self) -> ParticleSet {
@@ -321,6 +335,7 @@ impl LatticeArrangement {
             component_set: self.component_set,
             periodicity: self.periodicity,
             file_order: Vec::new(),
+            lattice_sites: self.sets,
         }
     }
 }

@@ -186,6 +186,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             .collect(),
         periodicity: Default::default(),
         file_order,
+        lattice_sites: Vec::new(),
     };
     let operators = CurlOperators {
         polarization: header.polarization,
@@ -211,6 +212,7 @@ pub fn read_operator_file(path: &Path) -> Result<LoadedOperators> {
             iterations: 0,
             method: "stored",
             skew_defect: f64::NAN,
+            seconds: 0.0,
         },
         global_correction: None,
         walls: None,
