@@ -63,6 +63,44 @@ impl Site {
     }
 }
 
+/// Entries per interior row of the curl term `∂_axis source → target` on a lattice of
+/// `layout` in `dim` dimensions with support radius `radius` (in units of Δx): the
+/// `source` sites at offsets `d = k + δ` (k integer, δ the half-offsets between the two
+/// sites) with `|d| ≤ radius` and `d_axis ≠ 0` (the assembly drops the exact zeros of
+/// the other offsets). Rows near a non-periodic face have fewer.
+pub fn interior_term_entries(
+    layout: Layout,
+    dim: usize,
+    target: Component,
+    source: Component,
+    axis: usize,
+    radius: f64,
+) -> usize {
+    let (t, s) = (Site::of(target, layout, dim), Site::of(source, layout, dim));
+    let shift: Vec<f64> = (0..dim)
+        .map(|a| 0.5 * (f64::from(u8::from(s.half[a])) - f64::from(u8::from(t.half[a]))))
+        .collect();
+    let reach = radius.ceil() as i64 + 1;
+    let r2 = radius * radius * (1.0 + 1e-9);
+    let span = (2 * reach + 1) as usize;
+    (0..span.pow(dim as u32))
+        .filter(|&code| {
+            let mut rest = code;
+            let mut d2 = 0.0;
+            let mut along = 0.0;
+            for (a, &delta) in shift.iter().enumerate() {
+                let d = (rest % span) as f64 - reach as f64 + delta;
+                rest /= span;
+                d2 += d * d;
+                if a == axis {
+                    along = d;
+                }
+            }
+            along != 0.0 && d2 <= r2
+        })
+        .count()
+}
+
 /// One kind of lattice site over the cells: `counts[a]` sites along axis `a` at
 /// `origin[a] + (i_a + shift[a]) Δx`, x fastest.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -23,7 +23,7 @@ pub use component::{Component, Polarization};
 pub use dual::DualRule;
 pub use grading::Grading;
 pub use jitter::jitter;
-pub use lattice_sites::{LatticeArrangement, LatticeSet};
+pub use lattice_sites::{interior_term_entries, LatticeArrangement, LatticeSet};
 pub use layout::Layout;
 pub use moment_volumes::{moment_fitted_volumes, MOMENT_CELL_DX};
 pub use morton::{inverse_permutation, morton_order};

@@ -16,7 +16,7 @@ use crate::error::Result;
 use crate::kernel::KernelKind;
 use crate::maxwell::{Correction, Pairing};
 use crate::memory::check_budget;
-use crate::particles::{Arrangement, Component};
+use crate::particles::{interior_term_entries, Arrangement, Component};
 
 /// The real sizes of particle sets read from files, known before the operators are
 /// allocated.
@@ -110,9 +110,11 @@ fn unit_ball(dim: usize) -> f64 {
 /// generated dual), if any.
 ///
 /// Every curl term `∂_a source → target` has a row per `target` particle and, per
-/// row, the `source` particles within the support: `unit_ball · (R/Δx + ½)^d ·
-/// density`, R the support radius widened by the jitter, density the `source` set's
-/// particles per Δx^d (at least 1: a file may be denser than the nominal spacing).
+/// row, the `source` particles within the support: on a generated lattice that no
+/// jitter, grading or body fitting moves, exactly the entries of an interior row
+/// ([`interior_term_entries`]); otherwise `unit_ball · (R/Δx + ½)^d · density`, R the
+/// support radius widened by the jitter, density the `source` set's particles per
+/// Δx^d (at least 1: a file may be denser than the nominal spacing).
 pub fn estimate(
     scene: &Scene,
     kernel: KernelKind,
@@ -131,23 +133,33 @@ pub fn estimate(
     };
     let radius = kernel.kernel().support() * b_over_dx + 2.0 * scene.domain.jitter;
     let ball = unit_ball(dim) * (radius + 0.5).powi(dim as i32);
-    let neighbours_of = |c: Component| (ball * density(c)).max(1.0);
+    // A generated lattice that nothing moves has its interior rows counted exactly.
+    let plain_lattice = file_particles.is_none()
+        && scene.domain.jitter == 0.0
+        && scene.domain.grading.is_none()
+        && scene.domain.body_fitted.is_none();
+    let layout = scene.layout();
+    let entries_of = |t: &crate::maxwell::CurlTerm| {
+        if plain_lattice {
+            interior_term_entries(layout, dim, t.target, t.source, t.axis, radius).max(1) as f64
+        } else {
+            (ball * density(t.source)).max(1.0)
+        }
+    };
     let terms = crate::maxwell::e_terms(pol)
         .iter()
         .chain(crate::maxwell::h_terms(pol));
     // Rows of all gradient blocks, and their nonzeros.
-    let (mut rows, mut nonzeros) = (0.0, 0.0);
+    let (mut rows, mut nonzeros, mut neighbours) = (0.0, 0.0, 0.0f64);
     for t in terms {
         rows += count(t.target);
-        nonzeros += count(t.target) * neighbours_of(t.source);
+        let entries = entries_of(t);
+        nonzeros += count(t.target) * entries;
+        neighbours = neighbours.max(entries);
     }
     let components = pol.components();
     let unknowns: f64 = components.iter().map(|&c| count(c)).sum();
     let per_component = components.iter().map(|&c| count(c)).fold(0.0, f64::max);
-    let neighbours = components
-        .iter()
-        .map(|&c| neighbours_of(c))
-        .fold(0.0, f64::max);
     let set_particles = match file_particles {
         Some(f) => f.sets.iter().map(|&n| n as f64).sum(),
         None => lattice * components.len() as f64,
