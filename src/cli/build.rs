@@ -83,10 +83,11 @@ pub fn run(a: BuildArgs) -> Result<()> {
         }
     }
     println!(
-        "dt_max = {:.6e} s ({}, {} iterations); dt = {:.6e} s ({:.3} dt_max) folded in",
+        "dt_max = {:.6e} s ({}, {} iterations, {:.3} s); dt = {:.6e} s ({:.3} dt_max) folded in",
         model.dt_max(),
         model.stability.method,
         model.stability.iterations,
+        model.stability.seconds,
         dt,
         dt / model.dt_max()
     );

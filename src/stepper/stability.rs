@@ -75,6 +75,8 @@ pub struct StabilityEstimate {
     pub method: &'static str,
     /// Skew-adjointness defect of the pair (see [`skew_defect`]).
     pub skew_defect: f64,
+    /// Wall time of the estimate (s); 0 for an estimate read from an operator file.
+    pub seconds: f64,
 }
 
 /// Two-sided bounds on λ_max of K for a skew-adjoint pair (see [`lambda_bounds`]).
@@ -154,6 +156,7 @@ pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) ->
 /// Estimates `dt_max` for `ops` (see the module docs). `e_weights = ε V_E`,
 /// `h_weights = μ V_H` per vector entry.
 pub fn stable_dt(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> StabilityEstimate {
+    let start = std::time::Instant::now();
     let defect = skew_defect(ops, e_weights, h_weights);
     let (lambda, iterations, method) = if defect <= SKEW_TOLERANCE {
         let b = lambda_bounds(ops, e_weights, h_weights);
@@ -172,6 +175,7 @@ pub fn stable_dt(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> S
         iterations,
         method,
         skew_defect: defect,
+        seconds: start.elapsed().as_secs_f64(),
     }
 }
 
@@ -452,6 +456,32 @@ fn weighted_dot(a: &[f64], b: &[f64], w: &[f64], parallel: bool) -> f64 {
     }
 }
 
+/// `f(i, &mut x_i)` for every entry of `x`, then `Σ_i term(i, x_i)` over the updated
+/// entries, summed in the blocks and order of [`ordered_sums`] (serially when not
+/// `parallel`): bitwise the update followed by that sum, in one pass over `x`.
+fn update_and_sum(
+    parallel: bool,
+    x: &mut [f64],
+    f: impl Fn(usize, &mut f64) + Sync,
+    term: impl Fn(usize, f64) -> f64 + Sync,
+) -> f64 {
+    let block = |(blk, chunk): (usize, &mut [f64])| {
+        let mut acc = [0.0];
+        for (k, e) in chunk.iter_mut().enumerate() {
+            let i = blk * SUM_BLOCK + k;
+            f(i, e);
+            acc[0] += term(i, *e);
+        }
+        acc
+    };
+    let partial: Vec<[f64; 1]> = if parallel {
+        x.par_chunks_mut(SUM_BLOCK).enumerate().map(block).collect()
+    } else {
+        x.chunks_mut(SUM_BLOCK).enumerate().map(block).collect()
+    };
+    block_sums(partial.into_iter())[0]
+}
+
 /// Terms summed per block in [`ordered_sums`].
 const SUM_BLOCK: usize = 4096;
 
@@ -532,11 +562,22 @@ fn lanczos(
     let max_iter = if n == 0 { 0 } else { max_iter };
     for k in 0..max_iter {
         apply(&v, &mut u);
-        update(parallel, &mut u, &v_prev, |x, p| *x -= beta * p);
-        let alpha = dot(&u, &v);
-        update(parallel, &mut u, &v, |x, q| *x -= alpha * q);
+        // `u −= β v_prev`, then α = ⟨u, v⟩; `u −= α v`, then ‖u‖²: each pair in one
+        // pass, with the sums of `weighted_dot` (bitwise).
+        let alpha = update_and_sum(
+            parallel,
+            &mut u,
+            |i, x| *x -= beta * v_prev[i],
+            |i, x| x * v[i] * w[i],
+        );
+        let b = update_and_sum(
+            parallel,
+            &mut u,
+            |i, x| *x -= alpha * v[i],
+            |i, x| x * x * w[i],
+        )
+        .sqrt();
         alphas.push(alpha);
-        let b = dot(&u, &u).sqrt();
         let theta = tridiagonal_max(&alphas, &betas);
         let step = LanczosStep {
             iteration: k,

@@ -76,6 +76,7 @@ fn io_model(bytes: u64) -> Result<sph_op::simulation::Model> {
             iterations: 0,
             method: "bound",
             skew_defect: f64::NAN,
+            seconds: 0.0,
         },
         global_correction: None,
         walls: None,
