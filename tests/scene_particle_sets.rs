@@ -709,3 +709,66 @@ fn an_operator_file_keeps_the_order_given_and_refuses_one_that_is_not_a_permutat
         "{text}"
     );
 }
+
+#[test]
+fn a_correction_refused_on_a_file_set_names_the_particle_by_its_place_in_the_file() {
+    // b = 0.6 Δx on a 30 %-jittered Yee set: some support holds too few neighbours for
+    // the three conditions of the global correction.
+    let dir = tempfile::tempdir().unwrap();
+    let jittered = Simulation::new(parse(&scene_tmz("jitter = 0.3\nseed = 5"), dir.path()))
+        .unwrap()
+        .arrangement;
+    let mut files = Vec::new();
+    let mut written = Vec::new();
+    for (k, set) in jittered.sets.iter().enumerate() {
+        let (s, _) = shuffled(set);
+        let file = format!("mixed{k}.csv");
+        write_particles_csv(&dir.path().join(&file), &s).unwrap();
+        files.push(file);
+        written.push(s);
+    }
+    let sets = format!(
+        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+        files[0], files[1], files[2]
+    );
+    let text = scene_tmz(&sets).replace("b = 1.0", "b = 0.6\ncorrection = \"global\"");
+    let reason = match Simulation::new(parse(&text, dir.path())) {
+        Err(Error::Scene { key, reason }) if key == "kernel.b" => reason,
+        Err(e) => panic!("expected a kernel.b error, got {e}"),
+        Ok(_) => panic!("expected a kernel.b error, got a simulation"),
+    };
+    // "… infeasible at the <C> particle at (x, y, z) (particle R of its file, counting
+    // from 0; index I in the order stepped): …"
+    let after = |s: &str, tag: &str| {
+        s[s.find(tag).unwrap_or_else(|| panic!("{reason}")) + tag.len()..].to_string()
+    };
+    let name = after(&reason, "infeasible at the ");
+    let name = name.split(' ').next().unwrap();
+    let at = after(&reason, "particle at (");
+    let xyz: Vec<f64> = at
+        .split(')')
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|v| v.trim().parse().unwrap())
+        .collect();
+    let row: usize = after(&reason, "(particle ")
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        reason.contains("of its file, counting from 0; index"),
+        "{reason}"
+    );
+    let k = ["Ez", "Hx", "Hy"]
+        .iter()
+        .position(|c| *c == name)
+        .expect("a TMz component");
+    let p = written[k].position(row);
+    assert!(
+        (p[0] - xyz[0]).abs() < 1e-6 && (p[1] - xyz[1]).abs() < 1e-6,
+        "{reason}: row {row} is {p:?}"
+    );
+}

@@ -51,7 +51,7 @@
 use super::{e_terms, negative_adjoint, CorrectionObjective, CurlOperators};
 use crate::error::{Error, Result};
 use crate::kernel::SmoothingKernel;
-use crate::particles::{Arrangement, ParticleSet, Periodicity};
+use crate::particles::{Arrangement, Periodicity};
 use faer::sparse::{SparseColMat, Triplet};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -313,18 +313,15 @@ pub fn correct_curl_global(
             vec![0.0; entries]
         };
         let system = System::new(q, &block, &e_id, &h_id, n_e, n_h, omega, rho, psi);
-        check_local_feasibility(
-            &system.diag,
-            q,
-            &e_id,
-            &h_id,
-            n_e,
-            xs,
-            ys,
-            &block,
-            cb.len,
-            t.target.name(),
-            t.source.name(),
+        check_local_feasibility(&system.diag, q, &e_id, &h_id, n_e, &block, cb.len).map_err(
+            |(electric, index, count)| {
+                let (name, other, set, p) = if electric {
+                    (t.target.name(), t.source.name(), rb.set, xs.position(index))
+                } else {
+                    (t.source.name(), t.target.name(), cb.set, ys.position(index))
+                };
+                infeasible(name, other, &particle_label(arr, set, index), p, count, q)
+            },
         )?;
         let mut rhs = vec![0.0; n];
         for m in 0..n / q {
@@ -353,20 +350,22 @@ pub fn correct_curl_global(
             .map_err(|e| {
                 let why = match e {
                     FactorFailure::Pivot { group } => {
-                        let (name, index, p) = if group < n_e {
+                        let (name, set, index, p) = if group < n_e {
                             let i = position_of(&e_id, group);
-                            (t.target.name(), i, xs.position(i))
+                            (t.target.name(), rb.set, i, xs.position(i))
                         } else {
                             let k = position_of(&h_id, group - n_e);
-                            (t.source.name(), k, ys.position(k))
+                            (t.source.name(), cb.set, k, ys.position(k))
                         };
                         format!(
                             "the conditions of the {name} particle at ({:.6}, {:.6}, {:.6}) \
-                             (index {index} in the order stepped) are redundant with or \
-                             conflict with those of the particles before it in the \
-                             elimination order (a non-positive pivot in the Cholesky \
-                             factorisation)",
-                            p[0], p[1], p[2]
+                             ({}) are redundant with or conflict with those of the \
+                             particles before it in the elimination order (a non-positive \
+                             pivot in the Cholesky factorisation)",
+                            p[0],
+                            p[1],
+                            p[2],
+                            particle_label(arr, set, index)
                         )
                     }
                     FactorFailure::OutOfMemory(what) => {
@@ -522,29 +521,24 @@ fn dense_cholesky_ok(a: &mut [f64], q: usize, rel_tol: f64) -> bool {
 }
 
 /// Refuses a constrained row whose own q × q block is singular: too few neighbours, or
-/// neighbours that cannot tell the monomials apart (all on one line, say).
-#[allow(clippy::too_many_arguments)]
+/// neighbours that cannot tell the monomials apart (all on one line, say). The first
+/// such row as (true for an E row, its index in its set, the entries in its row).
 fn check_local_feasibility(
     diag: &[f64],
     q: usize,
     e_id: &[Option<usize>],
     h_id: &[Option<usize>],
     n_e: usize,
-    xs: &ParticleSet,
-    ys: &ParticleSet,
     block: &Block,
     h_len: usize,
-    e_name: &str,
-    h_name: &str,
-) -> Result<()> {
+) -> std::result::Result<(), (bool, usize, usize)> {
     const REL_TOL: f64 = 1e-10;
     let mut scratch = vec![0.0; q * q];
     for (i, id) in e_id.iter().enumerate() {
         if let Some(m) = id {
             scratch.copy_from_slice(&diag[m * q * q..(m + 1) * q * q]);
             if !dense_cholesky_ok(&mut scratch, q, REL_TOL) {
-                let count = block.row_ptr[i + 1] - block.row_ptr[i];
-                return Err(infeasible(e_name, h_name, i, xs.position(i), count, q));
+                return Err((true, i, block.row_ptr[i + 1] - block.row_ptr[i]));
             }
         }
     }
@@ -557,20 +551,34 @@ fn check_local_feasibility(
             let m = n_e + m;
             scratch.copy_from_slice(&diag[m * q * q..(m + 1) * q * q]);
             if !dense_cholesky_ok(&mut scratch, q, REL_TOL) {
-                return Err(infeasible(h_name, e_name, k, ys.position(k), counts[k], q));
+                return Err((false, k, counts[k]));
             }
         }
     }
     Ok(())
 }
 
-fn infeasible(comp: &str, other: &str, index: usize, p: [f64; 3], count: usize, q: usize) -> Error {
+/// How an error names particle `index` of set `set`: its index in the order stepped,
+/// and for a set read from a file in another order also its place in the file.
+fn particle_label(arr: &Arrangement, set: usize, index: usize) -> String {
+    match arr
+        .given_order(set)
+        .and_then(|given| given.iter().position(|&k| k == index))
+    {
+        Some(row) => format!(
+            "particle {row} of its file, counting from 0; index {index} in the order stepped"
+        ),
+        None => format!("index {index} in the order stepped"),
+    }
+}
+
+fn infeasible(comp: &str, other: &str, which: &str, p: [f64; 3], count: usize, q: usize) -> Error {
     Error::scene(
         "kernel.b",
         format!(
             "the global correction is infeasible at the {comp} particle at ({:.6}, {:.6}, \
-             {:.6}) (index {index} in the order stepped): {count} {other} neighbours in \
-             its support cannot fit the {q} polynomial conditions; choose a larger kernel.b",
+             {:.6}) ({which}): {count} {other} neighbours in its support cannot fit the {q} \
+             polynomial conditions; choose a larger kernel.b",
             p[0], p[1], p[2]
         ),
     )
