@@ -122,13 +122,13 @@ impl PatchCompression {
         &self.weights
     }
 
-    /// `out = K_SS v = −Q[S, R] (P[R, S] v)`.
+    /// `out = −K_SS v = Q[S, R] (P[R, S] v)` (the sign as [`super::stability`]'s
+    /// Lanczos takes it).
     pub(super) fn product(&self) -> impl FnMut(&[f64], &mut [f64]) + '_ {
         let mut tmp = vec![0.0; self.p.0.len() - 1];
         move |v: &[f64], out: &mut [f64]| {
             csr_times(&self.p, v, &mut tmp);
             csr_times(&self.q, &tmp, out);
-            out.iter_mut().for_each(|x| *x = -*x);
         }
     }
 }
@@ -236,7 +236,8 @@ mod tests {
         eig.into_iter().fold(f64::NEG_INFINITY, f64::max)
     }
 
-    /// The compression of K as a dense matrix: `K_SS e_k` for every local unit vector.
+    /// The compression of K as a dense matrix: `K_SS e_k` for every local unit vector
+    /// (the negated product).
     fn dense_compression(c: &PatchCompression) -> Mat<f64> {
         let m = c.len();
         let mut apply = c.product();
@@ -247,7 +248,7 @@ mod tests {
             apply(&e, &mut col);
             e[k] = 0.0;
             for (i, &v) in col.iter().enumerate() {
-                out[(i, k)] = v;
+                out[(i, k)] = -v;
             }
         }
         out

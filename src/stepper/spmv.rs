@@ -103,6 +103,23 @@ impl SpmvKernel {
         })
     }
 
+    /// `y ← A·x`: [`SpmvKernel::apply_add`] on a zeroed `y`, each part of the row
+    /// partition zeroed by the task that sums it (while it is in cache), bitwise the
+    /// same as zeroing `y` first.
+    ///
+    /// # Panics
+    /// If the shapes do not match.
+    pub fn apply(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64]) -> f64 {
+        check_shapes(a, x, y);
+        let ptr = a.indptr();
+        let ptr = ptr.raw_storage();
+        let (idx, values) = (a.indices(), a.data());
+        split(self.partition.bounds(), y, &|first, ys| {
+            ys.fill(0.0);
+            rows_add(ptr, idx, values, x, first, ys)
+        })
+    }
+
     /// `y_i ← y_i + (A·x)_i` for the listed rows only
     /// (ascending, distinct), in parallel over the chunks `rows[cuts[k]..cuts[k+1]]`.
     /// Returns the sum of the updated entries (the non-finite guard).

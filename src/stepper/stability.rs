@@ -235,9 +235,10 @@ impl<'a> Side<'a> {
         self.p.cols()
     }
 
-    /// `v ↦ K v = −Q (P v)` with the parallel step kernel, on the stencil storage of
+    /// `v ↦ Q (P v) = −K v` with the parallel step kernel, on the stencil storage of
     /// P and Q where it cuts their bytes by a quarter (lattices; the products are
-    /// bitwise those of CSR, so dt_max does not depend on the choice).
+    /// bitwise those of CSR, so dt_max does not depend on the choice). The sign is
+    /// left to the caller ([`lanczos`] folds it into its first update).
     fn product(&self) -> impl FnMut(&[f64], &mut [f64]) + 'a {
         let (p, q) = (self.p, self.q);
         let (kp, kq) = (SpmvKernel::new(p), SpmvKernel::new(q));
@@ -248,17 +249,14 @@ impl<'a> Side<'a> {
         let (sp, sq) = (stencil(p), stencil(q));
         let mut tmp = vec![0.0; p.rows()];
         move |v: &[f64], out: &mut [f64]| {
-            tmp.par_iter_mut().for_each(|x| *x = 0.0);
             match &sp {
-                Some(op) => op.apply_add(&kp, v, &mut tmp),
-                None => kp.apply_add(p, v, &mut tmp),
+                Some(op) => op.apply(&kp, v, &mut tmp),
+                None => kp.apply(p, v, &mut tmp),
             };
-            out.par_iter_mut().for_each(|x| *x = 0.0);
             match &sq {
-                Some(op) => op.apply_add(&kq, &tmp, out),
-                None => kq.apply_add(q, &tmp, out),
+                Some(op) => op.apply(&kq, &tmp, out),
+                None => kq.apply(q, &tmp, out),
             };
-            out.par_iter_mut().for_each(|x| *x = -*x);
         }
     }
 
@@ -534,9 +532,9 @@ struct LanczosStep {
     invariant: bool,
 }
 
-/// Lanczos in the inner product `⟨u, v⟩ = Σ w_i u_i v_i` (without
+/// Lanczos on K in the inner product `⟨u, v⟩ = Σ w_i u_i v_i` (without
 /// reorthogonalisation; extremal Ritz values converge first and spurious copies do not
-/// affect the largest one), calling `stop` after each iteration until it returns true
+/// affect the largest one), with `apply(v, out)` giving `out = −K v`, calling `stop` after each iteration until it returns true
 /// or `max_iter` iterations are done; returns the last step (none for an empty or
 /// zero-iteration run).
 fn lanczos(
@@ -562,12 +560,13 @@ fn lanczos(
     let max_iter = if n == 0 { 0 } else { max_iter };
     for k in 0..max_iter {
         apply(&v, &mut u);
-        // `u −= β v_prev`, then α = ⟨u, v⟩; `u −= α v`, then ‖u‖²: each pair in one
-        // pass, with the sums of `weighted_dot` (bitwise).
+        // `u = K v − β v_prev` (`apply` gave −K v), then α = ⟨u, v⟩; `u −= α v`, then
+        // ‖u‖²: each pair in one pass, with the sums of `weighted_dot` (bitwise the
+        // negation, the updates and the sums done one after the other).
         let alpha = update_and_sum(
             parallel,
             &mut u,
-            |i, x| *x -= beta * v_prev[i],
+            |i, x| *x = -*x - beta * v_prev[i],
             |i, x| x * v[i] * w[i],
         );
         let b = update_and_sum(
@@ -750,8 +749,8 @@ fn tridiagonal_max(a: &[f64], b: &[f64]) -> f64 {
     hi
 }
 
-/// Spectral radius by power iteration: the growth ‖K v‖/‖v‖ of a normalised iterate,
-/// up to 2000 iterations or a relative change below 1e-10 over 20 iterations.
+/// Spectral radius by power iteration: the growth ‖K v‖/‖v‖ of a normalised iterate
+/// (`apply` may give `±K v`: the norms are the same bitwise), up to 2000 iterations or a relative change below 1e-10 over 20 iterations.
 fn power_max(apply: &mut impl FnMut(&[f64], &mut [f64]), start: Vec<f64>) -> (f64, usize) {
     let n = start.len();
     let norm = |a: &[f64]| a.iter().map(|x| x * x).sum::<f64>().sqrt();

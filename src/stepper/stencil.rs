@@ -452,6 +452,21 @@ impl StencilOperator {
         })
     }
 
+    /// `y ← A·x`: [`StencilOperator::apply_add`] on a zeroed `y`, each part of the
+    /// row partition zeroed by the task that sums it, bitwise the same as zeroing `y`
+    /// first.
+    ///
+    /// # Panics
+    /// If the lengths of `x` and `y` do not match the operator's shape.
+    pub fn apply(&self, kernel: &SpmvKernel, x: &[f64], y: &mut [f64]) -> f64 {
+        assert_eq!(x.len(), self.cols, "spmv: x length");
+        assert_eq!(y.len(), self.rows, "spmv: y length");
+        split(kernel.partition().bounds(), y, &|first, ys| {
+            ys.fill(0.0);
+            self.rows_add(x, first, ys)
+        })
+    }
+
     /// Serial rows `first .. first + ys.len()` of `y ← y + A·x` (the pieces they
     /// cross, each row summed in the CSR order); returns the sum of the updated
     /// entries.
