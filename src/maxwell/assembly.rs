@@ -166,23 +166,21 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
     // Generated lattices are searched by index arithmetic (the candidates a cell list
     // would give, in another order; each entry is one pair's value, so the operators
     // are bitwise the same), anything else with cell lists.
+    let search = PairSearch {
+        arr,
+        kernel,
+        b,
+        radius,
+        medium,
+        drop_tolerance,
+    };
     let (c_eh, c_he, stats) = match arr.lattice_sources() {
         Some(sites) => {
             let sets: Vec<LatticeNeighbours> = sites
                 .iter()
                 .map(|&set| LatticeNeighbours { set, radius })
                 .collect();
-            assemble_pair(
-                arr,
-                &sets,
-                kernel,
-                b,
-                radius,
-                medium,
-                drop_tolerance,
-                &e_blocks,
-                &h_blocks,
-            )
+            search.operators(&sets, &e_blocks, &h_blocks)
         }
         None => {
             let sets: Vec<SearchedSet> = arr
@@ -190,17 +188,7 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
                 .iter()
                 .map(|s| SearchedSet::new(s, radius, arr.periodicity))
                 .collect();
-            assemble_pair(
-                arr,
-                &sets,
-                kernel,
-                b,
-                radius,
-                medium,
-                drop_tolerance,
-                &e_blocks,
-                &h_blocks,
-            )
+            search.operators(&sets, &e_blocks, &h_blocks)
         }
     };
     let ops = CurlOperators {
@@ -233,46 +221,41 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
     (ops, AssemblyReport { terms, stats })
 }
 
-/// The two operators of [`assemble_curl`] with the neighbour search `sets` (one per
-/// set of `arr`), and the statistics of their pairs.
-#[allow(clippy::too_many_arguments)]
-fn assemble_pair<K: SmoothingKernel + ?Sized, S: NeighbourSource>(
-    arr: &Arrangement,
-    sets: &[S],
-    kernel: &K,
+/// What the pair loop of [`assemble_curl`] needs besides the neighbour search.
+struct PairSearch<'a, K: ?Sized> {
+    arr: &'a Arrangement,
+    kernel: &'a K,
     b: f64,
     radius: f64,
     medium: Medium,
     drop_tolerance: f64,
-    e_blocks: &[ComponentBlock],
-    h_blocks: &[ComponentBlock],
-) -> (SparseMatrix, SparseMatrix, AssemblyStats) {
-    let pol = arr.polarization;
-    let ctx = Context {
-        sets,
-        kernel,
-        b,
-        radius,
-        periodicity: arr.periodicity,
-        dx: arr.dx,
-        drop_tolerance,
-    };
-    let mut stats = AssemblyStats::default();
-    let c_eh = ctx.operator(
-        e_blocks,
-        h_blocks,
-        e_terms(pol),
-        1.0 / medium.eps,
-        &mut stats,
-    );
-    let c_he = ctx.operator(
-        h_blocks,
-        e_blocks,
-        h_terms(pol),
-        1.0 / medium.mu,
-        &mut stats,
-    );
-    (c_eh, c_he, stats)
+}
+
+impl<K: SmoothingKernel + ?Sized> PairSearch<'_, K> {
+    /// The two operators with the neighbour search `sets` (one per set of the
+    /// arrangement), and the statistics of their pairs.
+    fn operators<S: NeighbourSource>(
+        &self,
+        sets: &[S],
+        e_blocks: &[ComponentBlock],
+        h_blocks: &[ComponentBlock],
+    ) -> (SparseMatrix, SparseMatrix, AssemblyStats) {
+        let pol = self.arr.polarization;
+        let ctx = Context {
+            sets,
+            kernel: self.kernel,
+            b: self.b,
+            radius: self.radius,
+            periodicity: self.arr.periodicity,
+            dx: self.arr.dx,
+            drop_tolerance: self.drop_tolerance,
+        };
+        let mut stats = AssemblyStats::default();
+        let (eps, mu) = (self.medium.eps, self.medium.mu);
+        let c_eh = ctx.operator(e_blocks, h_blocks, e_terms(pol), 1.0 / eps, &mut stats);
+        let c_he = ctx.operator(h_blocks, e_blocks, h_terms(pol), 1.0 / mu, &mut stats);
+        (c_eh, c_he, stats)
+    }
 }
 
 /// The consecutive blocks of components `comps` in a field vector; `set_len(c)` is

@@ -94,13 +94,7 @@ impl SpmvKernel {
     /// # Panics
     /// If the shapes do not match.
     pub fn apply_add(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64]) -> f64 {
-        check_shapes(a, x, y);
-        let ptr = a.indptr();
-        let ptr = ptr.raw_storage();
-        let (idx, values) = (a.indices(), a.data());
-        split(self.partition.bounds(), y, &|first, ys| {
-            rows_add(ptr, idx, values, x, first, ys)
-        })
+        self.product(a, x, y, false)
     }
 
     /// `y ← A·x`: [`SpmvKernel::apply_add`] on a zeroed `y`, each part of the row
@@ -110,12 +104,19 @@ impl SpmvKernel {
     /// # Panics
     /// If the shapes do not match.
     pub fn apply(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64]) -> f64 {
+        self.product(a, x, y, true)
+    }
+
+    /// [`SpmvKernel::apply_add`], on `y` zeroed part by part first when `overwrite`.
+    fn product(&self, a: &SparseMatrix, x: &[f64], y: &mut [f64], overwrite: bool) -> f64 {
         check_shapes(a, x, y);
         let ptr = a.indptr();
         let ptr = ptr.raw_storage();
         let (idx, values) = (a.indices(), a.data());
         split(self.partition.bounds(), y, &|first, ys| {
-            ys.fill(0.0);
+            if overwrite {
+                ys.fill(0.0);
+            }
             rows_add(ptr, idx, values, x, first, ys)
         })
     }

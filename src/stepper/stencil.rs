@@ -445,11 +445,7 @@ impl StencilOperator {
     /// # Panics
     /// If the lengths of `x` and `y` do not match the operator's shape.
     pub fn apply_add(&self, kernel: &SpmvKernel, x: &[f64], y: &mut [f64]) -> f64 {
-        assert_eq!(x.len(), self.cols, "spmv: x length");
-        assert_eq!(y.len(), self.rows, "spmv: y length");
-        split(kernel.partition().bounds(), y, &|first, ys| {
-            self.rows_add(x, first, ys)
-        })
+        self.product(kernel, x, y, false)
     }
 
     /// `y ← A·x`: [`StencilOperator::apply_add`] on a zeroed `y`, each part of the
@@ -459,10 +455,18 @@ impl StencilOperator {
     /// # Panics
     /// If the lengths of `x` and `y` do not match the operator's shape.
     pub fn apply(&self, kernel: &SpmvKernel, x: &[f64], y: &mut [f64]) -> f64 {
+        self.product(kernel, x, y, true)
+    }
+
+    /// [`StencilOperator::apply_add`], on `y` zeroed part by part first when
+    /// `overwrite`.
+    fn product(&self, kernel: &SpmvKernel, x: &[f64], y: &mut [f64], overwrite: bool) -> f64 {
         assert_eq!(x.len(), self.cols, "spmv: x length");
         assert_eq!(y.len(), self.rows, "spmv: y length");
         split(kernel.partition().bounds(), y, &|first, ys| {
-            ys.fill(0.0);
+            if overwrite {
+                ys.fill(0.0);
+            }
             self.rows_add(x, first, ys)
         })
     }
