@@ -772,3 +772,91 @@ fn a_correction_refused_on_a_file_set_names_the_particle_by_its_place_in_the_fil
         "{reason}: row {row} is {p:?}"
     );
 }
+
+#[test]
+fn the_export_of_a_file_scene_is_in_the_order_of_its_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let lattice_text = scene_tmz_outputs("");
+    let lattice = sph_op::simulation::Model::build(&parse(&lattice_text, dir.path())).unwrap();
+    let mut files = Vec::new();
+    let mut orders = Vec::new();
+    for (k, set) in lattice.arrangement.sets.iter().enumerate() {
+        let (s, order) = shuffled(set);
+        let file = format!("given{k}.csv");
+        write_particles_csv(&dir.path().join(&file), &s).unwrap();
+        files.push(file);
+        orders.push(order);
+    }
+    let text = scene_tmz_outputs(&format!(
+        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+        files[0], files[1], files[2]
+    ));
+    let from_files = sph_op::simulation::Model::build(&parse(&text, dir.path())).unwrap();
+    let export = |model: &sph_op::simulation::Model, scene: &str, name: &str| {
+        let ops = dir.path().join(format!("{name}.sphop"));
+        sph_op::store::write_operator_file(&ops, model, scene).unwrap();
+        let out = dir.path().join(name);
+        let status = std::process::Command::new(env!("CARGO_BIN_EXE_sph-op"))
+            .args([
+                "export",
+                ops.to_str().unwrap(),
+                "--format",
+                "mtx",
+                "-o",
+                out.to_str().unwrap(),
+            ])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        out
+    };
+    let (a, b) = (
+        export(&lattice, &lattice_text, "lattice"),
+        export(&from_files, &text, "files"),
+    );
+    // Entry k of a vector as the files give it is lattice entry offset + order[k].
+    let vector_order = |blocks: &[sph_op::maxwell::ComponentBlock]| -> Vec<usize> {
+        blocks
+            .iter()
+            .flat_map(|blk| orders[blk.set].iter().map(move |&i| blk.offset + i))
+            .collect()
+    };
+    let ops = &lattice.operators;
+    let (e, h) = (vector_order(&ops.e_blocks), vector_order(&ops.h_blocks));
+    for (name, rows, cols) in [("C_EH", &e, &h), ("C_HE", &h, &e)] {
+        let m = sph_op::io::read_matrix_market(&a.join(format!("{name}.mtx"))).unwrap();
+        let n = sph_op::io::read_matrix_market(&b.join(format!("{name}.mtx"))).unwrap();
+        assert_eq!(m.nnz(), n.nnz(), "{name}");
+        for (r, &lr) in rows.iter().enumerate() {
+            let row = n.outer_view(r).unwrap();
+            let cols_sorted = row.indices().windows(2).all(|w| w[0] < w[1]);
+            assert!(cols_sorted, "{name} row {r}");
+            for (c, &v) in row.iter() {
+                assert_eq!(
+                    m.get(lr, cols[c]).map(|x| x.to_bits()),
+                    Some(v.to_bits()),
+                    "{name} ({r}, {c})"
+                );
+            }
+        }
+    }
+    for (k, c) in ["Ez", "Hx", "Hy"].into_iter().enumerate() {
+        let (_, coords) = sph_op::io::read_npy_f64(&b.join(format!("coords_{c}.npy"))).unwrap();
+        let written = sph_op::io::read_particles(&dir.path().join(&files[k]), 2, None).unwrap();
+        let expected: Vec<f64> = (0..written.len())
+            .flat_map(|i| written.position(i)[..2].to_vec())
+            .collect();
+        assert_eq!(bits(&coords), bits(&expected), "{c} coordinates");
+    }
+    for (w, order) in [("E", &e), ("H", &h)] {
+        let (_, lw) = sph_op::io::read_npy_f64(&a.join(format!("energy_weights_{w}.npy"))).unwrap();
+        let (_, fw) = sph_op::io::read_npy_f64(&b.join(format!("energy_weights_{w}.npy"))).unwrap();
+        let expected: Vec<f64> = order.iter().map(|&i| lw[i]).collect();
+        assert_eq!(bits(&fw), bits(&expected), "energy weights {w}");
+    }
+    let meta = std::fs::read_to_string(b.join("meta.json")).unwrap();
+    assert!(
+        meta.contains("as the particle files list the particles"),
+        "{meta}"
+    );
+}

@@ -5,6 +5,7 @@ use sph_op::io::{
     write_atomic, write_coordinates_npy, write_dir_atomic, write_field_npy, write_matrix_market,
     write_scipy_csr_npz, PetscIndex,
 };
+use sph_op::maxwell::{given_vector_order, vector_in_given_order};
 use sph_op::simulation::{check_petsc_export, weights, write_petsc_export, Simulation};
 use sph_op::store::read_operator_file;
 use sph_op::{Error, Result};
@@ -86,7 +87,11 @@ fn write_export(
     dir: &std::path::Path,
 ) -> Result<usize> {
     let m = &loaded.model;
-    let ops = &m.operators;
+    let arr = &m.arrangement;
+    // Sets stepped in another order than their particle files give are written in
+    // the files' order: the matrices renumbered, the coordinates and weights with them.
+    let given = m.operators.in_given_order(arr);
+    let ops = given.as_ref().unwrap_or(&m.operators);
     let mut written = Vec::new();
     for (name, mat) in [("C_EH", &ops.c_eh), ("C_HE", &ops.c_he)] {
         let path = match a.format {
@@ -105,15 +110,22 @@ fn write_export(
         written.push(path);
     }
     for b in ops.e_blocks.iter().chain(&ops.h_blocks) {
-        let set = &m.arrangement.sets[b.set];
-        written.push(write_coordinates_npy(
-            dir,
-            &format!("coords_{}", b.component.name()),
-            set,
-        )?);
+        let set = &arr.sets[b.set];
+        let name = format!("coords_{}", b.component.name());
+        written.push(match arr.given_order(b.set) {
+            Some(order) => write_coordinates_npy(dir, &name, &set.permuted(order))?,
+            None => write_coordinates_npy(dir, &name, set)?,
+        });
     }
-    let ew = weights(&m.arrangement, &ops.e_blocks, m.medium.eps);
-    let hw = weights(&m.arrangement, &ops.h_blocks, m.medium.mu);
+    let as_given =
+        |w: Vec<f64>, blocks: &[sph_op::maxwell::ComponentBlock]| match given_vector_order(
+            arr, blocks,
+        ) {
+            Some(order) => vector_in_given_order(&w, &order),
+            None => w,
+        };
+    let ew = as_given(weights(arr, &ops.e_blocks, m.medium.eps), &ops.e_blocks);
+    let hw = as_given(weights(arr, &ops.h_blocks, m.medium.mu), &ops.h_blocks);
     written.push(write_field_npy(dir, "energy_weights_E", &ew)?);
     written.push(write_field_npy(dir, "energy_weights_H", &hw)?);
     let meta = serde_json::json!({
@@ -129,6 +141,7 @@ fn write_export(
         "e_blocks": ops.e_blocks.iter().map(|b| serde_json::json!({"component": b.component.name(), "offset": b.offset, "len": b.len})).collect::<Vec<_>>(),
         "h_blocks": ops.h_blocks.iter().map(|b| serde_json::json!({"component": b.component.name(), "offset": b.offset, "len": b.len})).collect::<Vec<_>>(),
         "energy": "U = 0.5 * (H·(w_H*H) + E_prev·(w_E*E_next)) with w from energy_weights_*.npy",
+        "order": if given.is_some() { "as the particle files list the particles" } else { "as stepped" },
     });
     let meta_path = dir.join("meta.json");
     write_atomic(

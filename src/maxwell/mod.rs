@@ -6,6 +6,7 @@ mod correction;
 mod correction_objective;
 mod curl_operators;
 mod curl_terms;
+mod given_order;
 mod global_correction;
 mod lattice_offsets;
 mod skew;
@@ -17,6 +18,7 @@ pub use correction::{correct_curl, Correction, CorrectionStats};
 pub use correction_objective::{CorrectionObjective, COMPACT_ALPHA, COMPACT_FLOOR, COMPACT_GAMMA};
 pub use curl_operators::{ComponentBlock, CurlOperators};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
+pub use given_order::{given_vector_order, vector_in_given_order};
 pub use global_correction::{
     correct_curl_global, monomials, GlobalCorrectionReport, MAX_DEGREE as MAX_CORRECTION_DEGREE,
 };
