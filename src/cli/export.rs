@@ -90,7 +90,18 @@ fn write_export(
     let arr = &m.arrangement;
     // Sets stepped in another order than their particle files give are written in
     // the files' order: the matrices renumbered, the coordinates and weights with them.
-    let given = m.operators.in_given_order(arr);
+    let reordered = (0..arr.sets.len()).any(|s| arr.given_order(s).is_some());
+    if reordered {
+        let (eh, he) = (&m.operators.c_eh, &m.operators.c_he);
+        let bytes = 12.0 * (eh.nnz() + he.nnz()) as f64 + 8.0 * (eh.rows() + he.rows()) as f64;
+        sph_op::memory::check_budget(
+            bytes,
+            "the operators renumbered into the particle files' order",
+            "FILE",
+            false,
+        )?;
+    }
+    let given = m.operators.in_given_order(arr)?;
     let ops = given.as_ref().unwrap_or(&m.operators);
     let mut written = Vec::new();
     for (name, mat) in [("C_EH", &ops.c_eh), ("C_HE", &ops.c_he)] {

@@ -9,6 +9,8 @@
 //! `A' = Π_E A Π_Hᵀ` with those permutations.
 
 use super::{ComponentBlock, CurlOperators};
+use crate::error::Result;
+use crate::memory::try_with_capacity;
 use crate::operator::SparseMatrix;
 use crate::particles::Arrangement;
 
@@ -33,10 +35,11 @@ pub fn given_vector_order(arr: &Arrangement, blocks: &[ComponentBlock]) -> Optio
 
 /// `A'` with `A'[r, c] = A[rows[r], cols[c]]`: row `r` of the result is row `rows[r]`
 /// of `a` with every column `j` renamed `col_of[j]` (the inverse of `cols`), sorted.
-fn renumbered(a: &SparseMatrix, rows: &[usize], col_of: &[usize]) -> SparseMatrix {
-    let mut indptr = Vec::with_capacity(rows.len() + 1);
-    let mut indices = Vec::with_capacity(a.nnz());
-    let mut data = Vec::with_capacity(a.nnz());
+fn renumbered(a: &SparseMatrix, rows: &[usize], col_of: &[usize]) -> Result<SparseMatrix> {
+    const WHAT: &str = "the operators in the order given";
+    let mut indptr = try_with_capacity(rows.len() + 1, WHAT)?;
+    let mut indices = try_with_capacity(a.nnz(), WHAT)?;
+    let mut data = try_with_capacity(a.nnz(), WHAT)?;
     indptr.push(0);
     let mut row: Vec<(u32, f64)> = Vec::new();
     for &r in rows {
@@ -49,7 +52,12 @@ fn renumbered(a: &SparseMatrix, rows: &[usize], col_of: &[usize]) -> SparseMatri
         data.extend(row.iter().map(|e| e.1));
         indptr.push(indices.len());
     }
-    SparseMatrix::new((rows.len(), col_of.len()), indptr, indices, data)
+    Ok(SparseMatrix::new(
+        (rows.len(), col_of.len()),
+        indptr,
+        indices,
+        data,
+    ))
 }
 
 /// The inverse permutation of `order`.
@@ -70,22 +78,25 @@ impl CurlOperators {
     /// The operators with the rows and columns of every block in the order its set's
     /// particles were given in (see the module docs); `None` when every set is stepped
     /// in that order.
-    pub fn in_given_order(&self, arr: &Arrangement) -> Option<CurlOperators> {
+    ///
+    /// # Errors
+    /// When the copy cannot be allocated.
+    pub fn in_given_order(&self, arr: &Arrangement) -> Result<Option<CurlOperators>> {
         let e = given_vector_order(arr, &self.e_blocks);
         let h = given_vector_order(arr, &self.h_blocks);
         if e.is_none() && h.is_none() {
-            return None;
+            return Ok(None);
         }
         let e = e.unwrap_or_else(|| (0..self.e_len()).collect());
         let h = h.unwrap_or_else(|| (0..self.h_len()).collect());
         let (e_of, h_of) = (inverse(&e), inverse(&h));
-        Some(CurlOperators {
+        Ok(Some(CurlOperators {
             polarization: self.polarization,
             e_blocks: self.e_blocks.clone(),
             h_blocks: self.h_blocks.clone(),
-            c_eh: renumbered(&self.c_eh, &e, &h_of),
-            c_he: renumbered(&self.c_he, &h, &e_of),
+            c_eh: renumbered(&self.c_eh, &e, &h_of)?,
+            c_he: renumbered(&self.c_he, &h, &e_of)?,
             dt: self.dt,
-        })
+        }))
     }
 }
