@@ -534,9 +534,9 @@ struct LanczosStep {
 
 /// Lanczos on K in the inner product `⟨u, v⟩ = Σ w_i u_i v_i` (without
 /// reorthogonalisation; extremal Ritz values converge first and spurious copies do not
-/// affect the largest one), with `apply(v, out)` giving `out = −K v`, calling `stop` after each iteration until it returns true
-/// or `max_iter` iterations are done; returns the last step (none for an empty or
-/// zero-iteration run).
+/// affect the largest one), with `apply(v, out)` giving `out = −K v`, calling `stop`
+/// after each iteration until it returns true or `max_iter` iterations are done;
+/// returns the last step (none for an empty or zero-iteration run).
 fn lanczos(
     apply: &mut impl FnMut(&[f64], &mut [f64]),
     w: &[f64],
@@ -547,6 +547,8 @@ fn lanczos(
 ) -> Option<LanczosStep> {
     let n = start.len();
     let dot = |a: &[f64], b: &[f64]| weighted_dot(a, b, w, parallel);
+    // Equal weights (a lattice in one medium) are not read in every pass.
+    let uniform = w.first().copied().filter(|&c| w.iter().all(|&x| x == c));
     let mut v = start;
     let nv = dot(&v, &v).sqrt();
     update(parallel, &mut v, &[], |x, _| *x /= nv);
@@ -560,22 +562,10 @@ fn lanczos(
     let max_iter = if n == 0 { 0 } else { max_iter };
     for k in 0..max_iter {
         apply(&v, &mut u);
-        // `u = K v − β v_prev` (`apply` gave −K v), then α = ⟨u, v⟩; `u −= α v`, then
-        // ‖u‖²: each pair in one pass, with the sums of `weighted_dot` (bitwise the
-        // negation, the updates and the sums done one after the other).
-        let alpha = update_and_sum(
-            parallel,
-            &mut u,
-            |i, x| *x = -*x - beta * v_prev[i],
-            |i, x| x * v[i] * w[i],
-        );
-        let b = update_and_sum(
-            parallel,
-            &mut u,
-            |i, x| *x -= alpha * v[i],
-            |i, x| x * x * w[i],
-        )
-        .sqrt();
+        let (alpha, b) = match uniform {
+            Some(c) => orthogonalise(parallel, &mut u, &v, &v_prev, beta, |_| c),
+            None => orthogonalise(parallel, &mut u, &v, &v_prev, beta, |i| w[i]),
+        };
         alphas.push(alpha);
         let theta = tridiagonal_max(&alphas, &betas);
         let step = LanczosStep {
@@ -594,6 +584,33 @@ fn lanczos(
         beta = b;
     }
     last
+}
+
+/// The two passes of a Lanczos iteration after the product `u = −K v`:
+/// `u ← −u − β v_prev` with α = ⟨u, v⟩, then `u ← u − α v` with β' = ‖u‖, the inner
+/// products weighted by `weight(i)` and summed as [`weighted_dot`] sums them (bitwise
+/// the negation, the updates and the sums done one after the other). Returns (α, β').
+fn orthogonalise(
+    parallel: bool,
+    u: &mut [f64],
+    v: &[f64],
+    v_prev: &[f64],
+    beta: f64,
+    weight: impl Fn(usize) -> f64 + Sync,
+) -> (f64, f64) {
+    let alpha = update_and_sum(
+        parallel,
+        u,
+        |i, x| *x = -*x - beta * v_prev[i],
+        |i, x| x * v[i] * weight(i),
+    );
+    let norm2 = update_and_sum(
+        parallel,
+        u,
+        |i, x| *x -= alpha * v[i],
+        |i, x| x * x * weight(i),
+    );
+    (alpha, norm2.sqrt())
 }
 
 /// `f(x_i, y_i)` for every entry of `x` (`y_i = 0` past the end of `y`), in parallel
