@@ -435,6 +435,31 @@ fn shuffled(set: &ParticleSet) -> (ParticleSet, Vec<usize>) {
     (set.permuted(&order), order)
 }
 
+/// The three TMz sets `sets` (Ez, Hx, Hy) written shuffled to `<dir>/<name><k>.csv`:
+/// the `particles = { … }` line naming them, the sets as written and their orders.
+fn write_shuffled_tmz(
+    sets: &[ParticleSet],
+    dir: &Path,
+    name: &str,
+) -> (String, Vec<ParticleSet>, Vec<Vec<usize>>) {
+    let mut files = Vec::new();
+    let mut written = Vec::new();
+    let mut orders = Vec::new();
+    for (k, set) in sets.iter().enumerate() {
+        let (s, order) = shuffled(set);
+        let file = format!("{name}{k}.csv");
+        write_particles_csv(&dir.join(&file), &s).unwrap();
+        files.push(file);
+        written.push(s);
+        orders.push(order);
+    }
+    let line = format!(
+        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
+        files[0], files[1], files[2]
+    );
+    (line, written, orders)
+}
+
 /// A TMz line current in a 2 m × 2 m box (Δx = 0.1 m, b = 1.0 Δx) with a DFT of Ez
 /// and every component written at the end; `domain` are extra lines of its table.
 fn scene_tmz_outputs(domain: &str) -> String {
@@ -498,19 +523,7 @@ fn a_shuffled_lattice_file_is_stepped_as_the_lattice_and_written_in_the_file_ord
         parse(&scene_tmz_outputs(""), dir.path()),
         &dir.path().join("lattice"),
     );
-    let mut files = Vec::new();
-    let mut orders = Vec::new();
-    for (k, set) in lattice.arrangement.sets.iter().enumerate() {
-        let (s, order) = shuffled(set);
-        let file = format!("shuffled{k}.csv");
-        write_particles_csv(&dir.path().join(&file), &s).unwrap();
-        files.push(file);
-        orders.push(order);
-    }
-    let sets = format!(
-        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
-        files[0], files[1], files[2]
-    );
+    let (sets, _, orders) = write_shuffled_tmz(&lattice.arrangement.sets, dir.path(), "shuffled");
     let from_file = run_to(
         parse(&scene_tmz_outputs(&sets), dir.path()),
         &dir.path().join("file"),
@@ -653,16 +666,7 @@ profile = {{ kind = "ricker", frequency = 3.0e8 }}
 fn an_operator_file_keeps_the_order_given_and_refuses_one_that_is_not_a_permutation() {
     let dir = tempfile::tempdir().unwrap();
     let lattice = run(parse(&scene_tmz_outputs(""), dir.path()));
-    let mut files = Vec::new();
-    for (k, set) in lattice.arrangement.sets.iter().enumerate() {
-        let file = format!("given{k}.csv");
-        write_particles_csv(&dir.path().join(&file), &shuffled(set).0).unwrap();
-        files.push(file);
-    }
-    let sets = format!(
-        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
-        files[0], files[1], files[2]
-    );
+    let (sets, _, _) = write_shuffled_tmz(&lattice.arrangement.sets, dir.path(), "given");
     let text = scene_tmz_outputs(&sets);
     let model = sph_op::simulation::Model::build(&parse(&text, dir.path())).unwrap();
     let path = dir.path().join("ops.sphop");
@@ -718,19 +722,7 @@ fn a_correction_refused_on_a_file_set_names_the_particle_by_its_place_in_the_fil
     let jittered = Simulation::new(parse(&scene_tmz("jitter = 0.3\nseed = 5"), dir.path()))
         .unwrap()
         .arrangement;
-    let mut files = Vec::new();
-    let mut written = Vec::new();
-    for (k, set) in jittered.sets.iter().enumerate() {
-        let (s, _) = shuffled(set);
-        let file = format!("mixed{k}.csv");
-        write_particles_csv(&dir.path().join(&file), &s).unwrap();
-        files.push(file);
-        written.push(s);
-    }
-    let sets = format!(
-        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
-        files[0], files[1], files[2]
-    );
+    let (sets, written, _) = write_shuffled_tmz(&jittered.sets, dir.path(), "mixed");
     let text = scene_tmz(&sets).replace("b = 1.0", "b = 0.6\ncorrection = \"global\"");
     let reason = match Simulation::new(parse(&text, dir.path())) {
         Err(Error::Scene { key, reason }) if key == "kernel.b" => reason,
@@ -778,19 +770,8 @@ fn the_export_of_a_file_scene_is_in_the_order_of_its_files() {
     let dir = tempfile::tempdir().unwrap();
     let lattice_text = scene_tmz_outputs("");
     let lattice = sph_op::simulation::Model::build(&parse(&lattice_text, dir.path())).unwrap();
-    let mut files = Vec::new();
-    let mut orders = Vec::new();
-    for (k, set) in lattice.arrangement.sets.iter().enumerate() {
-        let (s, order) = shuffled(set);
-        let file = format!("given{k}.csv");
-        write_particles_csv(&dir.path().join(&file), &s).unwrap();
-        files.push(file);
-        orders.push(order);
-    }
-    let text = scene_tmz_outputs(&format!(
-        "particles = {{ Ez = \"{}\", Hx = \"{}\", Hy = \"{}\" }}",
-        files[0], files[1], files[2]
-    ));
+    let (sets, _, orders) = write_shuffled_tmz(&lattice.arrangement.sets, dir.path(), "given");
+    let text = scene_tmz_outputs(&sets);
     let from_files = sph_op::simulation::Model::build(&parse(&text, dir.path())).unwrap();
     let export = |model: &sph_op::simulation::Model, scene: &str, name: &str| {
         let ops = dir.path().join(format!("{name}.sphop"));
@@ -842,7 +823,8 @@ fn the_export_of_a_file_scene_is_in_the_order_of_its_files() {
     }
     for (k, c) in ["Ez", "Hx", "Hy"].into_iter().enumerate() {
         let (_, coords) = sph_op::io::read_npy_f64(&b.join(format!("coords_{c}.npy"))).unwrap();
-        let written = sph_op::io::read_particles(&dir.path().join(&files[k]), 2, None).unwrap();
+        let file = dir.path().join(format!("given{k}.csv"));
+        let written = sph_op::io::read_particles(&file, 2, None).unwrap();
         let expected: Vec<f64> = (0..written.len())
             .flat_map(|i| written.position(i)[..2].to_vec())
             .collect();
