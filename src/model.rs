@@ -432,7 +432,7 @@ impl Model {
             None => (ew, hw),
             Some(map) => material_weights(&arrangement, &operators, map),
         };
-        let stability = stable_dt(&operators, &ew, &hw);
+        let stability = stable_dt(&operators, &ew, &hw, Some(&arrangement));
         Ok(Model {
             arrangement,
             kernel,

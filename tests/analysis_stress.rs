@@ -83,7 +83,12 @@ fn dt_max_is_never_above_the_dense_value_and_within_1e_4() {
             "{what}: lower {:.12e}, upper {:.12e} (norm bound {:.6e}, residual {:.2e}), {} iterations",
             bounds.lower, bounds.upper, bounds.norm_bound, bounds.residual, bounds.iterations
         );
-        assert_eq!(m.stability.method, "lanczos", "{what}");
+        let method = if what == "lattice, nearest" {
+            "lattice"
+        } else {
+            "lanczos"
+        };
+        assert_eq!(m.stability.method, method, "{what}");
         assert!(bounds.lower <= bounds.upper && bounds.upper <= bounds.norm_bound);
         assert_certified(m.stability.dt_max, exact, what);
         // The compression of K to a patch of a third of the side: its Ritz values are
@@ -176,13 +181,17 @@ fn a_patch_proves_the_norm_bound_on_a_long_lattice() {
         (theta.to_bits(), iterations),
         (bounds.lower.to_bits(), bounds.iterations)
     );
-    // dt_max of the model is the one of the norm bound.
-    assert_eq!(
-        m.stability.lambda_max.to_bits(),
-        bounds.norm_bound.to_bits()
+    // dt_max from the norm bound is certified; the model's, from the closed form of
+    // the lattice, lies between it and the exact value.
+    let dt_norm = 2.0 * m.operators.dt / bounds.norm_bound.sqrt();
+    assert_certified(dt_norm, yee_tmz_dt_max(cells), "TMz 512², patch");
+    assert_eq!(m.stability.method, "lattice");
+    assert!(dt_norm <= m.stability.dt_max);
+    assert_certified(
+        m.stability.dt_max,
+        yee_tmz_dt_max(cells),
+        "TMz 512², closed form",
     );
-    assert_eq!(m.stability.iterations, bounds.iterations);
-    assert_certified(m.stability.dt_max, yee_tmz_dt_max(cells), "TMz 512², patch");
     // The lower bound of the patch is below the exact λ_max.
     let lambda_exact = (2.0 * m.operators.dt / yee_tmz_dt_max(cells)).powi(2);
     assert!(
@@ -194,14 +203,13 @@ fn a_patch_proves_the_norm_bound_on_a_long_lattice() {
     let dt_whole = 2.0 * m.operators.dt / whole.upper.sqrt();
     println!(
         "whole side: lower {:.12e}, upper {:.12e}, {} iterations; dt_max {dt_whole:.12e} \
-         vs patch {:.12e}",
-        whole.lower, whole.upper, whole.iterations, m.stability.dt_max
+         vs patch {dt_norm:.12e}",
+        whole.lower, whole.upper, whole.iterations
     );
     assert_certified(dt_whole, yee_tmz_dt_max(cells), "TMz 512², whole side");
     assert!(
-        (m.stability.dt_max - dt_whole).abs() <= 1e-4 * dt_whole,
-        "patch dt_max {:e}, whole side {dt_whole:e}",
-        m.stability.dt_max
+        (dt_norm - dt_whole).abs() <= 1e-4 * dt_whole,
+        "patch dt_max {dt_norm:e}, whole side {dt_whole:e}"
     );
 }
 
@@ -247,7 +255,16 @@ fn without_a_proof_from_the_patch_the_whole_side_iterates() {
         )
     );
     assert!(theta <= bounds.upper);
-    assert_eq!(m.stability.lambda_max.to_bits(), whole.upper.to_bits());
+    // The model's λ_max, the closed form of the lattice, lies in the enclosure.
+    assert_eq!(m.stability.method, "lattice");
+    assert!(
+        whole.lower <= m.stability.lambda_max
+            && m.stability.lambda_max <= whole.upper * (1.0 + 2e-12),
+        "closed form {:e} outside [{:e}, {:e}]",
+        m.stability.lambda_max,
+        whole.lower,
+        whole.upper
+    );
 }
 
 #[test]
@@ -265,7 +282,7 @@ fn exact_dt_max_matches_lanczos_and_the_amplification_is_sharp() {
         let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
         assert_eq!(spec.method, "symmetric");
         let exact = spec.summary().dt_max.expect("real spectrum");
-        let est = stable_dt(&m.operators, &ew, &hw);
+        let est = stable_dt(&m.operators, &ew, &hw, None);
         // dt_max comes from an upper bound on λ_max: never above the exact dt_max
         // (beyond rounding), and within 1e-4 of it.
         assert_certified(est.dt_max, exact, &format!("{layout:?} b = {b}"));

@@ -207,6 +207,16 @@ fn run_until_failure(sim: &mut Simulation, max_steps: usize) -> (Error, usize) {
     );
 }
 
+/// The dt_max method of a uniform lattice with smoothing length `b`: the closed form
+/// for nearest neighbours (`"auto"`), the Lanczos enclosure for a wider kernel.
+fn certified_method(b: &str) -> &'static str {
+    if b == "\"auto\"" {
+        "lattice"
+    } else {
+        "lanczos"
+    }
+}
+
 fn assert_nonfinite_with_ratio(e: &Error, ratio: &str) {
     match e {
         Error::NonFinite(msg) => {
@@ -224,7 +234,11 @@ fn one_d_is_bounded_at_0_99_dt_max_for_1e5_steps() {
     serial(|| {
         for b in ["\"auto\"", "1.3"] {
             let mut sim = simulation(&line_scene(200, b, 0.99, 100_000));
-            assert_eq!(sim.stability.method, "lanczos", "uniform particles");
+            assert_eq!(
+                sim.stability.method,
+                certified_method(b),
+                "uniform particles"
+            );
             let worst = assert_bounded(&mut sim, 100_000, 1000);
             println!(
             "1-D b = {b}: dt_max = {:.6e} s, 1e5 steps at 0.99 dt_max, max norm²/(2U/(1 − q)) = {worst:.3e}",
@@ -249,7 +263,7 @@ fn one_d_blows_up_at_1_02_dt_max() {
 #[test]
 fn two_d_square_is_bounded_at_0_99_and_blows_up_at_1_02() {
     let mut sim = square_sim("\"auto\"", 0.99);
-    assert_eq!(sim.stability.method, "lanczos", "uniform particles");
+    assert_eq!(sim.stability.method, "lattice", "uniform particles");
     let t = std::time::Instant::now();
     let worst = assert_bounded(&mut sim, 10_000, 500);
     println!(
@@ -280,7 +294,7 @@ fn cube_sim(courant: f64) -> Simulation {
 fn three_d_energy_is_conserved_at_0_99_and_1_02_stops() {
     serial(|| {
         let mut sim = cube_sim(0.99);
-        assert_eq!(sim.stability.method, "lanczos");
+        assert_eq!(sim.stability.method, "lattice");
         assert!(sim.stability.skew_defect <= 1e-12);
         let worst = max_energy_drift(&mut sim.stepper, 10_000);
         println!(
@@ -385,7 +399,7 @@ fn energy_is_conserved_to_1e_10_over_1e5_steps() {
     serial(|| {
         for b in ["\"auto\"", "1.3"] {
             let mut sim = simulation(&line_scene(200, b, 0.9, 100_000));
-            assert_eq!(sim.stability.method, "lanczos");
+            assert_eq!(sim.stability.method, certified_method(b));
             assert!(
                 sim.stability.skew_defect <= 1e-12,
                 "uniform particles should give a skew-adjoint pair, defect {:e}",

@@ -504,7 +504,7 @@ fn exercise(l: &LoadedOperators) -> Result<(), TestCaseError> {
     let m = &l.model;
     let (ew, hw) = m.energy_weights();
     no_panic("stable_dt", || {
-        sph_op::stepper::stable_dt(&m.operators, &ew, &hw);
+        sph_op::stepper::stable_dt(&m.operators, &ew, &hw, None);
     })?;
     let dir = tempfile::tempdir().unwrap();
     no_panic("write_scipy_csr_npz", || {

@@ -158,6 +158,16 @@ impl LatticeSet {
         self.dx
     }
 
+    /// Sites per axis (1 on the axes beyond `dim`).
+    pub fn counts(&self) -> [usize; 3] {
+        self.counts
+    }
+
+    /// True when the sites sit at `i + ½` along axis `a`.
+    pub fn is_half(&self, a: usize) -> bool {
+        self.shift[a] != 0.0
+    }
+
     /// Particle volume `Δx^dim` (every particle's).
     pub fn volume(&self) -> f64 {
         self.dx.powi(self.dim as i32)

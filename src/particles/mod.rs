@@ -14,6 +14,7 @@ mod particle_set;
 mod periodicity;
 mod quadrature_volumes;
 mod scanline_order;
+mod site_grid;
 mod support_ball;
 mod volumes;
 
@@ -31,5 +32,6 @@ pub use particle_set::ParticleSet;
 pub use periodicity::Periodicity;
 pub use quadrature_volumes::quadrature_volumes;
 pub use scanline_order::scanline_order;
+pub use site_grid::SiteGrid;
 pub use support_ball::ball_inside;
 pub use volumes::{voronoi_volumes, VolumeRule};

@@ -3,6 +3,7 @@
 mod active_set;
 mod fused_schedule;
 mod fused_step;
+mod lattice_spectrum;
 mod loss;
 mod patch_bound;
 mod run_length;
@@ -17,6 +18,7 @@ mod value_store;
 
 pub use active_set::{ActiveRows, ActiveSet};
 pub use fused_schedule::{FusedSchedule, TILE_NNZ};
+pub use lattice_spectrum::lattice_lambda_max;
 pub use loss::LossRows;
 pub use run_length::RunLengthWeights;
 pub use spmv::{RowPartition, SpmvKernel};

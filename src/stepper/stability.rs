@@ -20,10 +20,12 @@
 //! and complex eigenvalues (which make leapfrog grow for every dt) are not detected by
 //! this estimate.
 
+use super::lattice_spectrum::lattice_lambda_max;
 use super::patch_bound::PatchCompression;
 use super::{SpmvKernel, StencilOperator};
 use crate::maxwell::CurlOperators;
 use crate::operator::SparseMatrix;
+use crate::particles::Arrangement;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -71,7 +73,7 @@ pub struct StabilityEstimate {
     pub lambda_max: f64,
     /// Iterations used.
     pub iterations: usize,
-    /// `"lanczos"` or `"power"`.
+    /// `"lattice"` (closed form, see [`lattice_lambda_max`]), `"lanczos"` or `"power"`.
     pub method: &'static str,
     /// Skew-adjointness defect of the pair (see [`skew_defect`]).
     pub skew_defect: f64,
@@ -155,10 +157,23 @@ pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) ->
 
 /// Estimates `dt_max` for `ops` (see the module docs). `e_weights = ε V_E`,
 /// `h_weights = μ V_H` per vector entry.
-pub fn stable_dt(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> StabilityEstimate {
+///
+/// With the `arrangement` the operators were assembled on, a pair that is the
+/// nearest-neighbour curl of a lattice its particles lie on gets λ_max in closed form
+/// ([`lattice_lambda_max`], method `"lattice"`, no iterations); any other pair is
+/// estimated as without it.
+pub fn stable_dt(
+    ops: &CurlOperators,
+    e_weights: &[f64],
+    h_weights: &[f64],
+    arrangement: Option<&Arrangement>,
+) -> StabilityEstimate {
     let start = std::time::Instant::now();
     let defect = skew_defect(ops, e_weights, h_weights);
-    let (lambda, iterations, method) = if defect <= SKEW_TOLERANCE {
+    let closed_form = arrangement.and_then(|arr| lattice_lambda_max(ops, arr));
+    let (lambda, iterations, method) = if let Some(lambda) = closed_form {
+        (lambda, 0, "lattice")
+    } else if defect <= SKEW_TOLERANCE {
         let b = lambda_bounds(ops, e_weights, h_weights);
         (b.upper, b.iterations, "lanczos")
     } else {

@@ -1,0 +1,203 @@
+//! The closed-form λ_max of the nearest-neighbour curl pair of an unmoved lattice
+//! (`sph_op::stepper::lattice_lambda_max`, method "lattice" of dt_max) against dense
+//! eigen-solves and the Lanczos enclosure, and its refusal of every operator that is
+//! not that pair.
+
+use sph_op::analysis::LeapfrogSpectrum;
+use sph_op::kernel::KernelKind;
+use sph_op::particles::{Arrangement, Layout, Polarization};
+use sph_op::scan::SmoothingLength;
+use sph_op::simulation::Model;
+use sph_op::stepper::{lattice_lambda_max, whole_side_lambda_bounds};
+use std::time::Instant;
+
+fn lattice_model(pol: Polarization, layout: Layout, cells: &[usize], b: f64) -> Model {
+    let arr = Arrangement::lattice(layout, pol, cells, 0.1, &vec![0.0; cells.len()]).unwrap();
+    Model::assemble(
+        arr,
+        KernelKind::Cubic,
+        b,
+        sph_op::maxwell::Medium::vacuum(),
+        0.0,
+        Instant::now(),
+    )
+}
+
+fn auto_b(layout: Layout, dim: usize) -> f64 {
+    SmoothingLength::Auto
+        .ratio(KernelKind::Cubic, layout, dim)
+        .expect("auto b")
+}
+
+/// The closed form of `m`'s operators on its own particles.
+fn closed_form(m: &Model) -> Option<f64> {
+    lattice_lambda_max(&m.operators, &m.arrangement)
+}
+
+/// On small lattices of every dimension and polarization, with unequal cell counts,
+/// the closed form is the dense λ_max raised by its margin of 1e-12 (to 1e-13 of
+/// rounding), never below it, and dt_max from it is the model's, method "lattice".
+#[test]
+fn closed_form_is_the_dense_lambda_max() {
+    let cases: [(Polarization, Layout, &[usize]); 7] = [
+        (Polarization::OneD, Layout::Staggered, &[7]),
+        (Polarization::OneD, Layout::Staggered, &[1]),
+        (Polarization::TMz, Layout::Yee, &[5, 8]),
+        (Polarization::TEz, Layout::Yee, &[6, 4]),
+        (Polarization::TMz, Layout::Yee, &[1, 3]),
+        (Polarization::ThreeD, Layout::Yee, &[3, 4, 5]),
+        (Polarization::ThreeD, Layout::Yee, &[2, 2, 2]),
+    ];
+    for (pol, layout, cells) in cases {
+        let what = format!("{pol:?} {layout:?} {cells:?}");
+        let m = lattice_model(pol, layout, cells, auto_b(layout, cells.len()));
+        let (ew, hw) = m.energy_weights();
+        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
+        assert_eq!(spec.method, "symmetric", "{what}");
+        let dense = spec
+            .eigenvalues
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let closed = closed_form(&m).unwrap_or_else(|| panic!("{what}: no closed form"));
+        let rel = (closed - dense) / dense;
+        println!("{what}: dense λ_max {dense:.15e}, closed form {closed:.15e}, relative {rel:.2e}");
+        assert!(
+            (1e-12 - 1e-13..=1e-12 + 1e-13).contains(&rel),
+            "{what}: closed form {closed:e} against dense {dense:e}"
+        );
+        assert_eq!(m.stability.method, "lattice", "{what}");
+        assert_eq!(m.stability.iterations, 0, "{what}");
+        assert_eq!(m.stability.lambda_max, closed, "{what}");
+        let exact = spec.summary().dt_max.expect("real spectrum");
+        let dt_rel = (m.stability.dt_max - exact) / exact;
+        assert!(
+            (-1e-12..=0.0).contains(&dt_rel),
+            "{what}: dt_max {:e} against dense {exact:e}",
+            m.stability.dt_max
+        );
+    }
+}
+
+/// On a 3-D lattice too large for a dense solve (16 × 18 × 20 cells, 40 k entries on
+/// the iterated side) the closed form lies inside the Lanczos enclosure of the whole
+/// side, whose gap there is below 1e-6.
+#[test]
+fn closed_form_lies_in_the_lanczos_enclosure() {
+    let m = lattice_model(
+        Polarization::ThreeD,
+        Layout::Yee,
+        &[16, 18, 20],
+        auto_b(Layout::Yee, 3),
+    );
+    let (ew, hw) = m.energy_weights();
+    let closed = closed_form(&m).expect("closed form");
+    let bounds = whole_side_lambda_bounds(&m.operators, &ew, &hw);
+    println!(
+        "3-D 16×18×20: Lanczos [{:.15e}, {:.15e}] ({} iterations), closed form {closed:.15e}",
+        bounds.lower, bounds.upper, bounds.iterations
+    );
+    assert!(
+        bounds.relative_gap() < 1e-6,
+        "gap {:e}",
+        bounds.relative_gap()
+    );
+    assert!(
+        bounds.lower <= closed && closed <= bounds.upper * (1.0 + 2e-12),
+        "closed form {closed:e} outside [{:e}, {:e}]",
+        bounds.lower,
+        bounds.upper
+    );
+}
+
+/// Operators that are not the nearest-neighbour curl of their lattice get no closed
+/// form: a wider kernel, one value changed by one part in 1e12, one entry removed,
+/// and a pair whose H ← E values have the sign that makes K negative.
+#[test]
+fn other_operators_have_no_closed_form() {
+    let layout = Layout::Yee;
+    let wide = lattice_model(Polarization::TMz, layout, &[6, 6], 0.9);
+    assert!(closed_form(&wide).is_none(), "wide kernel");
+    assert_eq!(wide.stability.method, "lanczos");
+
+    for pol in [Polarization::TMz, Polarization::TEz, Polarization::ThreeD] {
+        let cells: &[usize] = if pol == Polarization::ThreeD {
+            &[3, 3, 4]
+        } else {
+            &[6, 5]
+        };
+        let m = lattice_model(pol, layout, cells, auto_b(layout, cells.len()));
+        let arr = &m.arrangement;
+        assert!(lattice_lambda_max(&m.operators, arr).is_some(), "{pol:?}");
+
+        let mut changed = m.operators.clone();
+        let k = changed.c_eh.nnz() / 2;
+        changed.c_eh.data_mut()[k] *= 1.0 + 1e-12;
+        assert!(
+            lattice_lambda_max(&changed, arr).is_none(),
+            "{pol:?}: one value changed"
+        );
+
+        let mut dropped = m.operators.clone();
+        dropped.c_he = without_entry(&dropped.c_he, dropped.c_he.nnz() / 3);
+        assert!(
+            lattice_lambda_max(&dropped, arr).is_none(),
+            "{pol:?}: one entry removed"
+        );
+
+        let mut flipped = m.operators.clone();
+        flipped.c_he.data_mut().iter_mut().for_each(|v| *v = -*v);
+        assert!(
+            lattice_lambda_max(&flipped, arr).is_none(),
+            "{pol:?}: H ← E negated"
+        );
+    }
+}
+
+/// `m` without its `k`-th stored entry.
+fn without_entry(m: &sph_op::operator::SparseMatrix, k: usize) -> sph_op::operator::SparseMatrix {
+    let mut tri = sprs::TriMatI::<f64, u32>::new((m.rows(), m.cols()));
+    let mut n = 0;
+    for (r, row) in m.outer_iterator().enumerate() {
+        for (c, &v) in row.iter() {
+            if n != k {
+                tri.add_triplet(r, c, v);
+            }
+            n += 1;
+        }
+    }
+    tri.to_csr()
+}
+
+/// Jitter, PEC walls and a dielectric object leave the lattice or change its values:
+/// dt_max then comes from the Lanczos enclosure as before.
+#[test]
+fn scenes_off_the_plain_lattice_use_lanczos() {
+    let scene = |body: &str| {
+        let text = format!(
+            "[domain]\npolarization = \"tmz\"\nlayout = \"yee\"\nsize = [1.2, 1.0]\ndx = 0.05\n\
+             {body}\n[time]\nsteps = 1\n[[probe]]\ncomponent = \"Ez\"\nposition = [0.3, 0.3]\n"
+        );
+        let s =
+            sph_op::scene::parse_scene(&text, "test", std::path::Path::new(".")).expect("scene");
+        Model::build(&s).expect("model")
+    };
+    assert_eq!(scene("[kernel]\nb = \"auto\"").stability.method, "lattice");
+    for (what, body) in [
+        (
+            "jitter",
+            "jitter = 0.1\n[kernel]\nb = 1.2\npairing = \"skew\"",
+        ),
+        (
+            "pec walls",
+            "[kernel]\nb = \"auto\"\n[boundary]\nx = \"pec\"\ny = \"pec\"",
+        ),
+        (
+            "dielectric",
+            "[kernel]\nb = \"auto\"\n[[object]]\nshape = \"circle\"\ncenter = [0.6, 0.5]\n\
+             radius = 0.2\neps_r = 4.0",
+        ),
+    ] {
+        assert_eq!(scene(body).stability.method, "lanczos", "{what}");
+    }
+}
