@@ -2,6 +2,9 @@
 //! verdicts, the measured energy growth, the CSV, the names, SPH volumes and the long
 //! run.
 
+#[path = "common/dt_max_models.rs"]
+mod dt_max_models;
+use dt_max_models::{lattice_model, small_tmz_model};
 use sph_op::analysis::{
     long_run, residual_roots, run_stress, stress_csv, BSpec, Geometry, LeapfrogSpectrum,
     LongRunConfig, OperatorVariant, StressConfig, STRESS_CSV_HEADER,
@@ -11,21 +14,7 @@ use sph_op::maxwell::{Correction, Pairing};
 use sph_op::operator::sph_volumes;
 use sph_op::particles::{Arrangement, Layout, Polarization, VolumeRule};
 use sph_op::scan::SmoothingLength;
-use sph_op::simulation::Model;
 use sph_op::stepper::stable_dt;
-use std::time::Instant;
-
-fn lattice_model(pol: Polarization, layout: Layout, cells: &[usize], b: f64) -> Model {
-    let arr = Arrangement::lattice(layout, pol, cells, 1.0, &vec![0.0; cells.len()]).unwrap();
-    Model::assemble(
-        arr,
-        KernelKind::Cubic,
-        b,
-        sph_op::maxwell::Medium::vacuum(),
-        0.0,
-        Instant::now(),
-    )
-}
 
 /// `dt_max` at most the exact value (to rounding, 1e-12) and within 1e-4 of it.
 fn assert_certified(dt_max: f64, exact: f64, what: &str) {
@@ -46,15 +35,7 @@ fn assert_certified(dt_max: f64, exact: f64, what: &str) {
 /// PEC walls, and a dielectric object (material-scaled pair and weights).
 #[test]
 fn dt_max_is_never_above_the_dense_value_and_within_1e_4() {
-    let scene = |body: &str| {
-        let text = format!(
-            "[domain]\npolarization = \"tmz\"\nlayout = \"yee\"\nsize = [1.2, 1.0]\ndx = 0.05\n\
-             {body}\n[time]\nsteps = 1\n[[probe]]\ncomponent = \"Ez\"\nposition = [0.3, 0.3]\n"
-        );
-        let s =
-            sph_op::scene::parse_scene(&text, "test", std::path::Path::new(".")).expect("scene");
-        Model::build(&s).expect("model")
-    };
+    let scene = small_tmz_model;
     let cases = [
         ("lattice, nearest", "[kernel]\nb = \"auto\""),
         ("lattice, wide", "[kernel]\nb = 0.902892"),

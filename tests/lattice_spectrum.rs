@@ -3,25 +3,15 @@
 //! eigen-solves and the Lanczos enclosure, and its refusal of every operator that is
 //! not that pair.
 
+#[path = "common/dt_max_models.rs"]
+mod dt_max_models;
+use dt_max_models::{lattice_model, small_tmz_model};
 use sph_op::analysis::LeapfrogSpectrum;
 use sph_op::kernel::KernelKind;
-use sph_op::particles::{Arrangement, Layout, Polarization};
+use sph_op::particles::{Layout, Polarization};
 use sph_op::scan::SmoothingLength;
 use sph_op::simulation::Model;
 use sph_op::stepper::{lattice_lambda_max, whole_side_lambda_bounds};
-use std::time::Instant;
-
-fn lattice_model(pol: Polarization, layout: Layout, cells: &[usize], b: f64) -> Model {
-    let arr = Arrangement::lattice(layout, pol, cells, 0.1, &vec![0.0; cells.len()]).unwrap();
-    Model::assemble(
-        arr,
-        KernelKind::Cubic,
-        b,
-        sph_op::maxwell::Medium::vacuum(),
-        0.0,
-        Instant::now(),
-    )
-}
 
 fn auto_b(layout: Layout, dim: usize) -> f64 {
     SmoothingLength::Auto
@@ -81,7 +71,8 @@ fn closed_form_is_the_dense_lambda_max() {
 
 /// On a 3-D lattice too large for a dense solve (16 × 18 × 20 cells, 40 k entries on
 /// the iterated side) the closed form lies inside the Lanczos enclosure of the whole
-/// side, whose gap there is below 1e-6.
+/// side once its margin of 1e-12 is taken off (the test allows 2e-12 above the upper
+/// end), and that enclosure's gap is below 1e-6.
 #[test]
 fn closed_form_lies_in_the_lanczos_enclosure() {
     let m = lattice_model(
@@ -173,15 +164,7 @@ fn without_entry(m: &sph_op::operator::SparseMatrix, k: usize) -> sph_op::operat
 /// dt_max then comes from the Lanczos enclosure as before.
 #[test]
 fn scenes_off_the_plain_lattice_use_lanczos() {
-    let scene = |body: &str| {
-        let text = format!(
-            "[domain]\npolarization = \"tmz\"\nlayout = \"yee\"\nsize = [1.2, 1.0]\ndx = 0.05\n\
-             {body}\n[time]\nsteps = 1\n[[probe]]\ncomponent = \"Ez\"\nposition = [0.3, 0.3]\n"
-        );
-        let s =
-            sph_op::scene::parse_scene(&text, "test", std::path::Path::new(".")).expect("scene");
-        Model::build(&s).expect("model")
-    };
+    let scene = small_tmz_model;
     assert_eq!(scene("[kernel]\nb = \"auto\"").stability.method, "lattice");
     for (what, body) in [
         (
