@@ -652,6 +652,13 @@ profile = {{ kind = "ricker", frequency = 3.0e8 }}
     let domain = format!("particles = {{ {} }}", files.join(", "));
     let from_file = run_to(parse(&text(&domain), dir.path()), &dir.path().join("file"));
     assert_same_bits(&lattice, &from_file);
+    // dt_max is the lattice's closed form both ways: by index arithmetic on the
+    // generated sets, from the positions on the file's.
+    assert!(from_file.arrangement.lattice_sites.is_empty());
+    assert_eq!(
+        (lattice.stability.method, from_file.stability.method),
+        ("lattice", "lattice")
+    );
     let draw = |sim: &Simulation, run: &str| {
         sph_op::plot::write_run_figures(sim, &dir.path().join(run))
             .unwrap_or_else(|e| panic!("{run}: {e}"))
