@@ -184,3 +184,46 @@ fn scenes_off_the_plain_lattice_use_lanczos() {
         assert_eq!(scene(body).stability.method, "lanczos", "{what}");
     }
 }
+
+/// `sph-op check` on the operator file of a nearest-neighbour 3-D lattice recomputes
+/// dt_max from the file's particles by the same closed form, bitwise the value
+/// `sph-op build` stored.
+#[test]
+fn check_reproduces_the_stored_closed_form() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("cube.toml");
+    std::fs::write(
+        &scene,
+        "[domain]\npolarization = \"3d\"\nlayout = \"yee\"\nsize = [0.6, 0.5, 0.7]\n\
+         dx = 0.1\n[kernel]\nb = \"auto\"\n[time]\nsteps = 1\n",
+    )
+    .unwrap();
+    let file = dir.path().join("cube.sphop");
+    let run = |args: &[&std::ffi::OsStr]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_sph-op"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let built = run(&[
+        "build".as_ref(),
+        scene.as_os_str(),
+        "-o".as_ref(),
+        file.as_os_str(),
+    ]);
+    assert!(built.contains("(lattice, 0 iterations"), "{built}");
+    let report: serde_json::Value = serde_json::from_str(&run(&[
+        "check".as_ref(),
+        file.as_os_str(),
+        "--json".as_ref(),
+    ]))
+    .unwrap();
+    assert_eq!(report["dt_max_method"], "lattice");
+    let (stored, again) = (
+        report["dt_max_stored"].as_f64().unwrap(),
+        report["dt_max"].as_f64().unwrap(),
+    );
+    assert_eq!(stored.to_bits(), again.to_bits(), "{stored:e} vs {again:e}");
+}

@@ -40,7 +40,7 @@ pub fn run(a: CheckArgs) -> Result<()> {
     }
     let ew = weights(&m.arrangement, &ops.e_blocks, m.medium.eps);
     let hw = weights(&m.arrangement, &ops.h_blocks, m.medium.mu);
-    let est = stable_dt(ops, &ew, &hw, None);
+    let est = stable_dt(ops, &ew, &hw, Some(&m.arrangement));
     let report = serde_json::json!({
         "file": a.file.display().to_string(),
         "bytes": loaded.bytes,
