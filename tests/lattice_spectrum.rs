@@ -8,7 +8,7 @@ mod dt_max_models;
 use dt_max_models::{lattice_model, small_tmz_model};
 use sph_op::analysis::LeapfrogSpectrum;
 use sph_op::kernel::KernelKind;
-use sph_op::particles::{Layout, Polarization};
+use sph_op::particles::{Arrangement, Layout, Polarization};
 use sph_op::scan::SmoothingLength;
 use sph_op::simulation::Model;
 use sph_op::stepper::{lattice_lambda_max, whole_side_lambda_bounds};
@@ -66,6 +66,62 @@ fn closed_form_is_the_dense_lambda_max() {
             "{what}: dt_max {:e} against dense {exact:e}",
             m.stability.dt_max
         );
+    }
+}
+
+/// Periodic axes (rings of even and odd length, alone or with cut axes) in 1-D, TMz,
+/// TEz and 3-D: the closed form is the dense λ_max raised by its margin.
+#[test]
+fn closed_form_on_periodic_axes_is_the_dense_lambda_max() {
+    let cases: [(Polarization, &[usize], &[bool]); 7] = [
+        (Polarization::OneD, &[8], &[true]),
+        (Polarization::OneD, &[7], &[true]),
+        (Polarization::TMz, &[6, 5], &[true, false]),
+        (Polarization::TMz, &[5, 4], &[true, true]),
+        (Polarization::TEz, &[4, 7], &[false, true]),
+        (Polarization::ThreeD, &[4, 3, 5], &[true, false, true]),
+        (Polarization::ThreeD, &[3, 3, 3], &[true, true, true]),
+    ];
+    for (pol, cells, periodic) in cases {
+        let layout = if pol == Polarization::OneD {
+            Layout::Staggered
+        } else {
+            Layout::Yee
+        };
+        let what = format!("{pol:?} {cells:?} periodic {periodic:?}");
+        let arr = Arrangement::periodic_lattice(
+            layout,
+            pol,
+            cells,
+            1.0,
+            &vec![0.0; cells.len()],
+            periodic,
+        )
+        .unwrap();
+        let m = Model::assemble(
+            arr,
+            KernelKind::Cubic,
+            auto_b(layout, cells.len()),
+            sph_op::maxwell::Medium::vacuum(),
+            0.0,
+            std::time::Instant::now(),
+        );
+        let (ew, hw) = m.energy_weights();
+        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
+        assert_eq!(spec.method, "symmetric", "{what}");
+        let dense = spec
+            .eigenvalues
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let closed = closed_form(&m).unwrap_or_else(|| panic!("{what}: no closed form"));
+        let rel = (closed - dense) / dense;
+        println!("{what}: dense λ_max {dense:.15e}, closed form {closed:.15e}, relative {rel:.2e}");
+        assert!(
+            (1e-12 - 1e-13..=1e-12 + 1e-13).contains(&rel),
+            "{what}: closed form {closed:e} against dense {dense:e}"
+        );
+        assert_eq!(m.stability.method, "lattice", "{what}");
     }
 }
 

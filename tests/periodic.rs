@@ -172,8 +172,8 @@ fn nearest_neighbour_ring_has_exactly_the_yee_limit() {
     }
     let ratio = sim.stability.dt_max * C0 / dx;
     println!(
-        "ring: dt_max c/dx = {ratio:.12} ({} Lanczos iterations)",
-        sim.stability.iterations
+        "ring: dt_max c/dx = {ratio:.12} ({}, {} iterations)",
+        sim.stability.method, sim.stability.iterations
     );
     assert!((ratio - 1.0).abs() <= 1e-9, "dt_max c/dx = {ratio}");
 }

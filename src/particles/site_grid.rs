@@ -5,7 +5,8 @@
 //! set lies on the lattice when every particle sits within 1e-9·h of a point
 //! `o + m h` (m integer, its *doubled site*), the doubled sites of the set fill a box
 //! `m_a = low_a + 2k`, `k = 0..counts_a − 1`, with each site held by exactly one
-//! particle. Such sets are the lattice's sites in some order, which is all the
+//! particle; on a periodic axis the sites form a whole ring of the period. Such sets
+//! are the lattice's sites in some order, which is all the
 //! closed-form spectrum of the curl pair needs (`crate::stepper::lattice_lambda_max`).
 //!
 //! A generated lattice ([`LatticeSet`]) numbers particle `i` as site `i` of its box;
@@ -40,18 +41,48 @@ pub struct SiteGrid {
     counts: [usize; 3],
     /// Particle `i` is site `i` of the box (x fastest), not the site of its position.
     indexed: bool,
+    /// The period in doubled sites on a periodic axis (0 on the others): sites and
+    /// offsets along it count modulo this.
+    ring: [i64; 3],
 }
 
 impl SiteGrid {
     /// The grids of every set of `arr` when each set lies on the half-spacing lattice
-    /// of `arr.dx` from the smallest coordinates (see the module docs) and no axis is
-    /// periodic; `None` otherwise.
+    /// of `arr.dx` from the smallest coordinates (see the module docs) and every
+    /// periodic axis is a whole number of half spacings (at least four) that each set
+    /// fills as a ring; `None` otherwise.
     pub fn of_arrangement(arr: &Arrangement) -> Option<Vec<SiteGrid>> {
         let dim = arr.polarization.dim();
         let half = 0.5 * arr.dx;
-        if arr.periodicity.any() || !(half.is_finite() && half > 0.0) || arr.sets.is_empty() {
+        if !(half.is_finite() && half > 0.0) || arr.sets.is_empty() {
             return None;
         }
+        let mut ring = [0i64; 3];
+        for (a, r) in ring.iter_mut().enumerate().take(dim) {
+            if let Some(period) = arr.periodicity.period(a) {
+                let q = period / half;
+                let m = nearest(q.max(0.0));
+                if !(q < 1e15 && (q - m as f64).abs() <= SITE_TOLERANCE && m >= 4) {
+                    return None;
+                }
+                *r = m;
+            }
+        }
+        let grids = SiteGrid::unwrapped(arr, dim, half)?;
+        // A periodic axis is a whole ring of sites in every set.
+        grids
+            .into_iter()
+            .map(|mut g| {
+                g.ring = ring;
+                (0..dim)
+                    .all(|a| ring[a] == 0 || 2 * g.counts[a] as i64 == ring[a])
+                    .then_some(g)
+            })
+            .collect()
+    }
+
+    /// The grids of [`SiteGrid::of_arrangement`] before the periods are set.
+    fn unwrapped(arr: &Arrangement, dim: usize, half: f64) -> Option<Vec<SiteGrid>> {
         let generated = arr.lattice_sites.len() == arr.sets.len()
             && arr
                 .lattice_sites
@@ -98,6 +129,7 @@ impl SiteGrid {
             low,
             counts,
             indexed: true,
+            ring: [0; 3],
         }
     }
 
@@ -114,6 +146,7 @@ impl SiteGrid {
             low: [0; 3],
             counts: [1; 3],
             indexed: false,
+            ring: [0; 3],
         };
         // Per axis: the smallest and largest doubled site, and the parities present.
         type Extent = [(i64, i64, u8); 3];
@@ -225,9 +258,34 @@ impl SiteGrid {
             if a >= self.dim {
                 return m[a] == 0;
             }
-            let k = m[a] - self.low[a];
+            let mut k = m[a] - self.low[a];
+            if self.ring[a] > 0 {
+                k = k.rem_euclid(self.ring[a]);
+            }
             k >= 0 && k % 2 == 0 && ((k / 2) as usize) < self.counts[a]
         })
+    }
+
+    /// The offset `y − x` between two doubled sites, taken on a periodic axis as the
+    /// one of least magnitude (in `(−P/2, P/2]` for the period P).
+    #[inline]
+    pub fn offset(&self, x: [i64; 3], y: [i64; 3]) -> [i64; 3] {
+        let mut d = [y[0] - x[0], y[1] - x[1], y[2] - x[2]];
+        for (a, v) in d.iter_mut().enumerate() {
+            let p = self.ring[a];
+            if p > 0 {
+                *v = v.rem_euclid(p);
+                if 2 * *v > p {
+                    *v -= p;
+                }
+            }
+        }
+        d
+    }
+
+    /// The period along axis `a` in doubled sites, `None` on a non-periodic axis.
+    pub fn ring(&self, a: usize) -> Option<i64> {
+        (self.ring[a] > 0).then_some(self.ring[a])
     }
 
     /// Sites per axis (1 beyond the dimension).

@@ -10,7 +10,10 @@
 //! on consecutive nodes) in Kronecker product with identities. Both `F_a F_aᵀ` and
 //! `F_aᵀ F_a` have the largest eigenvalue `τ(n_a) = 4 cos²(π / (2 n_a))` (the second
 //! difference of the path graph on n_a nodes, whose eigenvalues are
-//! `4 sin²(π k / (2 n_a))`, k = 0..n_a − 1). With p the coefficient of an E ← H block
+//! `4 sin²(π k / (2 n_a))`, k = 0..n_a − 1). On a periodic axis both grids are rings
+//! of n_a sites, F_a is circulant and the second difference has the eigenvalues
+//! `4 sin²(π k / n_a)`: `τ = 4` for even n_a, `4 cos²(π / (2 n_a))` for odd n_a
+//! (offsets are taken across the period, see [`SiteGrid::offset`]). With p the coefficient of an E ← H block
 //! and q that of its mirror H ← E, the mirror block is `−q Dᵀ`, so
 //! `K_E = −C_EH C_HE = Σ p q D Dᵀ` block by block.
 //!
@@ -26,8 +29,10 @@
 //!   every one of the three components. So `Γ Γᵀ ≤ L` gives `λ_max(Γ Γᵀ) ≤ λ_L`, and
 //!   since `A = Γ Γᵀ` and `B = G Gᵀ` commute with `AB = 0`, on the three-dimensional
 //!   λ_L-eigenspace of L the two are complementary: B is λ_L only on eigenvectors of
-//!   `Gᵀ G` (the node Laplacian, whose top eigenvalue λ_L is simple), so A is λ_L on
-//!   at least two dimensions and `λ_max(K_E) = P Q Σ_a τ(n_a)` exactly. (The edge
+//!   `Gᵀ G` (the node Laplacian, whose top eigenvalue λ_L has the multiplicity m of
+//!   each component's block, 1 without odd rings), so on the 3m-dimensional
+//!   eigenspace A is λ_L on at least 2m dimensions and `λ_max(K_E) = P Q Σ_a τ(n_a)`
+//!   exactly. (The edge
 //!   side is E on Yee's cell; the dual cell, H on the edges, is the same argument on
 //!   the H side.)
 //!
@@ -166,7 +171,7 @@ fn row_survey(
         let c = c as usize;
         let s = block_of(cols, c);
         let y = lattice.site(cols[s].set, c - cols[s].offset);
-        let d = [y[0] - x[0], y[1] - x[1], y[2] - x[2]];
+        let d = lattice.grids[cols[s].set].offset(x, y);
         let axis = (0..3).find(|&a| d[a] != 0)?;
         if d[axis].abs() != 1 || (axis + 1..3).any(|a| d[a] != 0) {
             return None;
@@ -220,8 +225,8 @@ fn row_survey(
 }
 
 /// A mirrored pair of difference blocks: E block `e`, H block `h`, along `axis`, with
-/// the coefficients `p` of `C_EH` and `q` of `C_HE`, and `nodes` the node sites along
-/// the axis.
+/// the coefficients `p` of `C_EH` and `q` of `C_HE`, and `top` the largest eigenvalue
+/// of the unit second difference along the axis.
 #[derive(Debug, Clone, Copy)]
 struct CurlTerm {
     e: usize,
@@ -229,16 +234,31 @@ struct CurlTerm {
     axis: usize,
     p: f64,
     q: f64,
-    nodes: usize,
+    top: f64,
 }
 
-/// Node sites along `axis` when `a` and `b` are the two grids of one difference: the
-/// same sites along the other axes, and along `axis` one grid (the nodes) reaching
-/// half a spacing beyond the other at both ends, so with one site more; `None`
-/// otherwise.
-fn difference_nodes(a: &SiteGrid, b: &SiteGrid, axis: usize) -> Option<usize> {
+/// The largest eigenvalue of `F Fᵀ` (and `Fᵀ F`) for the unit difference F along
+/// `axis` between the grids `a` and `b`, when they are the two grids of one
+/// difference: the same sites along the other axes, and along `axis`
+/// - either one grid (the n nodes) reaching half a spacing beyond the other at both
+///   ends, so with one site more: `τ(n) = 4 cos²(π / (2n))`;
+/// - or, on a periodic axis, two rings of n sites half a spacing apart: F is circulant
+///   with eigenvalues `4 sin²(π k / n)`, whose largest is 4 for even n and
+///   `4 cos²(π / (2n))` for odd n;
+///
+/// `None` otherwise.
+fn difference_top(a: &SiteGrid, b: &SiteGrid, axis: usize) -> Option<f64> {
     let (ca, cb, la, lb) = (a.counts(), b.counts(), a.low(), b.low());
     let others_equal = (0..3).all(|k| k == axis || (ca[k] == cb[k] && la[k] == lb[k]));
+    if !others_equal {
+        return None;
+    }
+    if let Some(ring) = a.ring(axis) {
+        let n = ca[axis];
+        let apart = (lb[axis] - la[axis]).rem_euclid(ring);
+        let fits = b.ring(axis) == Some(ring) && cb[axis] == n && (apart == 1 || apart == ring - 1);
+        return (fits && n >= 2).then(|| if n % 2 == 0 { 4.0 } else { path_top(n) });
+    }
     let (node, half) = if lb[axis] == la[axis] + 1 {
         (ca[axis], cb[axis])
     } else if la[axis] == lb[axis] + 1 {
@@ -246,7 +266,7 @@ fn difference_nodes(a: &SiteGrid, b: &SiteGrid, axis: usize) -> Option<usize> {
     } else {
         return None;
     };
-    (others_equal && node == half + 1 && node >= 2).then_some(node)
+    (b.ring(axis).is_none() && node == half + 1 && node >= 2).then(|| path_top(node))
 }
 
 /// The particles' positions and their site grids.
@@ -312,7 +332,7 @@ pub fn lattice_lambda_max(ops: &CurlOperators, arr: &Arrangement) -> Option<f64>
             axis: b.axis,
             p: b.coefficient,
             q: mirror.coefficient,
-            nodes: difference_nodes(&sites[e.set], &sites[h.set], b.axis)?,
+            top: difference_top(&sites[e.set], &sites[h.set], b.axis)?,
         });
     }
     let lambda = if ops.e_blocks.len() == 1 || ops.h_blocks.len() == 1 {
@@ -333,7 +353,7 @@ fn scalar_side_lambda(terms: &[CurlTerm]) -> Option<f64> {
             return None;
         }
         axes[t.axis] = true;
-        lambda += t.p * t.q * path_top(t.nodes);
+        lambda += t.p * t.q * t.top;
     }
     Some(lambda)
 }
@@ -362,7 +382,7 @@ fn yee_3d_lambda(ops: &CurlOperators, sites: &[SiteGrid], terms: &[CurlTerm]) ->
     if !on_edges(&ops.e_blocks) && !on_edges(&ops.h_blocks) {
         return None;
     }
-    let (mut pq, mut nodes) = (None, [None; 3]);
+    let (mut pq, mut tops) = (None, [None; 3]);
     for t in terms {
         let (c, d) = (
             ops.e_blocks[t.e].component.axis(),
@@ -376,7 +396,7 @@ fn yee_3d_lambda(ops: &CurlOperators, sites: &[SiteGrid], terms: &[CurlTerm]) ->
         if *pq.get_or_insert(this) != this {
             return None;
         }
-        if *nodes[t.axis].get_or_insert(t.nodes) != t.nodes {
+        if tops[t.axis].get_or_insert(t.top).to_bits() != t.top.to_bits() {
             return None;
         }
     }
@@ -385,8 +405,8 @@ fn yee_3d_lambda(ops: &CurlOperators, sites: &[SiteGrid], terms: &[CurlTerm]) ->
         return None;
     }
     let mut sum = 0.0;
-    for n in nodes {
-        sum += path_top(n?);
+    for top in tops {
+        sum += top?;
     }
     Some(p * q * sum)
 }
