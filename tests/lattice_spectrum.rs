@@ -5,10 +5,10 @@
 
 #[path = "common/dt_max_models.rs"]
 mod dt_max_models;
-use dt_max_models::{lattice_model, small_tmz_model};
+use dt_max_models::{lattice_model, periodic_lattice_model, small_tmz_model};
 use sph_op::analysis::LeapfrogSpectrum;
 use sph_op::kernel::KernelKind;
-use sph_op::particles::{Arrangement, Layout, Polarization};
+use sph_op::particles::{Layout, Polarization};
 use sph_op::scan::SmoothingLength;
 use sph_op::simulation::Model;
 use sph_op::stepper::{lattice_lambda_max, whole_side_lambda_bounds};
@@ -22,6 +22,37 @@ fn auto_b(layout: Layout, dim: usize) -> f64 {
 /// The closed form of `m`'s operators on its own particles.
 fn closed_form(m: &Model) -> Option<f64> {
     lattice_lambda_max(&m.operators, &m.arrangement)
+}
+
+/// The closed form of `m` is its dense λ_max raised by the margin of 1e-12 (to 1e-13
+/// of rounding), it is the model's λ_max (method "lattice", no iterations), and dt_max
+/// from it is at most the dense value and within 1e-12 of it.
+fn assert_closed_form_is_dense(m: &Model, what: &str) {
+    let (ew, hw) = m.energy_weights();
+    let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
+    assert_eq!(spec.method, "symmetric", "{what}");
+    let dense = spec
+        .eigenvalues
+        .iter()
+        .map(|z| z.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let closed = closed_form(m).unwrap_or_else(|| panic!("{what}: no closed form"));
+    let rel = (closed - dense) / dense;
+    println!("{what}: dense λ_max {dense:.15e}, closed form {closed:.15e}, relative {rel:.2e}");
+    assert!(
+        (1e-12 - 1e-13..=1e-12 + 1e-13).contains(&rel),
+        "{what}: closed form {closed:e} against dense {dense:e}"
+    );
+    assert_eq!(m.stability.method, "lattice", "{what}");
+    assert_eq!(m.stability.iterations, 0, "{what}");
+    assert_eq!(m.stability.lambda_max, closed, "{what}");
+    let exact = spec.summary().dt_max.expect("real spectrum");
+    let dt_rel = (m.stability.dt_max - exact) / exact;
+    assert!(
+        (-1e-12..=0.0).contains(&dt_rel),
+        "{what}: dt_max {:e} against dense {exact:e}",
+        m.stability.dt_max
+    );
 }
 
 /// On small lattices of every dimension and polarization, with unequal cell counts,
@@ -41,31 +72,7 @@ fn closed_form_is_the_dense_lambda_max() {
     for (pol, layout, cells) in cases {
         let what = format!("{pol:?} {layout:?} {cells:?}");
         let m = lattice_model(pol, layout, cells, auto_b(layout, cells.len()));
-        let (ew, hw) = m.energy_weights();
-        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
-        assert_eq!(spec.method, "symmetric", "{what}");
-        let dense = spec
-            .eigenvalues
-            .iter()
-            .map(|z| z.re)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let closed = closed_form(&m).unwrap_or_else(|| panic!("{what}: no closed form"));
-        let rel = (closed - dense) / dense;
-        println!("{what}: dense λ_max {dense:.15e}, closed form {closed:.15e}, relative {rel:.2e}");
-        assert!(
-            (1e-12 - 1e-13..=1e-12 + 1e-13).contains(&rel),
-            "{what}: closed form {closed:e} against dense {dense:e}"
-        );
-        assert_eq!(m.stability.method, "lattice", "{what}");
-        assert_eq!(m.stability.iterations, 0, "{what}");
-        assert_eq!(m.stability.lambda_max, closed, "{what}");
-        let exact = spec.summary().dt_max.expect("real spectrum");
-        let dt_rel = (m.stability.dt_max - exact) / exact;
-        assert!(
-            (-1e-12..=0.0).contains(&dt_rel),
-            "{what}: dt_max {:e} against dense {exact:e}",
-            m.stability.dt_max
-        );
+        assert_closed_form_is_dense(&m, &what);
     }
 }
 
@@ -89,39 +96,8 @@ fn closed_form_on_periodic_axes_is_the_dense_lambda_max() {
             Layout::Yee
         };
         let what = format!("{pol:?} {cells:?} periodic {periodic:?}");
-        let arr = Arrangement::periodic_lattice(
-            layout,
-            pol,
-            cells,
-            1.0,
-            &vec![0.0; cells.len()],
-            periodic,
-        )
-        .unwrap();
-        let m = Model::assemble(
-            arr,
-            KernelKind::Cubic,
-            auto_b(layout, cells.len()),
-            sph_op::maxwell::Medium::vacuum(),
-            0.0,
-            std::time::Instant::now(),
-        );
-        let (ew, hw) = m.energy_weights();
-        let spec = LeapfrogSpectrum::of(&m.operators, &ew, &hw);
-        assert_eq!(spec.method, "symmetric", "{what}");
-        let dense = spec
-            .eigenvalues
-            .iter()
-            .map(|z| z.re)
-            .fold(f64::NEG_INFINITY, f64::max);
-        let closed = closed_form(&m).unwrap_or_else(|| panic!("{what}: no closed form"));
-        let rel = (closed - dense) / dense;
-        println!("{what}: dense λ_max {dense:.15e}, closed form {closed:.15e}, relative {rel:.2e}");
-        assert!(
-            (1e-12 - 1e-13..=1e-12 + 1e-13).contains(&rel),
-            "{what}: closed form {closed:e} against dense {dense:e}"
-        );
-        assert_eq!(m.stability.method, "lattice", "{what}");
+        let m = periodic_lattice_model(pol, layout, cells, periodic, auto_b(layout, cells.len()));
+        assert_closed_form_is_dense(&m, &what);
     }
 }
 

@@ -9,7 +9,20 @@ use std::time::Instant;
 /// The `layout` lattice of `cells` (spacing 1 m, origin 0) in vacuum, assembled with
 /// the cubic kernel at b/Δx = `b`.
 pub fn lattice_model(pol: Polarization, layout: Layout, cells: &[usize], b: f64) -> Model {
-    let arr = Arrangement::lattice(layout, pol, cells, 1.0, &vec![0.0; cells.len()]).unwrap();
+    periodic_lattice_model(pol, layout, cells, &vec![false; cells.len()], b)
+}
+
+/// [`lattice_model`] with the axes where `periodic` is true periodic.
+#[allow(dead_code)] // not every test binary including this file uses it
+pub fn periodic_lattice_model(
+    pol: Polarization,
+    layout: Layout,
+    cells: &[usize],
+    periodic: &[bool],
+    b: f64,
+) -> Model {
+    let origin = vec![0.0; cells.len()];
+    let arr = Arrangement::periodic_lattice(layout, pol, cells, 1.0, &origin, periodic).unwrap();
     Model::assemble(
         arr,
         KernelKind::Cubic,
