@@ -33,8 +33,7 @@ fn nearest(q: f64) -> i64 {
 pub struct SiteGrid {
     dim: usize,
     origin: [f64; 3],
-    half: f64,
-    /// `1 / half`: a product instead of a division per coordinate (the rounding to the
+    /// `2 / Δx`: a product instead of a division per coordinate (the rounding to the
     /// nearest site does not see the ulp between the two).
     per_half: f64,
     low: [i64; 3],
@@ -124,7 +123,6 @@ impl SiteGrid {
         SiteGrid {
             dim: set.dim(),
             origin: [0.0; 3],
-            half: 0.5 * set.dx(),
             per_half: 2.0 / set.dx(),
             low,
             counts,
@@ -141,7 +139,6 @@ impl SiteGrid {
         let mut grid = SiteGrid {
             dim,
             origin,
-            half,
             per_half: 1.0 / half,
             low: [0; 3],
             counts: [1; 3],
@@ -202,7 +199,7 @@ impl SiteGrid {
     fn site_near(&self, p: [f64; 3]) -> Option<[i64; 3]> {
         let mut m = [0i64; 3];
         for a in 0..self.dim {
-            let q = (p[a] - self.origin[a]) / self.half;
+            let q = (p[a] - self.origin[a]) * self.per_half;
             if !(q > -0.5 && q < 1e15) {
                 return None;
             }
