@@ -19,8 +19,9 @@
 //! out of `with_walls` and counted in `held_excluded`: its update is overwritten
 //! (its row of C_EH or C_HE is zero), so its residual does not act on the fields.
 
-use crate::maxwell::{e_terms, h_terms, row_moments, CurlOperators};
+use crate::maxwell::{e_terms, h_terms, row_moments, CurlOperators, CurlTerm};
 use crate::particles::Arrangement;
+use rayon::prelude::*;
 use serde::Serialize;
 
 /// Max and RMS of (8) and (9) over a set of rows (summed over the curl terms: a row
@@ -60,6 +61,17 @@ impl RowAccumulator {
             self.sum1 += v * v;
         }
         self.values1 += r1.len();
+    }
+
+    /// The sums over the rows of `self` and then those of `other`.
+    fn merge(mut self, other: &RowAccumulator) -> Self {
+        self.rows += other.rows;
+        self.values1 += other.values1;
+        self.max0 = self.max0.max(other.max0);
+        self.sum0 += other.sum0;
+        self.max1 = self.max1.max(other.max1);
+        self.sum1 += other.sum1;
+        self
     }
 
     fn finish(&self) -> RowResiduals {
@@ -110,7 +122,8 @@ struct RowFilter<'a> {
 }
 
 /// Accumulates (8)/(9) of every curl term over the wrapped and the boundary rows of
-/// `ops`; rows marked in `filter` are skipped (and counted in the third value).
+/// `ops`; rows marked in `filter` are skipped (and counted in the third value). The
+/// terms are visited in parallel, their sums added in term order.
 fn face_row_residuals(
     ops: &CurlOperators,
     arr: &Arrangement,
@@ -119,51 +132,70 @@ fn face_row_residuals(
     mu: f64,
     filter: &RowFilter<'_>,
 ) -> (RowAccumulator, RowAccumulator, usize) {
+    let terms: Vec<&CurlTerm> = e_terms(ops.polarization)
+        .iter()
+        .chain(h_terms(ops.polarization))
+        .collect();
+    let per_term: Vec<(RowAccumulator, RowAccumulator, usize)> = terms
+        .into_par_iter()
+        .map(|term| term_face_rows(ops, arr, radius, eps, mu, filter, term))
+        .collect();
+    per_term.iter().fold(
+        (RowAccumulator::default(), RowAccumulator::default(), 0),
+        |(w, b, s), (tw, tb, ts)| (w.merge(tw), b.merge(tb), s + ts),
+    )
+}
+
+/// [`face_row_residuals`] of one curl term.
+fn term_face_rows(
+    ops: &CurlOperators,
+    arr: &Arrangement,
+    radius: f64,
+    eps: f64,
+    mu: f64,
+    filter: &RowFilter<'_>,
+    term: &CurlTerm,
+) -> (RowAccumulator, RowAccumulator, usize) {
     let periodicity = arr.periodicity;
     let (mut wrapped, mut boundary, mut skipped) =
         (RowAccumulator::default(), RowAccumulator::default(), 0);
-    for term in e_terms(ops.polarization)
-        .iter()
-        .chain(h_terms(ops.polarization))
-    {
-        let electric = term.target.is_electric();
-        let (m, material, held) = if electric {
-            (&ops.c_eh, eps, filter.e_held)
-        } else {
-            (&ops.c_he, mu, filter.h_held)
-        };
-        let rb = ops.block(term.target).expect("target block");
-        let cb = ops.block(term.source).expect("source block");
-        let (target, source) = (&arr.sets[rb.set], &arr.sets[cb.set]);
-        let dim = target.dim();
-        let Some((lo, hi)) = source.bounds() else {
+    let electric = term.target.is_electric();
+    let (m, material, held) = if electric {
+        (&ops.c_eh, eps, filter.e_held)
+    } else {
+        (&ops.c_he, mu, filter.h_held)
+    };
+    let rb = ops.block(term.target).expect("target block");
+    let cb = ops.block(term.source).expect("source block");
+    let (target, source) = (&arr.sets[rb.set], &arr.sets[cb.set]);
+    let dim = target.dim();
+    let Some((lo, hi)) = source.bounds() else {
+        return (wrapped, boundary, skipped);
+    };
+    let scale = material / (f64::from(term.sign) * ops.dt);
+    for i in 0..rb.len {
+        let p = target.position(i);
+        if crate::particles::ball_inside(p, radius, lo, hi, dim) {
             continue;
-        };
-        let scale = material / (f64::from(term.sign) * ops.dt);
-        for i in 0..rb.len {
-            let p = target.position(i);
-            if crate::particles::ball_inside(p, radius, lo, hi, dim) {
-                continue;
-            }
-            if held.get(rb.offset + i).copied().unwrap_or(false) {
-                skipped += 1;
-                continue;
-            }
-            let (s0, s1) = row_moments(
-                m,
-                rb.offset + i,
-                p,
-                cb,
-                scale,
-                source,
-                &periodicity,
-                term.axis,
-            );
-            if periodicity.ball_inside(p, radius, lo, hi, dim) {
-                wrapped.push(s0, &s1[..dim]);
-            } else {
-                boundary.push(s0, &s1[..dim]);
-            }
+        }
+        if held.get(rb.offset + i).copied().unwrap_or(false) {
+            skipped += 1;
+            continue;
+        }
+        let (s0, s1) = row_moments(
+            m,
+            rb.offset + i,
+            p,
+            cb,
+            scale,
+            source,
+            &periodicity,
+            term.axis,
+        );
+        if periodicity.ball_inside(p, radius, lo, hi, dim) {
+            wrapped.push(s0, &s1[..dim]);
+        } else {
+            boundary.push(s0, &s1[..dim]);
         }
     }
     (wrapped, boundary, skipped)
@@ -205,6 +237,10 @@ impl BoundaryResiduals {
         e_zero: &[usize],
         h_zero: &[usize],
     ) -> Self {
+        if e_zero.is_empty() && h_zero.is_empty() {
+            // Nothing held: the rows and sums of `open`, which the constructor copied.
+            return self;
+        }
         let mut e_held = vec![false; ops.e_len()];
         e_zero.iter().for_each(|&i| e_held[i] = true);
         let mut h_held = vec![false; ops.h_len()];

@@ -1,6 +1,7 @@
 //! Assembly of the curl operators C_EH and C_HE from an arrangement and a kernel.
 
-use super::lattice_offsets::snap_lattice_offset;
+use super::gradient_memo::GradientMemo;
+use super::lattice_offsets::OffsetSnap;
 use super::{
     e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
 };
@@ -357,9 +358,27 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
     /// The rows `rows` of the operator of `plan`.
     pub(super) fn chunk(&self, plan: &RowPlan, rows: std::ops::Range<usize>) -> ChunkEntries {
         let mut buf = Vec::new();
-        let mut out = ChunkEntries::default();
-        for i in rows {
-            out.pairs += self.row(plan, i, &mut buf);
+        let mut out = ChunkEntries {
+            counts: Vec::with_capacity(rows.len()),
+            ..ChunkEntries::default()
+        };
+        let (half, dim) = (0.5 * self.dx, self.sets[0].dim());
+        let mut memos: Vec<Vec<Option<GradientMemo>>> = plan
+            .iter()
+            .map(|(_, rts)| {
+                rts.iter()
+                    .map(|_| GradientMemo::new(self.radius, half, dim))
+                    .collect()
+            })
+            .collect();
+        for i in rows.clone() {
+            out.pairs += self.row(plan, i, &mut memos, &mut buf);
+            if out.indices.capacity() == 0 {
+                // Room for the chunk at the first row's count, plus a little.
+                let estimate = (buf.len() + 1) * rows.len();
+                out.indices.reserve(estimate);
+                out.data.reserve(estimate);
+            }
             out.counts.push(buf.len());
             out.indices.extend(buf.iter().map(|e| e.0));
             out.data.extend(buf.iter().map(|e| e.1));
@@ -422,28 +441,42 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
 
     /// The sorted entries `(column, value)` of global row `i` into `out`; returns the
     /// number of neighbour pairs examined (inside the support).
-    fn row(&self, plan: &RowPlan, i: usize, out: &mut Vec<(u32, f64)>) -> usize {
+    /// `memos` mirrors `plan`: the gradient memo of each of its terms
+    /// ([`GradientMemo`]; the values are the kernel's, bitwise).
+    fn row(
+        &self,
+        plan: &RowPlan,
+        i: usize,
+        memos: &mut [Vec<Option<GradientMemo>>],
+        out: &mut Vec<(u32, f64)>,
+    ) -> usize {
         out.clear();
-        let (rb, rts) = plan
+        let block = plan
             .iter()
-            .find(|(b, _)| i >= b.offset && i < b.offset + b.len)
+            .position(|(b, _)| i >= b.offset && i < b.offset + b.len)
             .expect("row in a block");
+        let (rb, rts) = &plan[block];
         let target = &self.sets[rb.set];
         let dim = target.dim();
         let p = target.position(i - rb.offset);
         let r2max = self.radius * self.radius;
         let periodic = self.periodicity;
         let half = 0.5 * self.dx;
+        let snap = OffsetSnap::new(half);
         let mut pairs = 0;
-        for rt in rts {
+        for (rt, memo) in rts.iter().zip(memos[block].iter_mut()) {
             let source = &self.sets[rt.set];
             let start = out.len();
             source.for_each_candidate(p, |j, q| {
-                let dx = snap_lattice_offset(periodic.displacement(p, q, dim), dim, half);
+                let (dx, multiples) = snap.snap(periodic.displacement(p, q, dim), dim);
                 let r2: f64 = dx[..dim].iter().map(|d| d * d).sum();
                 if r2 < r2max {
                     pairs += 1;
-                    let g = self.kernel.gradient(dx, self.b, dim)[rt.axis];
+                    let evaluate = || self.kernel.gradient(dx, self.b, dim)[rt.axis];
+                    let g = match (multiples, memo.as_mut()) {
+                        (Some(m), Some(memo)) => memo.get(m, dim, evaluate),
+                        _ => evaluate(),
+                    };
                     out.push((
                         (rt.col_offset + j as usize) as u32,
                         rt.factor * (source.volume(j as usize) * g),

@@ -19,14 +19,50 @@ pub const LATTICE_OFFSET_TOLERANCE: f64 = 1e-9;
 /// `d` with every component within [`LATTICE_OFFSET_TOLERANCE`]·Δx/2 of a multiple of
 /// Δx/2 replaced by that multiple (`half = Δx/2`).
 #[inline]
-pub fn snap_lattice_offset(mut d: [f64; 3], dim: usize, half: f64) -> [f64; 3] {
-    for c in d.iter_mut().take(dim) {
-        let m = nearest_integer(*c / half);
-        if (*c - m * half).abs() <= LATTICE_OFFSET_TOLERANCE * half {
-            *c = m * half;
+pub fn snap_lattice_offset(d: [f64; 3], dim: usize, half: f64) -> [f64; 3] {
+    OffsetSnap::new(half).snap(d, dim).0
+}
+
+/// [`snap_lattice_offset`] for many offsets of one spacing, with 2/Δx computed once.
+///
+/// The multiple is found from `d · (2/Δx)` rather than `d / (Δx/2)`: the two differ
+/// by a rounding unit or two, which moves the nearest integer only within a few units
+/// of a tie (half-way between multiples), where neither is within the tolerance and
+/// the component is kept either way. The snapped offsets are therefore the ones
+/// [`snap_lattice_offset`]'s formula gives, bitwise.
+#[derive(Debug, Clone, Copy)]
+pub struct OffsetSnap {
+    half: f64,
+    inverse_half: f64,
+}
+
+impl OffsetSnap {
+    /// For the half-spacing `half = Δx/2`.
+    pub fn new(half: f64) -> Self {
+        OffsetSnap {
+            half,
+            inverse_half: 1.0 / half,
         }
     }
-    d
+
+    /// `d` snapped as [`snap_lattice_offset`] does, and the multiples `m_a` (the
+    /// snapped `d_a = m_a · Δx/2`) when every one of the first `dim` components was
+    /// snapped.
+    #[inline]
+    pub fn snap(&self, mut d: [f64; 3], dim: usize) -> ([f64; 3], Option<[i64; 3]>) {
+        let mut multiples = [0i64; 3];
+        let mut all = true;
+        for (c, n) in d.iter_mut().zip(multiples.iter_mut()).take(dim) {
+            let m = nearest_integer(*c * self.inverse_half);
+            if (*c - m * self.half).abs() <= LATTICE_OFFSET_TOLERANCE * self.half {
+                *c = m * self.half;
+                *n = m as i64;
+            } else {
+                all = false;
+            }
+        }
+        (d, all.then_some(multiples))
+    }
 }
 
 /// An integer within ½ of `q` (the nearest one except possibly at a tie), in inline
@@ -76,6 +112,39 @@ mod tests {
         for q in [0.3, -0.3, 4.7, -4.7, 1e6 + 0.49] {
             assert!((nearest_integer(q) - q).abs() <= 0.5, "{q}");
         }
+    }
+
+    #[test]
+    fn the_reciprocal_snaps_as_the_quotient_does() {
+        // Near multiples, near ties and far from both, over many magnitudes.
+        let half = 0.05;
+        let mut x = 1.0e-3f64;
+        while x < 1e3 {
+            for c in [x, -x, 0.5 * half * (2.0 * (x / half).round() + 1.0)] {
+                let d = [c, 3.0 * half + 1e-13, -c * 0.37];
+                let (s, m) = OffsetSnap::new(half).snap(d, 3);
+                let mut q = d;
+                for v in q.iter_mut() {
+                    let n = nearest_integer(*v / half);
+                    if (*v - n * half).abs() <= LATTICE_OFFSET_TOLERANCE * half {
+                        *v = n * half;
+                    }
+                }
+                for a in 0..3 {
+                    assert_eq!(s[a].to_bits(), q[a].to_bits(), "{d:?}");
+                }
+                if let Some(m) = m {
+                    for a in 0..3 {
+                        assert_eq!(s[a], m[a] as f64 * half);
+                    }
+                }
+            }
+            x *= 1.013;
+        }
+        let (_, m) = OffsetSnap::new(half).snap([2.0 * half, -half, 0.0], 3);
+        assert_eq!(m, Some([2, -1, 0]));
+        let (_, m) = OffsetSnap::new(half).snap([2.0 * half, 0.3 * half, 0.0], 3);
+        assert_eq!(m, None);
     }
 
     #[test]

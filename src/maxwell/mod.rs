@@ -8,6 +8,7 @@ mod curl_operators;
 mod curl_terms;
 mod given_order;
 mod global_correction;
+mod gradient_memo;
 mod lattice_offsets;
 mod skew;
 mod streamed_assembly;

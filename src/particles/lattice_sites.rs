@@ -202,12 +202,17 @@ impl LatticeSet {
     /// [`LatticeSet::position`]`(j)`.
     pub fn for_each_in_box(&self, p: [f64; 3], radius: f64, mut f: impl FnMut(u32, [f64; 3])) {
         const SLACK: f64 = 1e-6;
+        // A product with 1/Δx instead of a quotient, and the integer parts inline: the
+        // box moves by a few rounding units, far inside the slack, so it is still a
+        // superset of the particles within `radius` (this runs once per row and term
+        // of an assembly).
+        let inverse_dx = 1.0 / self.dx;
         let mut range = [(0usize, 0usize); 3];
         for (a, r) in range.iter_mut().enumerate().take(self.dim) {
-            let at = |x: f64| (x - self.origin[a]) / self.dx - self.shift[a];
+            let at = |x: f64| (x - self.origin[a]) * inverse_dx - self.shift[a];
             let (lo, hi) = (
-                (at(p[a] - radius) - SLACK).ceil(),
-                (at(p[a] + radius) + SLACK).floor(),
+                ceil_inline(at(p[a] - radius) - SLACK),
+                floor_inline(at(p[a] + radius) + SLACK),
             );
             let last = (self.counts[a] - 1) as f64;
             if hi.is_nan() || lo.is_nan() || hi < 0.0 || lo > last || lo > hi {
@@ -251,15 +256,40 @@ impl LatticeSet {
     /// [`LatticeSet::position`].
     pub fn to_particle_set(&self) -> ParticleSet {
         let n = self.len();
-        let mut coords = vec![Vec::with_capacity(n); self.dim];
-        for i in 0..n {
-            let p = self.position(i);
-            for (a, c) in coords.iter_mut().enumerate() {
-                c.push(p[a]);
-            }
-        }
+        let coords = (0..self.dim)
+            .map(|a| {
+                let stride: usize = self.counts[..a].iter().product();
+                (0..n)
+                    .into_par_iter()
+                    .with_min_len(1 << 14)
+                    .map(|i| self.coordinate(a, (i / stride) % self.counts[a]))
+                    .collect()
+            })
+            .collect();
         ParticleSet::new(coords, vec![self.volume(); n])
     }
+}
+
+/// ⌊x⌋ without the libm call baseline x86-64 makes for `f64::floor` (NaN and
+/// |x| ≥ 2⁵², where every double is an integer, go to it).
+#[inline]
+fn floor_inline(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        if t > x {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        x.floor()
+    }
+}
+
+/// ⌈x⌉ as [`floor_inline`] computes ⌊x⌋.
+#[inline]
+fn ceil_inline(x: f64) -> f64 {
+    -floor_inline(-x)
 }
 
 /// The lattice [`Arrangement`] without coordinate arrays: the sets as [`LatticeSet`]s.
@@ -390,6 +420,32 @@ impl LatticeArrangement {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_inline_integer_parts_are_libms() {
+        for x in [
+            0.0,
+            -0.0,
+            0.3,
+            -0.3,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            7.0 - 1e-12,
+            -7.0 + 1e-12,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+            1e17,
+            -1e17,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ] {
+            assert_eq!(super::floor_inline(x), x.floor(), "floor {x}");
+            assert_eq!(super::ceil_inline(x), x.ceil(), "ceil {x}");
+        }
+        assert!(super::floor_inline(f64::NAN).is_nan() && super::ceil_inline(f64::NAN).is_nan());
+    }
+
     use super::*;
 
     #[test]

@@ -114,7 +114,14 @@ impl Periodicity {
     pub fn displacement(&self, p: [f64; 3], q: [f64; 3], dim: usize) -> [f64; 3] {
         let mut d = [0.0; 3];
         for a in 0..dim {
-            d[a] = self.reduce(a, p[a] - q[a]);
+            d[a] = p[a] - q[a];
+        }
+        // Tested once: without it the compiler evaluates the reduction's quotient and
+        // floor on every axis and pair and then discards them.
+        if self.any() {
+            for (a, da) in d.iter_mut().enumerate().take(dim) {
+                *da = self.reduce(a, *da);
+            }
         }
         d
     }

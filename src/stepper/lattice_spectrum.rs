@@ -87,7 +87,7 @@ impl Survey {
     }
 
     /// Adds `b`; `None` when a block of the same target and source differs.
-    fn add(mut self, b: DifferenceBlock) -> Option<Self> {
+    fn add(&mut self, b: DifferenceBlock) -> Option<()> {
         match self
             .blocks
             .iter()
@@ -97,19 +97,17 @@ impl Survey {
             Some(_) => {}
             None => self.blocks.push(b),
         }
-        Some(self)
+        Some(())
     }
 
-    fn merge(self, other: Survey) -> Option<Survey> {
-        let masks = self
-            .masks
-            .iter()
-            .zip(&other.masks)
-            .map(|(a, b)| (a.0 | b.0, a.1 & b.1))
-            .collect();
-        let mut s = other.blocks.into_iter().try_fold(self, Survey::add)?;
-        s.masks = masks;
-        Some(s)
+    fn merge(mut self, other: Survey) -> Option<Survey> {
+        for (a, b) in self.masks.iter_mut().zip(&other.masks) {
+            *a = (a.0 | b.0, a.1 & b.1);
+        }
+        for b in other.blocks {
+            self.add(b)?;
+        }
+        Some(self)
     }
 }
 
@@ -132,12 +130,18 @@ fn difference_blocks(
     if cols.len() * 3 > 64 || m.rows() == 0 {
         return None;
     }
-    let survey = (0..m.rows())
+    // Chunks of rows in parallel, the rows of a chunk in a plain loop on one survey.
+    const CHUNK: usize = 1 << 12;
+    let survey = (0..m.rows().div_ceil(CHUNK))
         .into_par_iter()
-        .with_min_len(1 << 12)
         .try_fold(
             || Survey::new(rows.len()),
-            |survey, r| row_survey(m, r, rows, cols, lattice, survey),
+            |mut survey, c| {
+                for r in c * CHUNK..((c + 1) * CHUNK).min(m.rows()) {
+                    row_survey(m, r, rows, cols, lattice, &mut survey)?;
+                }
+                Some(survey)
+            },
         )
         .try_reduce(|| Survey::new(rows.len()), Survey::merge)?;
     survey
@@ -154,8 +158,8 @@ fn row_survey(
     rows: &[ComponentBlock],
     cols: &[ComponentBlock],
     lattice: &Lattice<'_>,
-    mut survey: Survey,
-) -> Option<Survey> {
+    survey: &mut Survey,
+) -> Option<()> {
     let t = block_of(rows, r);
     let x = lattice.site(rows[t].set, r - rows[t].offset);
     let row = m.outer_view(r)?;
@@ -207,10 +211,10 @@ fn row_survey(
     }
     let signature = (t, mask, bits);
     if survey.last == Some(signature) {
-        return Some(survey);
+        return Some(());
     }
     for &(s, axis, coefficient, _) in &seen[..n_seen] {
-        survey = survey.add(DifferenceBlock {
+        survey.add(DifferenceBlock {
             target: t,
             source: s,
             axis,
@@ -221,7 +225,7 @@ fn row_survey(
     *or |= mask;
     *and &= mask;
     survey.last = Some(signature);
-    Some(survey)
+    Some(())
 }
 
 /// A mirrored pair of difference blocks: E block `e`, H block `h`, along `axis`, with
