@@ -1,5 +1,7 @@
 //! A set of particles: positions per axis and volumes.
 
+use rayon::prelude::*;
+
 /// Particles in `dim` dimensions stored as a structure of arrays.
 ///
 /// # Invariants
@@ -77,6 +79,8 @@ impl ParticleSet {
     }
 
     /// Axis-aligned bounding box `(min, max)`, padded with zeros. `None` if empty.
+    /// The coordinates are scanned in parallel (a minimum does not depend on the
+    /// order).
     pub fn bounds(&self) -> Option<([f64; 3], [f64; 3])> {
         if self.is_empty() {
             return None;
@@ -84,8 +88,17 @@ impl ParticleSet {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for (a, c) in self.coords.iter().enumerate() {
-            lo[a] = c.iter().copied().fold(f64::INFINITY, f64::min);
-            hi[a] = c.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            (lo[a], hi[a]) = c
+                .par_iter()
+                .with_min_len(1 << 14)
+                .fold(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(l, h), &x| (l.min(x), h.max(x)),
+                )
+                .reduce(
+                    || (f64::INFINITY, f64::NEG_INFINITY),
+                    |(l, h), (m, n)| (l.min(m), h.max(n)),
+                );
         }
         Some((lo, hi))
     }
