@@ -155,7 +155,7 @@ fn a_3d_yee_lattice_is_estimated_from_its_rows_and_fits_where_it_runs() {
         e.nonzeros >= 192_960_000.0 && e.nonzeros < 1.05 * 192_960_000.0,
         "{e:?}"
     );
-    // Measured peaks of `sph-op step` on it: 5.50 GB (README, Three dimensions) and
+    // Measured peaks of `sph-op step` on it: 5.50–5.63 GB (README, Three dimensions) and
     // 6.06 GB with an earlier build; the estimate must cover both and stay below this
     // machine's 24 GiB.
     assert!(e.bytes > 6.06e9 && e.bytes < 20e9, "{e:?}");
