@@ -362,17 +362,9 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
             counts: Vec::with_capacity(rows.len()),
             ..ChunkEntries::default()
         };
-        let (half, dim) = (0.5 * self.dx, self.sets[0].dim());
-        let mut memos: Vec<Vec<Option<GradientMemo>>> = plan
-            .iter()
-            .map(|(_, rts)| {
-                rts.iter()
-                    .map(|_| GradientMemo::new(self.radius, half, dim))
-                    .collect()
-            })
-            .collect();
+        let mut scratch = RowScratch::new(self, plan);
         for i in rows.clone() {
-            out.pairs += self.row(plan, i, &mut memos, &mut buf);
+            out.pairs += self.row(plan, i, &mut scratch, &mut buf);
             if out.indices.capacity() == 0 {
                 // Room for the chunk at the first row's count, plus a little.
                 let estimate = (buf.len() + 1) * rows.len();
@@ -441,13 +433,11 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
 
     /// The sorted entries `(column, value)` of global row `i` into `out`; returns the
     /// number of neighbour pairs examined (inside the support).
-    /// `memos` mirrors `plan`: the gradient memo of each of its terms
-    /// ([`GradientMemo`]; the values are the kernel's, bitwise).
     fn row(
         &self,
         plan: &RowPlan,
         i: usize,
-        memos: &mut [Vec<Option<GradientMemo>>],
+        scratch: &mut RowScratch,
         out: &mut Vec<(u32, f64)>,
     ) -> usize {
         out.clear();
@@ -461,10 +451,9 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
         let p = target.position(i - rb.offset);
         let r2max = self.radius * self.radius;
         let periodic = self.periodicity;
-        let half = 0.5 * self.dx;
-        let snap = OffsetSnap::new(half);
+        let snap = scratch.snap;
         let mut pairs = 0;
-        for (rt, memo) in rts.iter().zip(memos[block].iter_mut()) {
+        for (rt, memo) in rts.iter().zip(scratch.memos[block].iter_mut()) {
             let source = &self.sets[rt.set];
             let start = out.len();
             source.for_each_candidate(p, |j, q| {
@@ -496,6 +485,34 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
         }
         out.sort_unstable_by_key(|e| e.0);
         pairs
+    }
+}
+
+/// What the rows of one chunk share: the snapping of offsets to Δx/2 and, mirroring
+/// the plan, the gradient memo of each of its terms ([`GradientMemo`]; the values
+/// are the kernel's, bitwise).
+struct RowScratch {
+    snap: OffsetSnap,
+    memos: Vec<Vec<Option<GradientMemo>>>,
+}
+
+impl RowScratch {
+    fn new<K: SmoothingKernel + ?Sized, S: NeighbourSource>(
+        ctx: &Context<'_, K, S>,
+        plan: &RowPlan,
+    ) -> Self {
+        let (half, dim) = (0.5 * ctx.dx, ctx.sets[0].dim());
+        RowScratch {
+            snap: OffsetSnap::new(half),
+            memos: plan
+                .iter()
+                .map(|(_, rts)| {
+                    rts.iter()
+                        .map(|_| GradientMemo::new(ctx.radius, half, dim))
+                        .collect()
+                })
+                .collect(),
+        }
     }
 }
 

@@ -13,6 +13,8 @@
 //! Offsets farther than that from a multiple of Δx/2 (jittered, graded, body-fitted or
 //! file particles) are left as they are.
 
+use crate::particles::nearest_integer;
+
 /// Largest distance, in units of Δx/2, at which an offset is taken as a lattice offset.
 pub const LATTICE_OFFSET_TOLERANCE: f64 = 1e-9;
 
@@ -23,13 +25,14 @@ pub fn snap_lattice_offset(d: [f64; 3], dim: usize, half: f64) -> [f64; 3] {
     OffsetSnap::new(half).snap(d, dim).0
 }
 
-/// [`snap_lattice_offset`] for many offsets of one spacing, with 2/Δx computed once.
+/// The snapping of [`snap_lattice_offset`] for many offsets of one spacing, with 2/Δx
+/// computed once.
 ///
-/// The multiple is found from `d · (2/Δx)` rather than `d / (Δx/2)`: the two differ
-/// by a rounding unit or two, which moves the nearest integer only within a few units
-/// of a tie (half-way between multiples), where neither is within the tolerance and
-/// the component is kept either way. The snapped offsets are therefore the ones
-/// [`snap_lattice_offset`]'s formula gives, bitwise.
+/// The multiple is found from `d · (2/Δx)` rather than the quotient `d / (Δx/2)`: the
+/// two differ by a rounding unit or two, which moves the nearest integer only within a
+/// few units of a tie (half-way between multiples), where neither is within the
+/// tolerance and the component is kept either way. The snapped offsets are therefore
+/// those of the quotient, bitwise (tested).
 #[derive(Debug, Clone, Copy)]
 pub struct OffsetSnap {
     half: f64,
@@ -65,20 +68,6 @@ impl OffsetSnap {
     }
 }
 
-/// An integer within ½ of `q` (the nearest one except possibly at a tie), in inline
-/// instructions: `f64::round` is a call into libm on baseline x86-64, once per pair
-/// offset component in the assembly. Where it matters here, within 1e-9 of an
-/// integer, it is the nearest integer; `q` itself when `|q| ≥ 2⁵²`, where every
-/// double is an integer.
-#[inline]
-fn nearest_integer(q: f64) -> f64 {
-    if q.abs() < 4_503_599_627_370_496.0 {
-        (q + 0.5f64.copysign(q)) as i64 as f64
-    } else {
-        q
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,25 +82,6 @@ mod tests {
         let sb = snap_lattice_offset([b, 0.0, 0.0], 1, 0.5 * dx);
         assert_eq!(sa[0].to_bits(), sb[0].to_bits(), "{} vs {}", sa[0], sb[0]);
         assert!((sa[0] - 2.5 * dx).abs() < 1e-15);
-    }
-
-    #[test]
-    fn the_nearest_integer_matches_round_near_integers() {
-        for q in [
-            0.0,
-            1e-10,
-            -1e-10,
-            3.0 - 1e-10,
-            -7.0 + 1e-11,
-            2.5e9 + 1e-7,
-            1e17,
-            -1e17,
-        ] {
-            assert_eq!(nearest_integer(q), q.round(), "{q}");
-        }
-        for q in [0.3, -0.3, 4.7, -4.7, 1e6 + 0.49] {
-            assert!((nearest_integer(q) - q).abs() <= 0.5, "{q}");
-        }
     }
 
     #[test]

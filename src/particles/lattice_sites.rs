@@ -8,6 +8,7 @@
 //! arrays (24 B per particle in 2-D with the volume); [`LatticeArrangement::into_arrangement`]
 //! stores them, bitwise the positions [`LatticeSet::position`] computes.
 
+use super::integer_parts::{ceil_inline, floor_inline};
 use super::{Arrangement, Component, Layout, ParticleSet, Periodicity, Polarization};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
@@ -270,28 +271,6 @@ impl LatticeSet {
     }
 }
 
-/// ⌊x⌋ without the libm call baseline x86-64 makes for `f64::floor` (NaN and
-/// |x| ≥ 2⁵², where every double is an integer, go to it).
-#[inline]
-fn floor_inline(x: f64) -> f64 {
-    if x.abs() < 4_503_599_627_370_496.0 {
-        let t = x as i64 as f64;
-        if t > x {
-            t - 1.0
-        } else {
-            t
-        }
-    } else {
-        x.floor()
-    }
-}
-
-/// ⌈x⌉ as [`floor_inline`] computes ⌊x⌋.
-#[inline]
-fn ceil_inline(x: f64) -> f64 {
-    -floor_inline(-x)
-}
-
 /// The lattice [`Arrangement`] without coordinate arrays: the sets as [`LatticeSet`]s.
 #[derive(Debug, Clone)]
 pub struct LatticeArrangement {
@@ -420,32 +399,6 @@ impl LatticeArrangement {
 
 #[cfg(test)]
 mod tests {
-    #[test]
-    fn the_inline_integer_parts_are_libms() {
-        for x in [
-            0.0,
-            -0.0,
-            0.3,
-            -0.3,
-            1.0,
-            -1.0,
-            2.5,
-            -2.5,
-            7.0 - 1e-12,
-            -7.0 + 1e-12,
-            1e15 + 0.5,
-            -1e15 - 0.5,
-            1e17,
-            -1e17,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ] {
-            assert_eq!(super::floor_inline(x), x.floor(), "floor {x}");
-            assert_eq!(super::ceil_inline(x), x.ceil(), "ceil {x}");
-        }
-        assert!(super::floor_inline(f64::NAN).is_nan() && super::ceil_inline(f64::NAN).is_nan());
-    }
-
     use super::*;
 
     #[test]
