@@ -168,6 +168,13 @@ fn other_operators_have_no_closed_form() {
             "{pol:?}: one entry removed"
         );
 
+        let mut moved = m.operators.clone();
+        moved.c_eh = with_last_column_moved(&moved.c_eh, moved.c_eh.rows() / 2);
+        assert!(
+            lattice_lambda_max(&moved, arr).is_none(),
+            "{pol:?}: one entry moved off the neighbours"
+        );
+
         let mut flipped = m.operators.clone();
         flipped.c_he.data_mut().iter_mut().for_each(|v| *v = -*v);
         assert!(
@@ -187,6 +194,24 @@ fn without_entry(m: &sph_op::operator::SparseMatrix, k: usize) -> sph_op::operat
                 tri.add_triplet(r, c, v);
             }
             n += 1;
+        }
+    }
+    tri.to_csr()
+}
+
+/// `m` with the last entry of row `r` moved one column on: a row holds all of its
+/// lattice neighbours, so the column after its largest is not one of them.
+fn with_last_column_moved(
+    m: &sph_op::operator::SparseMatrix,
+    r: usize,
+) -> sph_op::operator::SparseMatrix {
+    let mut tri = sprs::TriMatI::<f64, u32>::new((m.rows(), m.cols()));
+    for (i, row) in m.outer_iterator().enumerate() {
+        let last = row.nnz() - 1;
+        for (n, (c, &v)) in row.iter().enumerate() {
+            let c = if i == r && n == last { c + 1 } else { c };
+            assert!(c < m.cols(), "the moved column stays inside");
+            tri.add_triplet(i, c, v);
         }
     }
     tri.to_csr()

@@ -20,7 +20,7 @@
 //! (its row of C_EH or C_HE is zero), so its residual does not act on the fields.
 
 use crate::maxwell::{e_terms, h_terms, row_moments, CurlOperators, CurlTerm};
-use crate::particles::Arrangement;
+use crate::particles::{ball_inside, inside_along, Arrangement, LatticeSet};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -136,9 +136,12 @@ fn face_row_residuals(
         .iter()
         .chain(h_terms(ops.polarization))
         .collect();
+    // On an untouched lattice the face rows are found from the sites' coordinates
+    // per axis, without a pass over every row of every term.
+    let lattice = arr.lattice_sources();
     let per_term: Vec<(RowAccumulator, RowAccumulator, usize)> = terms
         .into_par_iter()
-        .map(|term| term_face_rows(ops, arr, radius, eps, mu, filter, term))
+        .map(|term| term_face_rows(ops, arr, lattice, radius, eps, mu, filter, term))
         .collect();
     per_term.iter().fold(
         (RowAccumulator::default(), RowAccumulator::default(), 0),
@@ -146,10 +149,13 @@ fn face_row_residuals(
     )
 }
 
-/// [`face_row_residuals`] of one curl term.
+/// [`face_row_residuals`] of one curl term (`lattice`: the sites every set was
+/// generated as, when it still holds them).
+#[allow(clippy::too_many_arguments)]
 fn term_face_rows(
     ops: &CurlOperators,
     arr: &Arrangement,
+    lattice: Option<&[LatticeSet]>,
     radius: f64,
     eps: f64,
     mu: f64,
@@ -173,11 +179,14 @@ fn term_face_rows(
         return (wrapped, boundary, skipped);
     };
     let scale = material / (f64::from(term.sign) * ops.dt);
-    for i in 0..rb.len {
+    let rows = match lattice {
+        Some(sites) => lattice_face_rows(&sites[rb.set], radius, lo, hi),
+        None => (0..rb.len)
+            .filter(|&i| !ball_inside(target.position(i), radius, lo, hi, dim))
+            .collect(),
+    };
+    for i in rows {
         let p = target.position(i);
-        if crate::particles::ball_inside(p, radius, lo, hi, dim) {
-            continue;
-        }
         if held.get(rb.offset + i).copied().unwrap_or(false) {
             skipped += 1;
             continue;
@@ -199,6 +208,37 @@ fn term_face_rows(
         }
     }
     (wrapped, boundary, skipped)
+}
+
+/// The sites of `sites` whose support ball of `radius` leaves `[lo, hi]`, ascending:
+/// exactly the rows [`ball_inside`] rejects, since it tests every axis on its own
+/// ([`inside_along`]) and a site's coordinate along axis a depends on its index
+/// along a only ([`LatticeSet::coordinate`]), the one the stored positions hold
+/// bitwise.
+fn lattice_face_rows(sites: &LatticeSet, radius: f64, lo: [f64; 3], hi: [f64; 3]) -> Vec<usize> {
+    let counts = sites.counts();
+    let inside: Vec<Vec<bool>> = (0..3)
+        .map(|a| {
+            (0..counts[a])
+                .map(|k| {
+                    a >= sites.dim() || inside_along(sites.coordinate(a, k), radius, lo[a], hi[a])
+                })
+                .collect()
+        })
+        .collect();
+    let mut rows = Vec::new();
+    let line = counts[0];
+    for k2 in 0..counts[2] {
+        for k1 in 0..counts[1] {
+            let start = (k2 * counts[1] + k1) * line;
+            if inside[1][k1] && inside[2][k2] {
+                rows.extend((0..line).filter(|&k0| !inside[0][k0]).map(|k0| start + k0));
+            } else {
+                rows.extend(start..start + line);
+            }
+        }
+    }
+    rows
 }
 
 /// The face-row residuals of `ops` before the walls: call it before
@@ -258,5 +298,51 @@ impl BoundaryResiduals {
             term_rows: skipped,
         };
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::{LatticeArrangement, Layout, Polarization};
+
+    /// The face rows found per axis are the rows the full scan with [`ball_inside`]
+    /// rejects, in the same order, on every set of 1-, 2- and 3-D lattices, for
+    /// radii below, at and above a spacing, against the bounds of every set.
+    #[test]
+    fn lattice_face_rows_are_the_rows_the_full_scan_rejects() {
+        for (pol, layout, cells) in [
+            (Polarization::OneD, Layout::Staggered, vec![9]),
+            (Polarization::TMz, Layout::Yee, vec![7, 5]),
+            (Polarization::TEz, Layout::Yee, vec![4, 6]),
+            (Polarization::ThreeD, Layout::Yee, vec![4, 5, 3]),
+        ] {
+            let dim = cells.len();
+            let lat = LatticeArrangement::new(
+                layout,
+                pol,
+                &cells,
+                0.3,
+                &vec![-0.2; dim],
+                &vec![false; dim],
+            )
+            .unwrap();
+            for target in &lat.sets {
+                let set = target.to_particle_set();
+                for source in &lat.sets {
+                    let (lo, hi) = source.bounds();
+                    for radius in [0.1, 0.15, 0.3, 0.45, 0.7] {
+                        let scanned: Vec<usize> = (0..set.len())
+                            .filter(|&i| !ball_inside(set.position(i), radius, lo, hi, dim))
+                            .collect();
+                        assert_eq!(
+                            lattice_face_rows(target, radius, lo, hi),
+                            scanned,
+                            "{pol:?} radius {radius}"
+                        );
+                    }
+                }
+            }
+        }
     }
 }

@@ -110,19 +110,24 @@ pub fn wall_entries(
 
 /// Zeroes the rows of `m` listed in `rows` (sorted).
 fn zero_rows(m: &mut SparseMatrix, rows: &[usize]) {
-    let ptr: Vec<usize> = m.indptr().raw_storage().to_vec();
-    let data = m.data_mut();
     for &r in rows {
-        data[ptr[r]..ptr[r + 1]].iter_mut().for_each(|v| *v = 0.0);
+        if let Some(mut row) = m.outer_view_mut(r) {
+            row.iter_mut().for_each(|(_, v)| *v = 0.0);
+        }
     }
 }
 
-/// Zeroes the columns of `m` marked in `cols`.
-fn zero_cols(m: &mut SparseMatrix, cols: &[bool]) {
-    let idx: Vec<u32> = m.indices().to_vec();
-    for (v, &j) in m.data_mut().iter_mut().zip(&idx) {
-        if cols[j as usize] {
-            *v = 0.0;
+/// Zeroes the columns of `m` marked in `cols` (nothing to do, and no pass over `m`,
+/// when `any` is false).
+fn zero_cols(m: &mut SparseMatrix, cols: &[bool], any: bool) {
+    if !any {
+        return;
+    }
+    for mut row in m.outer_iterator_mut() {
+        for (j, v) in row.iter_mut() {
+            if cols[j] {
+                *v = 0.0;
+            }
         }
     }
 }
@@ -138,9 +143,9 @@ pub fn hold_tangential_zero(
     let mut h_mask = vec![false; ops.h_len()];
     h_zero.iter().for_each(|&i| h_mask[i] = true);
     zero_rows(&mut ops.c_eh, e_zero);
-    zero_cols(&mut ops.c_he, &e_mask);
+    zero_cols(&mut ops.c_he, &e_mask, !e_zero.is_empty());
     zero_rows(&mut ops.c_he, h_zero);
-    zero_cols(&mut ops.c_eh, &h_mask);
+    zero_cols(&mut ops.c_eh, &h_mask, !h_zero.is_empty());
     WallReport {
         e_entries: e_zero.len(),
         h_entries: h_zero.len(),

@@ -157,11 +157,12 @@ fn print_report(s: &RunSummary) {
         s.nnz, s.dt, s.courant, s.dt_max
     );
     println!(
-        "  {} steps in {:.3} s ({:.1} M unknown-steps/s); assembly {:.3} s; total {:.3} s",
+        "  {} steps in {:.3} s ({:.1} M unknown-steps/s); assembly {:.3} s; setup {:.3} s; total {:.3} s",
         s.steps,
         s.step_s,
         s.steps as f64 * s.unknowns as f64 / s.step_s.max(1e-9) / 1e6,
         s.build_s,
+        s.setup_s,
         s.wall_s
     );
     if let Some(d) = s.energy_drift {

@@ -176,7 +176,7 @@ impl LatticeSet {
 
     /// Coordinate of site index `k` along axis `a`.
     #[inline]
-    fn coordinate(&self, a: usize, k: usize) -> f64 {
+    pub fn coordinate(&self, a: usize, k: usize) -> f64 {
         self.origin[a] + (k as f64 + self.shift[a]) * self.dx
     }
 

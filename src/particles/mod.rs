@@ -35,5 +35,5 @@ pub use periodicity::Periodicity;
 pub use quadrature_volumes::quadrature_volumes;
 pub use scanline_order::scanline_order;
 pub use site_grid::SiteGrid;
-pub use support_ball::ball_inside;
+pub use support_ball::{ball_inside, inside_along};
 pub use volumes::{voronoi_volumes, VolumeRule};

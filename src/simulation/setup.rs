@@ -13,6 +13,7 @@ use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene};
 use crate::stepper::{LossRows, OperatorStorage, Stepper};
 use rayon::prelude::*;
+use std::time::Instant;
 
 impl Simulation {
     /// Builds the model of `scene` and prepares the run.
@@ -23,6 +24,7 @@ impl Simulation {
 
     /// Prepares a run of `scene` on an already built (or loaded) model.
     pub fn from_model(scene: Scene, model: Model) -> Result<Simulation> {
+        let t_setup = Instant::now();
         let t = &scene.time;
         let dt_max = model.dt_max();
         let dt = match t.dt {
@@ -201,6 +203,7 @@ impl Simulation {
             exact,
             drives_end,
             build_seconds,
+            setup_seconds: t_setup.elapsed().as_secs_f64(),
         })
     }
 }

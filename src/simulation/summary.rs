@@ -42,10 +42,14 @@ pub struct RunSummary {
     pub polarization: String,
     /// Worst interior residual of condition (9) over the assembled derivatives.
     pub consistency_grad1: Option<f64>,
-    /// Wall time of the whole run including assembly (s).
+    /// Wall time of the whole run (s): the build, the setup, the steps with their
+    /// outputs and the final error against the reference.
     pub wall_s: f64,
     /// Assembly and dt_max (s).
     pub build_s: f64,
+    /// Preparing the stepper on the built operators (s): sources, probes, PML, the
+    /// stepping storage of the operators and the active set.
+    pub setup_s: f64,
     /// Time stepping alone (s).
     pub step_s: f64,
     /// `(U_end − U_0)/U_0` of the discrete energy after the last drive stopped
@@ -142,7 +146,9 @@ impl Simulation {
     /// measurements, and the errors against the scene's reference (fields now, and the
     /// Mie scattering error of the DFTs).
     pub(super) fn completed_summary(&self, run: CompletedRun) -> Result<RunSummary> {
+        let t_error = std::time::Instant::now();
         let error = self.error_now();
+        let error_s = t_error.elapsed().as_secs_f64();
         let [eh, he] = self.stepper.operator_shapes();
         let dt = self.stepper.dt();
         Ok(RunSummary {
@@ -164,8 +170,9 @@ impl Simulation {
                 .unwrap_or_else(|| "file".into()),
             polarization: self.scene.domain.polarization.name().into(),
             consistency_grad1: self.report.as_ref().map(|r| r.worst_interior_grad1()),
-            wall_s: self.build_seconds + run.wall_s,
+            wall_s: self.build_seconds + self.setup_seconds + run.wall_s + error_s,
             build_s: self.build_seconds,
+            setup_s: self.setup_seconds,
             step_s: run.step_s,
             energy_drift: run.energy_drift,
             error_component: error.as_ref().map(|(_, c)| c.clone()),

@@ -4,14 +4,18 @@
 //! can be skipped without changing any result. Before the wave reaches a particle
 //! every input of its row is zero; the set of rows worth computing grows with the
 //! light cone (plus the kernel support per step). The tracker keeps, for E and for H,
-//! which entries have ever been non-zero and which rows read at least one of them,
-//! using the transposed patterns to go from a new non-zero entry to the rows that
-//! read it. Rows only ever join the set; once a 64th of the rows of a vector are
-//! active its tracking stops and it is updated in full ([`FULL_FRACTION`]).
+//! which entries have ever been non-zero and which rows read at least one of them.
+//! From a new non-zero entry `j` of E it goes to the rows of C_HE that read it: the
+//! columns of row `j` of C_EH when C_HE's pattern lies within C_EHᵀ's (checked,
+//! [`pattern_within_transpose`]; so for every pair assembled from the same particle
+//! pairs), which costs no memory, else the pattern of C_HEᵀ, built once (4 bytes per
+//! entry); the same for H. Rows only ever join the set; once a 64th of the rows of a
+//! vector are active its tracking stops and it is updated in full ([`FULL_FRACTION`]).
 //!
 //! The fields are the same as with full stepping (up to the sign of zero: a skipped
 //! row keeps a `−0.0` that a full product would turn into `+0.0`).
 
+use super::operator_rows::{pattern_within_transpose, OperatorRows};
 use crate::operator::SparseMatrix;
 
 /// Active fraction of a vector's rows from which it is updated in full: a listed
@@ -93,17 +97,30 @@ pub struct ActiveSet {
     pub h: ActiveRows,
     e_seen: Vec<bool>,
     h_seen: Vec<bool>,
-    /// For each E entry j, the rows of C_HE that read it (the pattern of C_HEᵀ).
-    e_readers: Pattern,
+    /// For each E entry j, the rows of C_HE that read it.
+    e_readers: Readers,
     /// For each H entry j, the rows of C_EH that read it.
-    h_readers: Pattern,
+    h_readers: Readers,
 }
 
-/// Stored entries of row `i` of `a`.
-fn row_len(a: &SparseMatrix, i: usize) -> usize {
-    let ptr = a.indptr();
-    let ptr = ptr.raw_storage();
-    ptr[i + 1] - ptr[i]
+/// Where the tracker finds the rows of the other operator that read an entry `j` of
+/// one vector.
+#[derive(Debug, Clone)]
+enum Readers {
+    /// Among the columns of row `j` of the entry's own operator (C_EH for E, C_HE
+    /// for H): the other operator's pattern lies within this one's transpose.
+    OwnRow,
+    /// The pattern of the other operator's transpose.
+    Transposed(Pattern),
+}
+
+/// Activates in `rows` the rows that read entry `j`, found as `readers` says (`own`:
+/// the operator whose row `j` stands in for them).
+fn activate_readers(readers: &Readers, own: &dyn OperatorRows, j: usize, rows: &mut ActiveRows) {
+    match readers {
+        Readers::OwnRow => own.for_each_column(j, &mut 0, &mut |r| rows.activate(r)),
+        Readers::Transposed(p) => p.row(j).iter().for_each(|&r| rows.activate(r)),
+    }
 }
 
 /// A CSR sparsity pattern without values (4 bytes per entry).
@@ -140,26 +157,62 @@ impl Pattern {
 }
 
 impl ActiveSet {
-    /// A tracker for `c_eh`, `c_he` with the current fields `e`, `h`.
-    pub fn new(c_eh: &SparseMatrix, c_he: &SparseMatrix, e: &[f64], h: &[f64]) -> Self {
+    /// A tracker for `c_eh`, `c_he` with the current fields `e`, `h`. The transposed
+    /// pattern of an operator is built only where the other's rows cannot stand in
+    /// for it ([`pattern_within_transpose`]); `csr` gives the CSR matrix of C_EH
+    /// (`0`) or C_HE (`1`) for it.
+    pub fn new(
+        c_eh: &dyn OperatorRows,
+        c_he: &dyn OperatorRows,
+        e: &[f64],
+        h: &[f64],
+        csr: &dyn Fn(usize) -> SparseMatrix,
+    ) -> Self {
+        // Entries are distinct, so when C_HE's pattern lies within C_EHᵀ's and both
+        // hold as many entries the two are equal, and C_EH's lies within C_HEᵀ's.
+        let e_own = pattern_within_transpose(c_he, c_eh);
+        let h_own = (e_own && c_eh.nnz() == c_he.nnz()) || pattern_within_transpose(c_eh, c_he);
+        let readers = |own: bool, k_other: usize| {
+            if own {
+                Readers::OwnRow
+            } else {
+                Readers::Transposed(Pattern::transpose_of(&csr(k_other)))
+            }
+        };
         let mut s = ActiveSet {
             e: ActiveRows::new(c_eh.rows()),
             h: ActiveRows::new(c_he.rows()),
             e_seen: vec![false; e.len()],
             h_seen: vec![false; h.len()],
-            e_readers: Pattern::transpose_of(c_he),
-            h_readers: Pattern::transpose_of(c_eh),
+            e_readers: readers(e_own, 1),
+            h_readers: readers(h_own, 0),
         };
-        s.note_e((0..e.len()).map(|i| i as u32), e);
-        s.note_h((0..h.len()).map(|i| i as u32), h);
-        s.e.settle(&|i| row_len(c_eh, i));
-        s.h.settle(&|i| row_len(c_he, i));
+        s.note_e((0..e.len()).map(|i| i as u32), e, c_eh);
+        s.note_h((0..h.len()).map(|i| i as u32), h, c_he);
+        s.e.settle(&|i| c_eh.row_len(i));
+        s.h.settle(&|i| c_he.row_len(i));
         s
     }
 
+    /// Whether the readers of E (`0`) or H (`1`) entries come from a transposed
+    /// pattern (rather than from the rows of the entry's own operator).
+    pub fn holds_transposed_pattern(&self, k: usize) -> bool {
+        let r = if k == 0 {
+            &self.e_readers
+        } else {
+            &self.h_readers
+        };
+        matches!(r, Readers::Transposed(_))
+    }
+
     /// Records E entries among `candidates` that turned non-zero: the H rows reading
-    /// them become active.
-    pub fn note_e(&mut self, candidates: impl Iterator<Item = u32>, e: &[f64]) {
+    /// them become active. `c_eh` is the operator whose rows are E.
+    pub fn note_e(
+        &mut self,
+        candidates: impl Iterator<Item = u32>,
+        e: &[f64],
+        c_eh: &dyn OperatorRows,
+    ) {
         if self.h.all {
             return;
         }
@@ -167,15 +220,19 @@ impl ActiveSet {
             let ju = j as usize;
             if !self.e_seen[ju] && e[ju] != 0.0 {
                 self.e_seen[ju] = true;
-                for &r in self.e_readers.row(ju) {
-                    self.h.activate(r);
-                }
+                activate_readers(&self.e_readers, c_eh, ju, &mut self.h);
             }
         }
     }
 
-    /// Records H entries among `candidates` that turned non-zero.
-    pub fn note_h(&mut self, candidates: impl Iterator<Item = u32>, h: &[f64]) {
+    /// Records H entries among `candidates` that turned non-zero (`c_he`: the operator
+    /// whose rows are H).
+    pub fn note_h(
+        &mut self,
+        candidates: impl Iterator<Item = u32>,
+        h: &[f64],
+        c_he: &dyn OperatorRows,
+    ) {
         if self.e.all {
             return;
         }
@@ -183,44 +240,42 @@ impl ActiveSet {
             let ju = j as usize;
             if !self.h_seen[ju] && h[ju] != 0.0 {
                 self.h_seen[ju] = true;
-                for &r in self.h_readers.row(ju) {
-                    self.e.activate(r);
-                }
+                activate_readers(&self.h_readers, c_he, ju, &mut self.e);
             }
         }
     }
 
     /// After an E update: records the E entries that turned non-zero among the rows
     /// just updated (all rows once E is fully active) and the `driven` entries.
-    pub fn note_e_updated(&mut self, e: &[f64], driven: &[u32]) {
+    pub fn note_e_updated(&mut self, e: &[f64], driven: &[u32], c_eh: &dyn OperatorRows) {
         if self.h.all {
             return;
         }
         if self.e.all {
-            self.note_e(0..e.len() as u32, e);
+            self.note_e(0..e.len() as u32, e, c_eh);
         } else {
             for k in 0..self.e.rows.len() {
                 let j = self.e.rows[k];
-                self.note_e(std::iter::once(j), e);
+                self.note_e(std::iter::once(j), e, c_eh);
             }
         }
-        self.note_e(driven.iter().copied(), e);
+        self.note_e(driven.iter().copied(), e, c_eh);
     }
 
     /// After an H update: the counterpart of [`ActiveSet::note_e_updated`].
-    pub fn note_h_updated(&mut self, h: &[f64], driven: &[u32]) {
+    pub fn note_h_updated(&mut self, h: &[f64], driven: &[u32], c_he: &dyn OperatorRows) {
         if self.e.all {
             return;
         }
         if self.h.all {
-            self.note_h(0..h.len() as u32, h);
+            self.note_h(0..h.len() as u32, h, c_he);
         } else {
             for k in 0..self.h.rows.len() {
                 let j = self.h.rows[k];
-                self.note_h(std::iter::once(j), h);
+                self.note_h(std::iter::once(j), h, c_he);
             }
         }
-        self.note_h(driven.iter().copied(), h);
+        self.note_h(driven.iter().copied(), h, c_he);
     }
 
     /// Brings the E row list up to date before an E product; `row_len(i)` is the
@@ -248,5 +303,90 @@ impl ActiveSet {
                 self.h.rows.len()
             },
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn csr(shape: (usize, usize), rows: &[&[u32]]) -> SparseMatrix {
+        let mut ptr = vec![0];
+        let mut idx = Vec::new();
+        for r in rows {
+            idx.extend_from_slice(r);
+            ptr.push(idx.len());
+        }
+        let val = vec![1.0; idx.len()];
+        SparseMatrix::try_new(shape, ptr, idx, val)
+            .map_err(|e| e.3)
+            .unwrap()
+    }
+
+    /// The H rows made active by E entries `nonzero`, for the pair `c_eh`, `c_he`.
+    fn h_rows_reading(c_eh: &SparseMatrix, c_he: &SparseMatrix, nonzero: &[usize]) -> Vec<u32> {
+        let mut e = vec![0.0; c_eh.rows()];
+        nonzero.iter().for_each(|&j| e[j] = 1.0);
+        let h = vec![0.0; c_he.rows()];
+        let set = ActiveSet::new(c_eh, c_he, &e, &h, &|k| {
+            if k == 0 {
+                c_eh.clone()
+            } else {
+                c_he.clone()
+            }
+        });
+        let mut rows = set.h.rows.clone();
+        rows.sort_unstable();
+        rows
+    }
+
+    #[test]
+    fn mirrored_patterns_need_no_transpose_and_activate_the_reading_rows() {
+        // 4 E entries, 3 H entries; C_HE's pattern is C_EHᵀ's. The tracker must stay
+        // below the full fraction, so pad with rows that read nothing.
+        let n = 4 * FULL_FRACTION;
+        let mut eh_rows: Vec<Vec<u32>> = vec![vec![0], vec![0, 1], vec![1, 2], vec![2]];
+        eh_rows.resize(n, Vec::new());
+        let eh_refs: Vec<&[u32]> = eh_rows.iter().map(|r| r.as_slice()).collect();
+        let c_eh = csr((n, n), &eh_refs);
+        let mut he_rows: Vec<Vec<u32>> = vec![vec![0, 1], vec![1, 2], vec![2, 3]];
+        he_rows.resize(n, Vec::new());
+        let he_refs: Vec<&[u32]> = he_rows.iter().map(|r| r.as_slice()).collect();
+        let c_he = csr((n, n), &he_refs);
+        let set = ActiveSet::new(&c_eh, &c_he, &vec![0.0; n], &vec![0.0; n], &|_| {
+            unreachable!("no transpose is needed")
+        });
+        assert!(!set.holds_transposed_pattern(0) && !set.holds_transposed_pattern(1));
+        // E entry 1 is read by H rows 0 and 1; entry 3 by H row 2.
+        assert_eq!(h_rows_reading(&c_eh, &c_he, &[1]), vec![0, 1]);
+        assert_eq!(h_rows_reading(&c_eh, &c_he, &[3]), vec![2]);
+    }
+
+    #[test]
+    fn a_pattern_outside_the_transpose_falls_back_to_it() {
+        // As above, but H row 0 also reads E entry 3, which C_EH's row 3 does not
+        // list (as when a wall empties a row of one operator only).
+        let n = 4 * FULL_FRACTION;
+        let mut eh_rows: Vec<Vec<u32>> = vec![vec![0], vec![0, 1], vec![1, 2], vec![2]];
+        eh_rows.resize(n, Vec::new());
+        let eh_refs: Vec<&[u32]> = eh_rows.iter().map(|r| r.as_slice()).collect();
+        let c_eh = csr((n, n), &eh_refs);
+        let mut he_rows: Vec<Vec<u32>> = vec![vec![0, 1, 3], vec![1, 2], vec![2, 3]];
+        he_rows.resize(n, Vec::new());
+        let he_refs: Vec<&[u32]> = he_rows.iter().map(|r| r.as_slice()).collect();
+        let c_he = csr((n, n), &he_refs);
+        let set = ActiveSet::new(&c_eh, &c_he, &vec![0.0; n], &vec![0.0; n], &|k| {
+            if k == 0 {
+                c_eh.clone()
+            } else {
+                c_he.clone()
+            }
+        });
+        assert!(set.holds_transposed_pattern(0), "E readers need C_HEᵀ");
+        assert!(
+            !set.holds_transposed_pattern(1),
+            "C_EH's pattern is still within C_HEᵀ's"
+        );
+        assert_eq!(h_rows_reading(&c_eh, &c_he, &[3]), vec![0, 2]);
     }
 }

@@ -5,6 +5,7 @@ mod fused_schedule;
 mod fused_step;
 mod lattice_spectrum;
 mod loss;
+mod operator_rows;
 mod patch_bound;
 mod run_length;
 mod shared_field;
@@ -20,6 +21,7 @@ pub use active_set::{ActiveRows, ActiveSet};
 pub use fused_schedule::{FusedSchedule, TILE_NNZ};
 pub use lattice_spectrum::lattice_lambda_max;
 pub use loss::LossRows;
+pub use operator_rows::{pattern_within_transpose, OperatorRows, StoredRows};
 pub use run_length::RunLengthWeights;
 pub use spmv::{RowPartition, SpmvKernel};
 pub use stability::{

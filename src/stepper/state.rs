@@ -4,6 +4,7 @@ use super::active_set::ActiveSet;
 use super::fused_schedule::FusedSchedule;
 use super::fused_step::{FusedPass, TileEntries, TileWork};
 use super::loss::LossRows;
+use super::operator_rows::StoredRows;
 use super::run_length::RunLengthWeights;
 use super::{csr_bytes, OperatorStorage, ValueStore};
 use super::{SpmvKernel, StencilOperator};
@@ -465,10 +466,28 @@ impl Stepper {
         // The tracker needs the patterns once; a dropped matrix is rebuilt for it and
         // freed again.
         let active = {
-            let (c_eh, c_he) = (self.csr_of(0), self.csr_of(1));
-            ActiveSet::new(&c_eh, &c_he, &self.e, &self.h)
+            let (eh, he) = (self.stored_rows(0), self.stored_rows(1));
+            ActiveSet::new(&eh, &he, &self.e, &self.h, &|k| self.csr_of(k).into_owned())
         };
         self.active = Some(active);
+    }
+
+    /// The rows of C_EH (`k = 0`) or C_HE (`k = 1`) as stored for stepping.
+    fn stored_rows(&self, k: usize) -> StoredRows<'_> {
+        match k {
+            0 => StoredRows::new(
+                &self.values.0,
+                &self.ops.c_eh,
+                self.shapes[0].0,
+                self.shapes[0].2,
+            ),
+            _ => StoredRows::new(
+                &self.values.1,
+                &self.ops.c_he,
+                self.shapes[1].0,
+                self.shapes[1].2,
+            ),
+        }
     }
 
     /// The CSR matrix of C_EH (`k = 0`) or C_HE (`k = 1`): the held one, or rebuilt
@@ -745,7 +764,13 @@ impl Stepper {
                         self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
                     }
                 }
-                act.note_e_updated(&self.e, &self.scratch);
+                let eh = StoredRows::new(
+                    &self.values.0,
+                    &self.ops.c_eh,
+                    self.shapes[0].0,
+                    self.shapes[0].2,
+                );
+                act.note_e_updated(&self.e, &self.scratch, &eh);
             }
         }
         let u = if energy {
@@ -792,7 +817,13 @@ impl Stepper {
                         self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
                     }
                 }
-                act.note_h_updated(&self.h, &self.scratch);
+                let he = StoredRows::new(
+                    &self.values.1,
+                    &self.ops.c_he,
+                    self.shapes[1].0,
+                    self.shapes[1].2,
+                );
+                act.note_h_updated(&self.h, &self.scratch, &he);
             }
         }
         self.finish_step(se, sh)?;

@@ -357,6 +357,61 @@ impl StencilOperator {
         }
     }
 
+    /// Index of the piece that holds row `i`, looked up first at `*hint` and the
+    /// piece after it (where consecutive lookups land), then by bisection; `*hint`
+    /// becomes the answer.
+    fn piece_near(&self, i: usize, hint: &mut usize) -> usize {
+        let holds = |p: usize| {
+            self.pieces
+                .get(p)
+                .is_some_and(|q| q.start as usize <= i && i < q.end())
+        };
+        let p = if holds(*hint) {
+            *hint
+        } else if holds(*hint + 1) {
+            *hint + 1
+        } else {
+            self.piece_of(i)
+        };
+        *hint = p;
+        p
+    }
+
+    /// Calls `f(column)` for the stored entries of row `i`, in the CSR order
+    /// (`hint`: as [`StencilOperator::piece_near`]).
+    pub fn for_each_column_of_row(&self, i: usize, hint: &mut usize, f: &mut dyn FnMut(u32)) {
+        let p = self.pieces[self.piece_near(i, hint)];
+        if p.stencil == CSR_PIECE {
+            let r = p.first as usize + i - p.start as usize;
+            self.rem_idx[self.rem_ptr[r]..self.rem_ptr[r + 1]]
+                .iter()
+                .for_each(|&j| f(j));
+        } else {
+            let k = p.stencil as usize;
+            self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]]
+                .iter()
+                .for_each(|&o| f((i as isize + o) as u32));
+        }
+    }
+
+    /// Whether row `i` stores an entry in column `j` (the columns of a row ascend, as
+    /// in the CSR matrix the operator was built from; `hint`: as
+    /// [`StencilOperator::piece_near`]).
+    pub fn has_entry(&self, i: usize, j: usize, hint: &mut usize) -> bool {
+        let p = self.pieces[self.piece_near(i, hint)];
+        if p.stencil == CSR_PIECE {
+            let r = p.first as usize + i - p.start as usize;
+            self.rem_idx[self.rem_ptr[r]..self.rem_ptr[r + 1]]
+                .binary_search(&(j as u32))
+                .is_ok()
+        } else {
+            let k = p.stencil as usize;
+            self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]]
+                .binary_search(&(j as isize - i as isize))
+                .is_ok()
+        }
+    }
+
     /// The matrix the operator was built from, bitwise (same columns in the same
     /// order, same values).
     pub fn to_csr(&self) -> SparseMatrix {
