@@ -1,10 +1,9 @@
 //! Assembly of the curl operators C_EH and C_HE from an arrangement and a kernel.
 
+use super::chunk_consistency::{merge_accumulators, TermAccumulators, TermCheck};
 use super::gradient_memo::GradientMemo;
 use super::lattice_offsets::OffsetSnap;
-use super::{
-    e_terms, h_terms, term_residual_stats_periodic, ComponentBlock, CurlOperators, CurlTerm,
-};
+use super::{e_terms, h_terms, ComponentBlock, CurlOperators, CurlTerm};
 use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
 use crate::neighbours::{LatticeNeighbours, NeighbourSource, SearchedSet};
 use crate::operator::{AssemblyStats, ResidualStats, SparseMatrix};
@@ -175,7 +174,7 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
         medium,
         drop_tolerance,
     };
-    let (c_eh, c_he, stats) = match arr.lattice_sources() {
+    let (c_eh, c_he, stats, checks) = match arr.lattice_sources() {
         Some(sites) => {
             let sets: Vec<LatticeNeighbours> = sites
                 .iter()
@@ -192,6 +191,14 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
             search.operators(&sets, &e_blocks, &h_blocks)
         }
     };
+    // The consistency report, checked on every chunk as it was assembled: the E terms,
+    // then the H terms.
+    let terms = e_terms(pol)
+        .iter()
+        .chain(h_terms(pol))
+        .zip(checks)
+        .map(|(t, (g0, g1))| TermConsistency::of(pol, t, g0.finish(), g1.finish()))
+        .collect();
     let ops = CurlOperators {
         polarization: pol,
         e_blocks,
@@ -200,25 +207,6 @@ fn assemble_curl_with<K: SmoothingKernel + ?Sized>(
         c_he,
         dt: 1.0,
     };
-    // One consistency pass per term, the terms in parallel (each pass reads every row
-    // of its block once).
-    let all_terms: Vec<&CurlTerm> = e_terms(pol).iter().chain(h_terms(pol)).collect();
-    let terms = all_terms
-        .into_par_iter()
-        .map(|t| {
-            let (grad0, grad1) = term_residual_stats_periodic(
-                &ops,
-                t,
-                medium.eps,
-                medium.mu,
-                arr.set(t.target),
-                arr.set(t.source),
-                radius,
-                arr.periodicity,
-            );
-            TermConsistency::of(pol, t, grad0, grad1)
-        })
-        .collect();
     (ops, AssemblyReport { terms, stats })
 }
 
@@ -234,13 +222,14 @@ struct PairSearch<'a, K: ?Sized> {
 
 impl<K: SmoothingKernel + ?Sized> PairSearch<'_, K> {
     /// The two operators with the neighbour search `sets` (one per set of the
-    /// arrangement), and the statistics of their pairs.
+    /// arrangement), the statistics of their pairs, and the (8)/(9) accumulators of
+    /// the E terms followed by those of the H terms.
     fn operators<S: NeighbourSource>(
         &self,
         sets: &[S],
         e_blocks: &[ComponentBlock],
         h_blocks: &[ComponentBlock],
-    ) -> (SparseMatrix, SparseMatrix, AssemblyStats) {
+    ) -> (SparseMatrix, SparseMatrix, AssemblyStats, TermAccumulators) {
         let pol = self.arr.polarization;
         let ctx = Context {
             sets,
@@ -253,9 +242,30 @@ impl<K: SmoothingKernel + ?Sized> PairSearch<'_, K> {
         };
         let mut stats = AssemblyStats::default();
         let (eps, mu) = (self.medium.eps, self.medium.mu);
-        let c_eh = ctx.operator(e_blocks, h_blocks, e_terms(pol), 1.0 / eps, &mut stats);
-        let c_he = ctx.operator(h_blocks, e_blocks, h_terms(pol), 1.0 / mu, &mut stats);
-        (c_eh, c_he, stats)
+        // The sets' bounding boxes from the stored positions, once per assembly.
+        let bounds: Vec<([f64; 3], [f64; 3])> = self
+            .arr
+            .sets
+            .iter()
+            .map(|s| s.bounds().unwrap_or(([0.0; 3], [0.0; 3])))
+            .collect();
+        let check = |rows, cols, terms, material| TermCheck {
+            rows,
+            cols,
+            terms,
+            material,
+            radius: self.radius,
+            periodicity: self.arr.periodicity,
+            bounds: bounds.clone(),
+        };
+        let e_check = check(e_blocks, h_blocks, e_terms(pol), eps);
+        let h_check = check(h_blocks, e_blocks, h_terms(pol), mu);
+        // The check reads the stored positions (the lattice search computes them).
+        let position = |s: usize, i: usize| self.arr.sets[s].position(i);
+        let (c_eh, mut checks) = ctx.operator(&e_check, &position, 1.0 / eps, &mut stats);
+        let (c_he, h_checks) = ctx.operator(&h_check, &position, 1.0 / mu, &mut stats);
+        checks.extend(h_checks);
+        (c_eh, c_he, stats, checks)
     }
 }
 
@@ -378,25 +388,37 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
         out
     }
 
-    /// Assembles one operator with rows `row_blocks` and columns `col_blocks`.
+    /// Assembles one operator with the rows, columns and terms of `check` and checks
+    /// (8) and (9) on each chunk of rows as it is assembled.
     fn operator(
         &self,
-        row_blocks: &[ComponentBlock],
-        col_blocks: &[ComponentBlock],
-        terms: &[CurlTerm],
+        check: &TermCheck<'_>,
+        position: &(impl Fn(usize, usize) -> [f64; 3] + Sync),
         scale: f64,
         stats: &mut AssemblyStats,
-    ) -> SparseMatrix {
-        let plan = row_plan(row_blocks, col_blocks, terms, scale);
+    ) -> (SparseMatrix, TermAccumulators) {
+        let dim = self.sets.first().map_or(1, |s| s.dim());
+        let (row_blocks, col_blocks) = (check.rows, check.cols);
+        let plan = row_plan(row_blocks, col_blocks, check.terms, scale);
         let rows: usize = row_blocks.iter().map(|b| b.len).sum();
         let cols: usize = col_blocks.iter().map(|b| b.len).sum();
         let chunks = rows.div_ceil(CHUNK_ROWS);
-        // One pass over the pairs: every chunk of rows into its own buffers.
+        // One pass over the pairs: every chunk of rows into its own buffers, checked
+        // while they are in cache.
         let t0 = Instant::now();
-        let assembled: Vec<ChunkEntries> = (0..chunks)
+        let (assembled, checked): (Vec<ChunkEntries>, Vec<TermAccumulators>) = (0..chunks)
             .into_par_iter()
-            .map(|c| self.chunk(&plan, c * CHUNK_ROWS..((c + 1) * CHUNK_ROWS).min(rows)))
-            .collect();
+            .map(|c| {
+                let first = c * CHUNK_ROWS;
+                let entries = self.chunk(&plan, first..(first + CHUNK_ROWS).min(rows));
+                let acc = check.chunk(position, dim, &entries, first);
+                (entries, acc)
+            })
+            .unzip();
+        let mut acc = check.empty();
+        for part in &checked {
+            merge_accumulators(&mut acc, part);
+        }
         let mut indptr = Vec::with_capacity(rows + 1);
         indptr.push(0usize);
         for chunk in &assembled {
@@ -428,7 +450,7 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
             ds.copy_from_slice(&chunk.data);
         });
         stats.fill_seconds += t1.elapsed().as_secs_f64();
-        SparseMatrix::new((rows, cols), indptr, indices, data)
+        (SparseMatrix::new((rows, cols), indptr, indices, data), acc)
     }
 
     /// The sorted entries `(column, value)` of global row `i` into `out`; returns the

@@ -2,6 +2,7 @@
 //! assembled update operators.
 
 mod assembly;
+mod chunk_consistency;
 mod correction;
 mod correction_objective;
 mod curl_operators;

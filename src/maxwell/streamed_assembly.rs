@@ -13,15 +13,13 @@
 //! order of the sums).
 
 use super::assembly::{component_blocks, row_plan, ChunkEntries, Context, RowPlan, CHUNK_ROWS};
-use super::{
-    e_terms, entry_moments, h_terms, AssemblyReport, ComponentBlock, CurlTerm, Medium,
-    TermConsistency,
-};
+use super::chunk_consistency::{merge_accumulators, TermAccumulators, TermCheck};
+use super::{e_terms, h_terms, AssemblyReport, ComponentBlock, Medium, TermConsistency};
 use crate::error::{Error, Result};
 use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
 use crate::neighbours::{LatticeNeighbours, NeighbourSource};
-use crate::operator::{AssemblyStats, ResidualAccumulator};
-use crate::particles::{LatticeArrangement, Periodicity, Polarization};
+use crate::operator::AssemblyStats;
+use crate::particles::{LatticeArrangement, Polarization};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -145,6 +143,7 @@ impl KernelTask for Streamed<'_, '_> {
         };
         let mut stats = AssemblyStats::default();
         let mut terms = Vec::new();
+        let bounds: Vec<([f64; 3], [f64; 3])> = sets.iter().map(|s| s.bounds()).collect();
         for (rows, cols, curl, material, sink) in [
             (&e_blocks, &h_blocks, e_terms(pol), self.medium.eps, self.eh),
             (&h_blocks, &e_blocks, h_terms(pol), self.medium.mu, self.he),
@@ -152,10 +151,15 @@ impl KernelTask for Streamed<'_, '_> {
             let op = OperatorStream {
                 ctx: &ctx,
                 plan: row_plan(rows, cols, curl, 1.0 / material),
-                rows,
-                cols,
-                terms: curl,
-                material,
+                check: TermCheck {
+                    rows,
+                    cols,
+                    terms: curl,
+                    material,
+                    radius,
+                    periodicity: lat.periodicity,
+                    bounds: bounds.clone(),
+                },
             };
             let acc = op.run(self.block_rows, sink, &mut stats);
             for (t, (g0, g1)) in curl.iter().zip(acc) {
@@ -175,14 +179,8 @@ impl KernelTask for Streamed<'_, '_> {
 struct OperatorStream<'c, 'a, K: ?Sized, S> {
     ctx: &'c Context<'a, K, S>,
     plan: RowPlan,
-    rows: &'c [ComponentBlock],
-    cols: &'c [ComponentBlock],
-    terms: &'c [CurlTerm],
-    material: f64,
+    check: TermCheck<'c>,
 }
-
-/// The (8) and (9) accumulators of each term.
-type TermAccumulators = Vec<(ResidualAccumulator, ResidualAccumulator)>;
 
 impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> OperatorStream<'_, '_, K, S> {
     /// Assembles every row, `block_rows` at a time, into `sink`; returns the terms'
@@ -193,9 +191,9 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> OperatorStream<'_, '_, K, 
         sink: &mut dyn FnMut(RowBlock<'_>),
         stats: &mut AssemblyStats,
     ) -> TermAccumulators {
-        let rows: usize = self.rows.iter().map(|b| b.len).sum();
+        let rows: usize = self.check.rows.iter().map(|b| b.len).sum();
         let chunk = CHUNK_ROWS.min(block_rows);
-        let mut acc: TermAccumulators = vec![Default::default(); self.terms.len()];
+        let mut acc = self.check.empty();
         let (mut ptr, mut idx, mut val) = (vec![0usize], Vec::new(), Vec::new());
         let mut first = 0;
         while first < rows {
@@ -208,7 +206,10 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> OperatorStream<'_, '_, K, 
                 .map(|s| {
                     let r = s..(s + chunk).min(end);
                     let entries = self.ctx.chunk(&self.plan, r.clone());
-                    let check = self.check(&entries, r.start);
+                    let sets = self.ctx.sets;
+                    let position = |s: usize, i: usize| sets[s].position(i);
+                    let dim = sets.first().map_or(1, |s| s.dim());
+                    let check = self.check.chunk(&position, dim, &entries, r.start);
                     (entries, check)
                 })
                 .collect();
@@ -225,10 +226,7 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> OperatorStream<'_, '_, K, 
                 val.extend_from_slice(&entries.data);
                 stats.pairs += entries.pairs;
                 stats.dropped += entries.pairs - entries.indices.len();
-                for (a, c) in acc.iter_mut().zip(&check) {
-                    a.0.merge(&c.0);
-                    a.1.merge(&c.1);
-                }
+                merge_accumulators(&mut acc, &check);
             }
             stats.nnz += idx.len();
             sink(RowBlock {
@@ -239,56 +237,6 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> OperatorStream<'_, '_, K, 
             });
             stats.fill_seconds += t1.elapsed().as_secs_f64();
             first = end;
-        }
-        acc
-    }
-
-    /// Conditions (8) and (9) of the chunk `entries` whose first row is `first`, per
-    /// term (see [`super::term_residual_stats_periodic`]).
-    fn check(&self, entries: &ChunkEntries, first: usize) -> TermAccumulators {
-        let sets = self.ctx.sets;
-        let periodicity: Periodicity = self.ctx.periodicity;
-        let mut acc: TermAccumulators = vec![Default::default(); self.terms.len()];
-        let mut at = 0;
-        for (k, &n) in entries.counts.iter().enumerate() {
-            let i = first + k;
-            let rb = self
-                .rows
-                .iter()
-                .find(|b| i >= b.offset && i < b.offset + b.len)
-                .expect("row in a block");
-            let target = &sets[rb.set];
-            let p = target.position(i - rb.offset);
-            let row = at..at + n;
-            at += n;
-            for (t, a) in self.terms.iter().zip(acc.iter_mut()) {
-                if t.target != rb.component {
-                    continue;
-                }
-                let cb = *self
-                    .cols
-                    .iter()
-                    .find(|c| c.component == t.source)
-                    .expect("source block");
-                let source = &sets[cb.set];
-                let dim = source.dim();
-                let scale = self.material / f64::from(t.sign);
-                let (s0, s1) = entry_moments(
-                    row.clone()
-                        .map(|e| (entries.indices[e] as usize, entries.data[e])),
-                    p,
-                    cb,
-                    scale,
-                    |j| source.position(j),
-                    dim,
-                    &periodicity,
-                    t.axis,
-                );
-                let (lo, hi) = source.bounds();
-                let inside = periodicity.ball_inside(p, self.ctx.radius, lo, hi, dim);
-                a.0.push_row(&[s0], inside);
-                a.1.push_row(&s1[..dim], inside);
-            }
         }
         acc
     }

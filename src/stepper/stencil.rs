@@ -377,8 +377,10 @@ impl StencilOperator {
         p
     }
 
-    /// Calls `f(column)` for the stored entries of row `i`, in the CSR order
-    /// (`hint`: as [`StencilOperator::piece_near`]).
+    /// Calls `f(column)` for the stored entries of row `i`, in the CSR order.
+    /// `hint` is the index of the piece of the previous lookup (start at 0): the
+    /// piece holding row `i` is looked up there and at the next piece first, then by
+    /// bisection, and `hint` becomes it.
     pub fn for_each_column_of_row(&self, i: usize, hint: &mut usize, f: &mut dyn FnMut(u32)) {
         let p = self.pieces[self.piece_near(i, hint)];
         if p.stencil == CSR_PIECE {
@@ -395,8 +397,8 @@ impl StencilOperator {
     }
 
     /// Whether row `i` stores an entry in column `j` (the columns of a row ascend, as
-    /// in the CSR matrix the operator was built from; `hint`: as
-    /// [`StencilOperator::piece_near`]).
+    /// in the CSR matrix the operator was built from; `hint`: as in
+    /// [`StencilOperator::for_each_column_of_row`]).
     pub fn has_entry(&self, i: usize, j: usize, hint: &mut usize) -> bool {
         let p = self.pieces[self.piece_near(i, hint)];
         if p.stencil == CSR_PIECE {
