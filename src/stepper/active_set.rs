@@ -309,18 +309,13 @@ impl ActiveSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stepper::operator_rows::tests::csr;
 
-    fn csr(shape: (usize, usize), rows: &[&[u32]]) -> SparseMatrix {
-        let mut ptr = vec![0];
-        let mut idx = Vec::new();
-        for r in rows {
-            idx.extend_from_slice(r);
-            ptr.push(idx.len());
-        }
-        let val = vec![1.0; idx.len()];
-        SparseMatrix::try_new(shape, ptr, idx, val)
-            .map_err(|e| e.3)
-            .unwrap()
+    /// An n × n matrix whose first rows have the columns `rows` and the rest none.
+    fn padded(n: usize, rows: &[&[u32]]) -> SparseMatrix {
+        let mut all = rows.to_vec();
+        all.resize(n, &[]);
+        csr((n, n), &all)
     }
 
     /// The H rows made active by E entries `nonzero`, for the pair `c_eh`, `c_he`.
@@ -345,14 +340,8 @@ mod tests {
         // 4 E entries, 3 H entries; C_HE's pattern is C_EHᵀ's. The tracker must stay
         // below the full fraction, so pad with rows that read nothing.
         let n = 4 * FULL_FRACTION;
-        let mut eh_rows: Vec<Vec<u32>> = vec![vec![0], vec![0, 1], vec![1, 2], vec![2]];
-        eh_rows.resize(n, Vec::new());
-        let eh_refs: Vec<&[u32]> = eh_rows.iter().map(|r| r.as_slice()).collect();
-        let c_eh = csr((n, n), &eh_refs);
-        let mut he_rows: Vec<Vec<u32>> = vec![vec![0, 1], vec![1, 2], vec![2, 3]];
-        he_rows.resize(n, Vec::new());
-        let he_refs: Vec<&[u32]> = he_rows.iter().map(|r| r.as_slice()).collect();
-        let c_he = csr((n, n), &he_refs);
+        let c_eh = padded(n, &[&[0], &[0, 1], &[1, 2], &[2]]);
+        let c_he = padded(n, &[&[0, 1], &[1, 2], &[2, 3]]);
         let set = ActiveSet::new(&c_eh, &c_he, &vec![0.0; n], &vec![0.0; n], &|_| {
             unreachable!("no transpose is needed")
         });
@@ -367,14 +356,8 @@ mod tests {
         // As above, but H row 0 also reads E entry 3, which C_EH's row 3 does not
         // list (as when a wall empties a row of one operator only).
         let n = 4 * FULL_FRACTION;
-        let mut eh_rows: Vec<Vec<u32>> = vec![vec![0], vec![0, 1], vec![1, 2], vec![2]];
-        eh_rows.resize(n, Vec::new());
-        let eh_refs: Vec<&[u32]> = eh_rows.iter().map(|r| r.as_slice()).collect();
-        let c_eh = csr((n, n), &eh_refs);
-        let mut he_rows: Vec<Vec<u32>> = vec![vec![0, 1, 3], vec![1, 2], vec![2, 3]];
-        he_rows.resize(n, Vec::new());
-        let he_refs: Vec<&[u32]> = he_rows.iter().map(|r| r.as_slice()).collect();
-        let c_he = csr((n, n), &he_refs);
+        let c_eh = padded(n, &[&[0], &[0, 1], &[1, 2], &[2]]);
+        let c_he = padded(n, &[&[0, 1, 3], &[1, 2], &[2, 3]]);
         let set = ActiveSet::new(&c_eh, &c_he, &vec![0.0; n], &vec![0.0; n], &|k| {
             if k == 0 {
                 c_eh.clone()

@@ -133,10 +133,11 @@ pub fn pattern_within_transpose(b: &dyn OperatorRows, a: &dyn OperatorRows) -> b
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn csr(shape: (usize, usize), rows: &[&[u32]]) -> SparseMatrix {
+    /// A matrix of shape `shape` with ones at the columns `rows[i]` of each row i.
+    pub(crate) fn csr(shape: (usize, usize), rows: &[&[u32]]) -> SparseMatrix {
         let mut ptr = vec![0];
         let mut idx = Vec::new();
         for r in rows {

@@ -474,20 +474,7 @@ impl Stepper {
 
     /// The rows of C_EH (`k = 0`) or C_HE (`k = 1`) as stored for stepping.
     fn stored_rows(&self, k: usize) -> StoredRows<'_> {
-        match k {
-            0 => StoredRows::new(
-                &self.values.0,
-                &self.ops.c_eh,
-                self.shapes[0].0,
-                self.shapes[0].2,
-            ),
-            _ => StoredRows::new(
-                &self.values.1,
-                &self.ops.c_he,
-                self.shapes[1].0,
-                self.shapes[1].2,
-            ),
-        }
+        stored_rows(&self.values, &self.ops, &self.shapes, k)
     }
 
     /// The CSR matrix of C_EH (`k = 0`) or C_HE (`k = 1`): the held one, or rebuilt
@@ -764,12 +751,7 @@ impl Stepper {
                         self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
                     }
                 }
-                let eh = StoredRows::new(
-                    &self.values.0,
-                    &self.ops.c_eh,
-                    self.shapes[0].0,
-                    self.shapes[0].2,
-                );
+                let eh = stored_rows(&self.values, &self.ops, &self.shapes, 0);
                 act.note_e_updated(&self.e, &self.scratch, &eh);
             }
         }
@@ -817,16 +799,28 @@ impl Stepper {
                         self.scratch.extend(d.entries.iter().map(|x| x.0 as u32));
                     }
                 }
-                let he = StoredRows::new(
-                    &self.values.1,
-                    &self.ops.c_he,
-                    self.shapes[1].0,
-                    self.shapes[1].2,
-                );
+                let he = stored_rows(&self.values, &self.ops, &self.shapes, 1);
                 act.note_h_updated(&self.h, &self.scratch, &he);
             }
         }
         self.finish_step(se, sh)?;
         Ok(u)
     }
+}
+
+/// The rows of C_EH (`k = 0`) or C_HE (`k = 1`) of `ops` as stored for stepping in
+/// `values`, with the (rows, columns, entries) `shapes` of the two operators (a free
+/// function, so that it borrows these fields alone).
+fn stored_rows<'a>(
+    values: &'a (ValueStore, ValueStore),
+    ops: &'a CurlOperators,
+    shapes: &[(usize, usize, usize); 2],
+    k: usize,
+) -> StoredRows<'a> {
+    let (store, csr) = if k == 0 {
+        (&values.0, &ops.c_eh)
+    } else {
+        (&values.1, &ops.c_he)
+    };
+    StoredRows::new(store, csr, shapes[k].0, shapes[k].2)
 }
