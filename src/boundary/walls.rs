@@ -117,15 +117,16 @@ fn zero_rows(m: &mut SparseMatrix, rows: &[usize]) {
     }
 }
 
-/// Zeroes the columns of `m` marked in `cols` (nothing to do, and no pass over `m`,
-/// when `any` is false).
-fn zero_cols(m: &mut SparseMatrix, cols: &[bool], any: bool) {
-    if !any {
+/// Zeroes the columns of `m` listed in `cols` (no pass over `m` when there are none).
+fn zero_cols(m: &mut SparseMatrix, cols: &[usize]) {
+    if cols.is_empty() {
         return;
     }
+    let mut mask = vec![false; m.cols()];
+    cols.iter().for_each(|&j| mask[j] = true);
     for mut row in m.outer_iterator_mut() {
         for (j, v) in row.iter_mut() {
-            if cols[j] {
+            if mask[j] {
                 *v = 0.0;
             }
         }
@@ -138,14 +139,10 @@ pub fn hold_tangential_zero(
     e_zero: &[usize],
     h_zero: &[usize],
 ) -> WallReport {
-    let mut e_mask = vec![false; ops.e_len()];
-    e_zero.iter().for_each(|&i| e_mask[i] = true);
-    let mut h_mask = vec![false; ops.h_len()];
-    h_zero.iter().for_each(|&i| h_mask[i] = true);
     zero_rows(&mut ops.c_eh, e_zero);
-    zero_cols(&mut ops.c_he, &e_mask, !e_zero.is_empty());
+    zero_cols(&mut ops.c_he, e_zero);
     zero_rows(&mut ops.c_he, h_zero);
-    zero_cols(&mut ops.c_eh, &h_mask, !h_zero.is_empty());
+    zero_cols(&mut ops.c_eh, h_zero);
     WallReport {
         e_entries: e_zero.len(),
         h_entries: h_zero.len(),

@@ -17,6 +17,7 @@
 
 use super::operator_rows::{pattern_within_transpose, OperatorRows};
 use crate::operator::SparseMatrix;
+use std::borrow::Cow;
 
 /// Active fraction of a vector's rows from which it is updated in full: a listed
 /// product with its tracking costs about 8–16× a full product per row on the stencil
@@ -161,12 +162,12 @@ impl ActiveSet {
     /// pattern of an operator is built only where the other's rows cannot stand in
     /// for it ([`pattern_within_transpose`]); `csr` gives the CSR matrix of C_EH
     /// (`0`) or C_HE (`1`) for it.
-    pub fn new(
+    pub fn new<'m>(
         c_eh: &dyn OperatorRows,
         c_he: &dyn OperatorRows,
         e: &[f64],
         h: &[f64],
-        csr: &dyn Fn(usize) -> SparseMatrix,
+        csr: &dyn Fn(usize) -> Cow<'m, SparseMatrix>,
     ) -> Self {
         // Entries are distinct, so when C_HE's pattern lies within C_EHᵀ's and both
         // hold as many entries the two are equal, and C_EH's lies within C_HEᵀ's.
@@ -324,11 +325,7 @@ mod tests {
         nonzero.iter().for_each(|&j| e[j] = 1.0);
         let h = vec![0.0; c_he.rows()];
         let set = ActiveSet::new(c_eh, c_he, &e, &h, &|k| {
-            if k == 0 {
-                c_eh.clone()
-            } else {
-                c_he.clone()
-            }
+            Cow::Borrowed(if k == 0 { c_eh } else { c_he })
         });
         let mut rows = set.h.rows.clone();
         rows.sort_unstable();
@@ -359,11 +356,7 @@ mod tests {
         let c_eh = padded(n, &[&[0], &[0, 1], &[1, 2], &[2]]);
         let c_he = padded(n, &[&[0, 1, 3], &[1, 2], &[2, 3]]);
         let set = ActiveSet::new(&c_eh, &c_he, &vec![0.0; n], &vec![0.0; n], &|k| {
-            if k == 0 {
-                c_eh.clone()
-            } else {
-                c_he.clone()
-            }
+            Cow::Borrowed(if k == 0 { &c_eh } else { &c_he })
         });
         assert!(set.holds_transposed_pattern(0), "E readers need C_HEᵀ");
         assert!(

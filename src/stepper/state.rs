@@ -467,7 +467,7 @@ impl Stepper {
         // freed again.
         let active = {
             let (eh, he) = (self.stored_rows(0), self.stored_rows(1));
-            ActiveSet::new(&eh, &he, &self.e, &self.h, &|k| self.csr_of(k).into_owned())
+            ActiveSet::new(&eh, &he, &self.e, &self.h, &|k| self.csr_of(k))
         };
         self.active = Some(active);
     }

@@ -102,6 +102,13 @@ pub struct StencilOperator {
     pub(super) rem_val: Vec<f64>,
 }
 
+/// The columns of one row of a [`StencilOperator`]: listed, for a row of the CSR
+/// remainder, or as offsets from the row, for a row of a stencil run.
+enum RowColumns<'a> {
+    Listed(&'a [u32]),
+    Offsets(&'a [isize]),
+}
+
 impl StencilOperator {
     /// The stencil operator of `a`, keeping a copy of the rows outside runs (the CSR
     /// remainder): `a` itself is not needed afterwards.
@@ -345,15 +352,22 @@ impl StencilOperator {
         self.pieces.partition_point(|p| p.end() <= i)
     }
 
-    /// Number of stored entries of row `i`.
-    pub fn row_len(&self, i: usize) -> usize {
-        let p = self.pieces[self.piece_of(i)];
+    /// The columns of row `i`, which piece `p` holds.
+    fn columns_in(&self, p: Piece, i: usize) -> RowColumns<'_> {
         if p.stencil == CSR_PIECE {
             let r = p.first as usize + i - p.start as usize;
-            self.rem_ptr[r + 1] - self.rem_ptr[r]
+            RowColumns::Listed(&self.rem_idx[self.rem_ptr[r]..self.rem_ptr[r + 1]])
         } else {
             let k = p.stencil as usize;
-            self.stencil_start[k + 1] - self.stencil_start[k]
+            RowColumns::Offsets(&self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]])
+        }
+    }
+
+    /// Number of stored entries of row `i`.
+    pub fn row_len(&self, i: usize) -> usize {
+        match self.columns_in(self.pieces[self.piece_of(i)], i) {
+            RowColumns::Listed(c) => c.len(),
+            RowColumns::Offsets(o) => o.len(),
         }
     }
 
@@ -382,17 +396,9 @@ impl StencilOperator {
     /// piece holding row `i` is looked up there and at the next piece first, then by
     /// bisection, and `hint` becomes it.
     pub fn for_each_column_of_row(&self, i: usize, hint: &mut usize, f: &mut dyn FnMut(u32)) {
-        let p = self.pieces[self.piece_near(i, hint)];
-        if p.stencil == CSR_PIECE {
-            let r = p.first as usize + i - p.start as usize;
-            self.rem_idx[self.rem_ptr[r]..self.rem_ptr[r + 1]]
-                .iter()
-                .for_each(|&j| f(j));
-        } else {
-            let k = p.stencil as usize;
-            self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]]
-                .iter()
-                .for_each(|&o| f((i as isize + o) as u32));
+        match self.columns_in(self.pieces[self.piece_near(i, hint)], i) {
+            RowColumns::Listed(c) => c.iter().for_each(|&j| f(j)),
+            RowColumns::Offsets(o) => o.iter().for_each(|&o| f((i as isize + o) as u32)),
         }
     }
 
@@ -400,17 +406,9 @@ impl StencilOperator {
     /// in the CSR matrix the operator was built from; `hint`: as in
     /// [`StencilOperator::for_each_column_of_row`]).
     pub fn has_entry(&self, i: usize, j: usize, hint: &mut usize) -> bool {
-        let p = self.pieces[self.piece_near(i, hint)];
-        if p.stencil == CSR_PIECE {
-            let r = p.first as usize + i - p.start as usize;
-            self.rem_idx[self.rem_ptr[r]..self.rem_ptr[r + 1]]
-                .binary_search(&(j as u32))
-                .is_ok()
-        } else {
-            let k = p.stencil as usize;
-            self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]]
-                .binary_search(&(j as isize - i as isize))
-                .is_ok()
+        match self.columns_in(self.pieces[self.piece_near(i, hint)], i) {
+            RowColumns::Listed(c) => c.binary_search(&(j as u32)).is_ok(),
+            RowColumns::Offsets(o) => o.binary_search(&(j as isize - i as isize)).is_ok(),
         }
     }
 
