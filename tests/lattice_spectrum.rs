@@ -184,6 +184,75 @@ fn other_operators_have_no_closed_form() {
     }
 }
 
+/// The check skips rows that repeat their predecessor moved one site along x (long
+/// x-lines here, so most rows are such repeats): a value changed or an entry moved in
+/// any single row of either operator, and one whole x-line of rows scaled together,
+/// are still refused.
+#[test]
+fn every_changed_row_is_refused() {
+    let layout = Layout::Yee;
+    for (pol, cells) in [
+        (Polarization::TMz, &[9usize, 4][..]),
+        (Polarization::ThreeD, &[7, 3, 2][..]),
+    ] {
+        let m = lattice_model(pol, layout, cells, auto_b(layout, cells.len()));
+        let arr = &m.arrangement;
+        assert!(lattice_lambda_max(&m.operators, arr).is_some(), "{pol:?}");
+        for eh in [true, false] {
+            let pick = |ops: &mut sph_op::maxwell::CurlOperators| {
+                if eh {
+                    ops.c_eh.clone()
+                } else {
+                    ops.c_he.clone()
+                }
+            };
+            let put = |ops: &mut sph_op::maxwell::CurlOperators, c| {
+                if eh {
+                    ops.c_eh = c;
+                } else {
+                    ops.c_he = c;
+                }
+            };
+            let rows = pick(&mut m.operators.clone()).rows();
+            for r in 0..rows {
+                let mut changed = m.operators.clone();
+                let mut c = pick(&mut changed);
+                let at = c.indptr().outer_inds_sz(r).start;
+                c.data_mut()[at] *= 1.0 + 1e-12;
+                put(&mut changed, c);
+                assert!(
+                    lattice_lambda_max(&changed, arr).is_none(),
+                    "{pol:?} eh {eh}: row {r} value changed"
+                );
+                let c = pick(&mut m.operators.clone());
+                let last = c.indices()[c.indptr().outer_inds_sz(r).end - 1] as usize;
+                if last + 1 < c.cols() {
+                    let mut moved = m.operators.clone();
+                    put(&mut moved, with_last_column_moved(&c, r));
+                    assert!(
+                        lattice_lambda_max(&moved, arr).is_none(),
+                        "{pol:?} eh {eh}: row {r} entry moved"
+                    );
+                }
+            }
+            // The interior x-line of rows of the first block, every value scaled.
+            let mut scaled = m.operators.clone();
+            let mut c = pick(&mut scaled);
+            let line = cells[0];
+            let span =
+                c.indptr().outer_inds_sz(line).start..c.indptr().outer_inds_sz(2 * line - 1).end;
+            c.data_mut()[span]
+                .iter_mut()
+                .for_each(|v| *v *= 1.0 + 1e-12);
+            put(&mut scaled, c);
+            assert!(
+                lattice_lambda_max(&scaled, arr).is_none(),
+                "{pol:?} eh {eh}: one x-line scaled"
+            );
+        }
+    }
+}
+
 /// `m` without its `k`-th stored entry.
 fn without_entry(m: &sph_op::operator::SparseMatrix, k: usize) -> sph_op::operator::SparseMatrix {
     let mut tri = sprs::TriMatI::<f64, u32>::new((m.rows(), m.cols()));

@@ -285,6 +285,12 @@ impl SiteGrid {
         (self.ring[a] > 0).then_some(self.ring[a])
     }
 
+    /// True when particle `i` of the set sits at site `i` of the box (x fastest): a
+    /// generated lattice.
+    pub fn is_indexed(&self) -> bool {
+        self.indexed
+    }
+
     /// Sites per axis (1 beyond the dimension).
     pub fn counts(&self) -> [usize; 3] {
         self.counts

@@ -38,7 +38,9 @@
 //!
 //! The eigenvalues of K do not depend on the energy weights, so neither does the
 //! result, nor on the order of the particles: a lattice read from a file gets the
-//! generated lattice's value. The check reads both operators once in parallel; an operator that breaks
+//! generated lattice's value. The check reads both operators once in parallel and, on a
+//! generated lattice without periodic axes, decodes only the rows that end a run of
+//! rows repeating their predecessor one site along x (see `repeats_previous`); an operator that breaks
 //! any condition (a wider kernel, jitter, a correction, walls, materials) gives `None`
 //! and the caller estimates λ_max by Lanczos. The value is raised by 1e-12 relative,
 //! far above the rounding of the formula, so that dt_max from it is never above the
@@ -130,6 +132,14 @@ fn difference_blocks(
     if cols.len() * 3 > 64 || m.rows() == 0 {
         return None;
     }
+    // Rows that repeat their predecessor moved one site along x can be skipped when
+    // every grid is indexed and none is periodic (see [`repeats_previous`]).
+    let shifts = [rows, cols].iter().all(|blocks| {
+        blocks.iter().all(|b| {
+            let g = &lattice.grids[b.set];
+            g.is_indexed() && (0..3).all(|a| g.ring(a).is_none())
+        })
+    });
     // Chunks of rows in parallel, the rows of a chunk in a plain loop on one survey.
     const CHUNK: usize = 1 << 12;
     let survey = (0..m.rows().div_ceil(CHUNK))
@@ -137,8 +147,16 @@ fn difference_blocks(
         .try_fold(
             || Survey::new(rows.len()),
             |mut survey, c| {
-                for r in c * CHUNK..((c + 1) * CHUNK).min(m.rows()) {
-                    row_survey(m, r, rows, cols, lattice, &mut survey)?;
+                let (first, end) = (c * CHUNK, ((c + 1) * CHUNK).min(m.rows()));
+                let repeats = |r: usize| shifts && repeats_previous(m, r, rows, cols, lattice);
+                let mut repeated = false;
+                for r in first..end {
+                    // A row inside a run of repeats is implied by the run's ends.
+                    let next = r + 1 < end && repeats(r + 1);
+                    if !(r > first && repeated && next) {
+                        row_survey(m, r, rows, cols, lattice, &mut survey)?;
+                    }
+                    repeated = next;
                 }
                 Some(survey)
             },
@@ -149,6 +167,50 @@ fn difference_blocks(
         .iter()
         .all(|&(or, and)| or == and && or != 0)
         .then_some(survey.blocks)
+}
+
+/// True when row `r` of `m` is row `r − 1` moved one site along x: both rows in the
+/// same block and on the same x-line of its (indexed) grid, with as many entries, each
+/// column one more than the previous row's and not the first of a column block, and
+/// the values bitwise equal.
+///
+/// Then in a run `r0..=r1` of such rows (each repeating the one before), with r0 and
+/// r1 passing [`row_survey`], every row between them passes it too and adds nothing
+/// new, provided every grid is indexed and none is periodic. Row r sits at
+/// `x(r0) + 2(r − r0) e_x` and its k-th column at index `c_k + (r − r0)` of the block
+/// of `c_k`, the k-th column of r0. The ends give `y(c_k + L − 1) − y(c_k) =
+/// 2(L − 1) e_x + (d_k − d'_k)` (L = r1 − r0 + 1, d and d' the unit offsets of r1 and
+/// r0); on an indexed grid, index steps that leave the x-line change y or z by 2
+/// while moving x by `2(L − 1 − n_x)`, which a difference of two single-axis unit
+/// offsets cannot match, so `d_k = d'_k` and the columns in between are consecutive
+/// sites of one x-line: every row of the run has r0's offsets and coefficients.
+/// Neighbour counts: along y and z the missing neighbours are missing for their y or
+/// z coordinate, the same on the whole run; along x the column grid's x-range is an
+/// interval, so the two neighbours both ends have, every row between has, and one
+/// neighbour at both ends with the same offset is impossible.
+fn repeats_previous(
+    m: &SparseMatrix,
+    r: usize,
+    rows: &[ComponentBlock],
+    cols: &[ComponentBlock],
+    lattice: &Lattice<'_>,
+) -> bool {
+    let t = block_of(rows, r);
+    let local = r - rows[t].offset;
+    if local == 0 || local.is_multiple_of(lattice.grids[rows[t].set].counts()[0]) {
+        return false;
+    }
+    let (ptr, idx, val) = (m.indptr(), m.indices(), m.data());
+    let (a, b) = (ptr.outer_inds_sz(r - 1), ptr.outer_inds_sz(r));
+    a.len() == b.len()
+        && idx[a.clone()]
+            .iter()
+            .zip(&idx[b.clone()])
+            .all(|(&p, &c)| p + 1 == c && cols.iter().all(|blk| blk.offset != c as usize))
+        && val[a]
+            .iter()
+            .zip(&val[b])
+            .all(|(p, c)| p.to_bits() == c.to_bits())
 }
 
 /// Adds row `r` of `m` to `survey` (see [`difference_blocks`]).
