@@ -102,6 +102,32 @@ fn lattices() -> Vec<(LatticeArrangement, KernelKind, f64)> {
             KernelKind::Cubic,
             0.6,
         ),
+        // Nearest neighbours (b = 0.27 Δx, the automatic b of the Yee layout).
+        (
+            lat(Layout::Yee, Polarization::TMz, &[25, 9]),
+            KernelKind::Cubic,
+            0.0135,
+        ),
+        (
+            lat(Layout::Yee, Polarization::ThreeD, &[12, 5, 4]),
+            KernelKind::Cubic,
+            0.0135,
+        ),
+        // Far from the origin: offsets between sites carry rounding above the snapping
+        // tolerance, so no row is taken as its predecessor moved.
+        (
+            LatticeArrangement::new(
+                Layout::Yee,
+                Polarization::TMz,
+                &[25, 9],
+                0.05,
+                &[3.0e6, -1.0e6],
+                &[false, false],
+            )
+            .expect("lattice"),
+            KernelKind::Cubic,
+            0.0135,
+        ),
     ]
 }
 

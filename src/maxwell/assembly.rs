@@ -3,6 +3,7 @@
 use super::chunk_consistency::{merge_accumulators, TermAccumulators, TermCheck};
 use super::gradient_memo::GradientMemo;
 use super::lattice_offsets::OffsetSnap;
+use super::row_shift::RowShift;
 use super::{e_terms, h_terms, ComponentBlock, CurlOperators, CurlTerm};
 use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
 use crate::neighbours::{LatticeNeighbours, NeighbourSource, SearchedSet};
@@ -366,15 +367,47 @@ pub(super) fn row_plan(
 
 impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
     /// The rows `rows` of the operator of `plan`.
+    ///
+    /// On generated lattices a row that is the row before it moved one site along x
+    /// ([`RowShift`]) is that row with every column one more, without the pair loop.
     pub(super) fn chunk(&self, plan: &RowPlan, rows: std::ops::Range<usize>) -> ChunkEntries {
-        let mut buf = Vec::new();
+        let mut buf: Vec<(u32, f64)> = Vec::new();
         let mut out = ChunkEntries {
             counts: Vec::with_capacity(rows.len()),
             ..ChunkEntries::default()
         };
         let mut scratch = RowScratch::new(self, plan);
+        let shift = RowShift::of(self.sets, self.periodicity, 0.5 * self.dx);
+        let (mut before, mut now) = (Vec::new(), Vec::new());
+        // The row before, when it is in this chunk: its block, its target's site index
+        // along x and its pair count.
+        let mut last: Option<(usize, usize, usize)> = None;
         for i in rows.clone() {
-            out.pairs += self.row(plan, i, &mut scratch, &mut buf);
+            let block = block_of_row(plan, i);
+            let same_block = last.is_some_and(|(b, _, _)| b == block);
+            let (mut moved, mut x_index) = (false, 0);
+            if let Some(shift) = &shift {
+                let (rb, rts) = &plan[block];
+                let (target, _) = self.sets[rb.set].lattice().expect("checked");
+                let n0 = target.counts()[0];
+                x_index = match last {
+                    Some((_, k, _)) if same_block => (k + 1) % n0,
+                    _ => (i - rb.offset) % n0,
+                };
+                let sources = rts.iter().map(|t| t.set);
+                shift.x_ranges(self.sets, sources, target.coordinate(0, x_index), &mut now);
+                moved = same_block && x_index != 0 && RowShift::moved_one_site(&before, &now);
+                std::mem::swap(&mut before, &mut now);
+            }
+            let pairs = match last {
+                Some((_, _, pairs)) if moved => {
+                    buf.iter_mut().for_each(|e| e.0 += 1);
+                    pairs
+                }
+                _ => self.row(plan, i, &mut scratch, &mut buf),
+            };
+            last = Some((block, x_index, pairs));
+            out.pairs += pairs;
             if out.indices.capacity() == 0 {
                 // Room for the chunk at the first row's count, plus a little.
                 let estimate = (buf.len() + 1) * rows.len();
@@ -463,10 +496,7 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
         out: &mut Vec<(u32, f64)>,
     ) -> usize {
         out.clear();
-        let block = plan
-            .iter()
-            .position(|(b, _)| i >= b.offset && i < b.offset + b.len)
-            .expect("row in a block");
+        let block = block_of_row(plan, i);
         let (rb, rts) = &plan[block];
         let target = &self.sets[rb.set];
         let dim = target.dim();
@@ -508,6 +538,14 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
         out.sort_unstable_by_key(|e| e.0);
         pairs
     }
+}
+
+/// The row block of `plan` holding global row `i`.
+#[inline]
+fn block_of_row(plan: &RowPlan, i: usize) -> usize {
+    plan.iter()
+        .position(|(b, _)| i >= b.offset && i < b.offset + b.len)
+        .expect("row in a block")
 }
 
 /// What the rows of one chunk share: the snapping of offsets to Δx/2 and, mirroring

@@ -11,6 +11,7 @@ mod given_order;
 mod global_correction;
 mod gradient_memo;
 mod lattice_offsets;
+mod row_shift;
 mod skew;
 mod streamed_assembly;
 mod term_blocks;

@@ -24,6 +24,12 @@ pub trait NeighbourSource: Sync {
     /// Calls `f(j, x_j)` for every particle `j` that can lie within the search radius
     /// of `p` (a superset of the neighbours), each at most once, with its position.
     fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32, [f64; 3]));
+    /// The lattice whose sites the particles are (particle `i` at site `i`, the
+    /// candidates of `p` the sites of [`LatticeSet::box_ranges`] for `radius`), when
+    /// they are one.
+    fn lattice(&self) -> Option<(&LatticeSet, f64)> {
+        None
+    }
 }
 
 /// A stored set with its cell list for one search radius.
@@ -100,5 +106,8 @@ impl NeighbourSource for LatticeNeighbours {
     #[inline]
     fn for_each_candidate(&self, p: [f64; 3], f: impl FnMut(u32, [f64; 3])) {
         self.set.for_each_in_box(p, self.radius, f);
+    }
+    fn lattice(&self) -> Option<(&LatticeSet, f64)> {
+        Some((&self.set, self.radius))
     }
 }

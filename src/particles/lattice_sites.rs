@@ -197,30 +197,20 @@ impl LatticeSet {
         (self.position(0), self.position(self.len() - 1))
     }
 
+    /// Lattice origin (the sites sit at `origin + (i + s) Δx`).
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin
+    }
+
     /// Calls `f(j, x_j)` for every particle `j` in the box of half-width `radius`
     /// around `p`, widened by 1e-6 Δx per side against rounding (a superset of the
     /// particles within `radius`), in increasing `j`, each once; `x_j` is
-    /// [`LatticeSet::position`]`(j)`.
+    /// [`LatticeSet::position`]`(j)`. The sites are those of the index ranges
+    /// [`LatticeSet::box_ranges`] gives.
     pub fn for_each_in_box(&self, p: [f64; 3], radius: f64, mut f: impl FnMut(u32, [f64; 3])) {
-        const SLACK: f64 = 1e-6;
-        // A product with 1/Δx instead of a quotient, and the integer parts inline: the
-        // box moves by a few rounding units, far inside the slack, so it is still a
-        // superset of the particles within `radius` (this runs once per row and term
-        // of an assembly).
-        let inverse_dx = 1.0 / self.dx;
-        let mut range = [(0usize, 0usize); 3];
-        for (a, r) in range.iter_mut().enumerate().take(self.dim) {
-            let at = |x: f64| (x - self.origin[a]) * inverse_dx - self.shift[a];
-            let (lo, hi) = (
-                ceil_inline(at(p[a] - radius) - SLACK),
-                floor_inline(at(p[a] + radius) + SLACK),
-            );
-            let last = (self.counts[a] - 1) as f64;
-            if hi.is_nan() || lo.is_nan() || hi < 0.0 || lo > last || lo > hi {
-                return;
-            }
-            *r = (lo.max(0.0) as usize, hi.min(last) as usize);
-        }
+        let Some(range) = self.box_ranges(p, radius) else {
+            return;
+        };
         let [n0, n1, _] = self.counts;
         let mut q = [0.0; 3];
         for k2 in range[2].0..=range[2].1 {
@@ -238,6 +228,40 @@ impl LatticeSet {
                 }
             }
         }
+    }
+
+    /// The site indices `(first, last)` per axis (`(0, 0)` beyond `dim`) of the box
+    /// [`LatticeSet::for_each_in_box`] visits around `p`; `None` when it holds no site.
+    #[inline]
+    pub fn box_ranges(&self, p: [f64; 3], radius: f64) -> Option<[(usize, usize); 3]> {
+        let mut range = [(0usize, 0usize); 3];
+        for (a, r) in range.iter_mut().enumerate().take(self.dim) {
+            *r = self.axis_range(a, p[a], radius)?;
+        }
+        Some(range)
+    }
+
+    /// The site indices `(first, last)` along axis `a` of the box of
+    /// [`LatticeSet::box_ranges`] around a point with coordinate `x` on that axis;
+    /// `None` when it holds no site.
+    #[inline]
+    pub fn axis_range(&self, a: usize, x: f64, radius: f64) -> Option<(usize, usize)> {
+        const SLACK: f64 = 1e-6;
+        // A product with 1/Δx instead of a quotient, and the integer parts inline: the
+        // box moves by a few rounding units, far inside the slack, so it is still a
+        // superset of the particles within `radius` (this runs once per row and term
+        // of an assembly).
+        let inverse_dx = 1.0 / self.dx;
+        let at = |x: f64| (x - self.origin[a]) * inverse_dx - self.shift[a];
+        let (lo, hi) = (
+            ceil_inline(at(x - radius) - SLACK),
+            floor_inline(at(x + radius) + SLACK),
+        );
+        let last = (self.counts[a] - 1) as f64;
+        if hi.is_nan() || lo.is_nan() || hi < 0.0 || lo > last || lo > hi {
+            return None;
+        }
+        Some((lo.max(0.0) as usize, hi.min(last) as usize))
     }
 
     /// True when `set` holds exactly these sites: the same count and dimension, every
