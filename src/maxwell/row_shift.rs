@@ -5,9 +5,10 @@
 //! Let every set be a generated lattice of one frame (the same origin and Δx, shifts
 //! of 0 or ½ along each axis, no periodic axis), particle `i` at site `i`, x fastest.
 //! Row i and row i − 1 of one row block, with i not the first of its x-line, have
-//! targets `p_i = p_{i−1} + Δx e_x`. If for every term the candidate box of `p_i`
-//! ([`crate::particles::LatticeSet::box_ranges`]) is that of `p_{i−1}` moved one index along x and equal
-//! along y and z, the candidates of row i are those of row i − 1 with the index
+//! targets `p_i = p_{i−1} + Δx e_x`: the same y and z, so the candidate boxes
+//! ([`crate::particles::LatticeSet::box_ranges`]) of every term have the same ranges
+//! along y and z, computed from the same numbers. If along x each is that of
+//! `p_{i−1}` moved one index, the candidates of row i are those of row i − 1 with the index
 //! `j + 1` for `j`, visited in the same order, and each offset `x_{j+1} − p_i` is the
 //! same multiple of Δx/2 as `x_j − p_{i−1}` exactly. Computed, the two differ by
 //! rounding only: with every coordinate at most M in magnitude, the computed offset
