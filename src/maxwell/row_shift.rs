@@ -99,3 +99,64 @@ impl RowShift {
             })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbours::LatticeNeighbours;
+    use crate::particles::{LatticeArrangement, Layout, Polarization};
+
+    fn sets(origin: &[f64], periodic: &[bool]) -> (Vec<LatticeNeighbours>, Periodicity) {
+        let lat = LatticeArrangement::new(
+            Layout::Yee,
+            Polarization::TMz,
+            &[6, 4],
+            0.1,
+            origin,
+            periodic,
+        )
+        .expect("lattice");
+        let sets = lat
+            .sets
+            .iter()
+            .map(|&set| LatticeNeighbours { set, radius: 0.08 })
+            .collect();
+        (sets, lat.periodicity)
+    }
+
+    #[test]
+    fn the_frame_check_refuses_periodic_axes_and_far_lattices() {
+        let (near, none) = sets(&[0.0, 0.0], &[false, false]);
+        assert!(RowShift::of(&near, none, 0.05).is_some());
+        let (ring, periodic) = sets(&[0.0, 0.0], &[true, false]);
+        assert!(periodic.any());
+        assert!(RowShift::of(&ring, periodic, 0.05).is_none(), "periodic x");
+        let (far, none) = sets(&[1.0e6, 0.0], &[false, false]);
+        assert!(
+            RowShift::of(&far, none, 0.05).is_none(),
+            "1e6 m off the origin"
+        );
+    }
+
+    #[test]
+    fn boxes_moved_one_index_along_x_and_nothing_else() {
+        let before = [Some((2, 4)), None];
+        assert!(RowShift::moved_one_site(&before, &[Some((3, 5)), None]));
+        assert!(
+            !RowShift::moved_one_site(&before, &[Some((3, 4)), None]),
+            "clipped"
+        );
+        assert!(
+            !RowShift::moved_one_site(&before, &[Some((2, 4)), None]),
+            "not moved"
+        );
+        assert!(!RowShift::moved_one_site(
+            &before,
+            &[Some((3, 5)), Some((0, 0))]
+        ));
+        assert!(
+            !RowShift::moved_one_site(&before, &[Some((3, 5))]),
+            "fewer terms"
+        );
+    }
+}
