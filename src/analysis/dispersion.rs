@@ -103,7 +103,7 @@ impl LatticeSymbol {
                 .map(|cb| {
                     let src = &arr.sets[cb.set];
                     view.iter()
-                        .filter(|(j, _)| *j >= cb.offset && *j < cb.offset + cb.len)
+                        .filter(|(j, _)| cb.holds(*j))
                         .map(|(j, &v)| {
                             let q = src.position(j - cb.offset);
                             ([q[0] - p[0], q[1] - p[1]], v)

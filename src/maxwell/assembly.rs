@@ -544,7 +544,7 @@ impl<K: SmoothingKernel + ?Sized, S: NeighbourSource> Context<'_, K, S> {
 #[inline]
 fn block_of_row(plan: &RowPlan, i: usize) -> usize {
     plan.iter()
-        .position(|(b, _)| i >= b.offset && i < b.offset + b.len)
+        .position(|(b, _)| b.holds(i))
         .expect("row in a block")
 }
 

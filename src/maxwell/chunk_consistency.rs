@@ -53,27 +53,34 @@ impl TermCheck<'_> {
         first: usize,
     ) -> TermAccumulators {
         let mut acc = self.empty();
+        // Per term, its source block and the factor back to gradient weights.
+        let sources: Vec<(ComponentBlock, f64)> = self
+            .terms
+            .iter()
+            .map(|t| {
+                let cb = *self
+                    .cols
+                    .iter()
+                    .find(|c| c.component == t.source)
+                    .expect("source block");
+                (cb, self.material / f64::from(t.sign))
+            })
+            .collect();
         let mut at = 0;
         for (k, &n) in entries.counts.iter().enumerate() {
             let i = first + k;
             let rb = self
                 .rows
                 .iter()
-                .find(|b| i >= b.offset && i < b.offset + b.len)
+                .find(|b| b.holds(i))
                 .expect("row in a block");
             let p = position(rb.set, i - rb.offset);
             let row = at..at + n;
             at += n;
-            for (t, a) in self.terms.iter().zip(acc.iter_mut()) {
+            for ((t, &(cb, scale)), a) in self.terms.iter().zip(&sources).zip(acc.iter_mut()) {
                 if t.target != rb.component {
                     continue;
                 }
-                let cb = *self
-                    .cols
-                    .iter()
-                    .find(|c| c.component == t.source)
-                    .expect("source block");
-                let scale = self.material / f64::from(t.sign);
                 let (s0, s1) = entry_moments(
                     row.clone()
                         .map(|e| (entries.indices[e] as usize, entries.data[e])),

@@ -17,6 +17,14 @@ pub struct ComponentBlock {
     pub len: usize,
 }
 
+impl ComponentBlock {
+    /// True when vector entry `i` lies in this block.
+    #[inline]
+    pub fn holds(&self, i: usize) -> bool {
+        i >= self.offset && i < self.offset + self.len
+    }
+}
+
 /// The two update operators of the leapfrog scheme
 ///
 /// ```text

@@ -21,7 +21,7 @@ pub fn term_gradient(ops: &CurlOperators, term: &CurlTerm, eps: f64, mu: f64) ->
     for i in rb.offset..rb.offset + rb.len {
         let row = m.outer_view(i).expect("row in range");
         for (j, &v) in row.iter() {
-            if j >= cb.offset && j < cb.offset + cb.len {
+            if cb.holds(j) {
                 indices.push((j - cb.offset) as u32);
                 data.push(v * scale);
             }
@@ -163,7 +163,7 @@ pub fn entry_moments(
 ) -> (f64, [f64; 3]) {
     let (mut s0, mut s1) = (0.0, [0.0; 3]);
     for (j, v) in entries {
-        if j < cb.offset || j >= cb.offset + cb.len {
+        if !cb.holds(j) {
             continue;
         }
         let g = v * scale;
