@@ -184,8 +184,9 @@ fn run_1d(file: &str) -> Result<Run> {
             snaps.push((sim.stepper.time_e(), pos.iter().map(|p| p[0]).collect(), e));
         },
     )?;
-    let exact = ExactSolution::from_scene(&sim.scene, &sim.arrangement, sim.stepper.operators())?
-        .map(|(e, _)| e);
+    let exact =
+        ExactSolution::from_scene(&sim.scene, &sim.arrangement, &sim.stepper.operator_rows())?
+            .map(|(e, _)| e);
     Ok(Run {
         file: file.into(),
         courant: summary.courant,
@@ -199,8 +200,9 @@ fn run_1d(file: &str) -> Result<Run> {
 
 fn run_2d(file: &str) -> Result<Run> {
     let (sim, summary) = run_scene(file, |_| Vec::new(), |_| {})?;
-    let exact = ExactSolution::from_scene(&sim.scene, &sim.arrangement, sim.stepper.operators())?
-        .map(|(e, _)| e);
+    let exact =
+        ExactSolution::from_scene(&sim.scene, &sim.arrangement, &sim.stepper.operator_rows())?
+            .map(|(e, _)| e);
     let (pos, ez) = component_field(&sim, Component::Ez);
     Ok(Run {
         file: file.into(),

@@ -19,7 +19,8 @@
 //! out of `with_walls` and counted in `held_excluded`: its update is overwritten
 //! (its row of C_EH or C_HE is zero), so its residual does not act on the fields.
 
-use crate::maxwell::{e_terms, h_terms, row_moments, CurlOperators, CurlTerm};
+use crate::maxwell::{e_terms, h_terms, row_moments, CurlOperators, CurlRows, CurlTerm};
+use crate::operator::RowBuffer;
 use crate::particles::{ball_inside, inside_along, Arrangement, LatticeSet};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -125,7 +126,7 @@ struct RowFilter<'a> {
 /// `ops`; rows marked in `filter` are skipped (and counted in the third value). The
 /// terms are visited in parallel, their sums added in term order.
 fn face_row_residuals(
-    ops: &CurlOperators,
+    ops: CurlRows<'_>,
     arr: &Arrangement,
     radius: f64,
     eps: f64,
@@ -141,7 +142,7 @@ fn face_row_residuals(
     let lattice = arr.lattice_sources();
     let per_term: Vec<(RowAccumulator, RowAccumulator, usize)> = terms
         .into_par_iter()
-        .map(|term| term_face_rows(ops, arr, lattice, radius, eps, mu, filter, term))
+        .map(|term| term_face_rows(&ops, arr, lattice, radius, eps, mu, filter, term))
         .collect();
     per_term.iter().fold(
         (RowAccumulator::default(), RowAccumulator::default(), 0),
@@ -153,7 +154,7 @@ fn face_row_residuals(
 /// generated as, when it still holds them).
 #[allow(clippy::too_many_arguments)]
 fn term_face_rows(
-    ops: &CurlOperators,
+    ops: &CurlRows<'_>,
     arr: &Arrangement,
     lattice: Option<&[LatticeSet]>,
     radius: f64,
@@ -167,9 +168,9 @@ fn term_face_rows(
         (RowAccumulator::default(), RowAccumulator::default(), 0);
     let electric = term.target.is_electric();
     let (m, material, held) = if electric {
-        (&ops.c_eh, eps, filter.e_held)
+        (ops.c_eh, eps, filter.e_held)
     } else {
-        (&ops.c_he, mu, filter.h_held)
+        (ops.c_he, mu, filter.h_held)
     };
     let rb = ops.block(term.target).expect("target block");
     let cb = ops.block(term.source).expect("source block");
@@ -185,6 +186,7 @@ fn term_face_rows(
             .filter(|&i| !ball_inside(target.position(i), radius, lo, hi, dim))
             .collect(),
     };
+    let mut buffer = RowBuffer::default();
     for i in rows {
         let p = target.position(i);
         if held.get(rb.offset + i).copied().unwrap_or(false) {
@@ -200,6 +202,7 @@ fn term_face_rows(
             source,
             &periodicity,
             term.axis,
+            &mut buffer,
         );
         if periodicity.ball_inside(p, radius, lo, hi, dim) {
             wrapped.push(s0, &s1[..dim]);
@@ -251,6 +254,17 @@ pub fn open_boundary_residuals(
     eps: f64,
     mu: f64,
 ) -> BoundaryResiduals {
+    open_boundary_residuals_of_rows(ops.as_rows(), arr, radius, eps, mu)
+}
+
+/// [`open_boundary_residuals`] of a pair held in any storage ([`CurlRows`]).
+pub fn open_boundary_residuals_of_rows(
+    ops: CurlRows<'_>,
+    arr: &Arrangement,
+    radius: f64,
+    eps: f64,
+    mu: f64,
+) -> BoundaryResiduals {
     let none = RowFilter {
         e_held: &[],
         h_held: &[],
@@ -290,7 +304,7 @@ impl BoundaryResiduals {
             h_held: &h_held,
         };
         let (_, after, skipped) =
-            face_row_residuals(ops, arr, self.support_radius, eps, mu, &filter);
+            face_row_residuals(ops.as_rows(), arr, self.support_radius, eps, mu, &filter);
         self.with_walls = after.finish();
         self.held_excluded = HeldRows {
             e: e_zero.len(),

@@ -9,7 +9,10 @@ mod cpml;
 mod pml_stage;
 mod walls;
 
-pub use boundary_residuals::{open_boundary_residuals, BoundaryResiduals, HeldRows, RowResiduals};
+pub use boundary_residuals::{
+    open_boundary_residuals, open_boundary_residuals_of_rows, BoundaryResiduals, HeldRows,
+    RowResiduals,
+};
 pub use cpml::{build_cpml, CpmlReport, PmlProfile};
 pub use pml_stage::{PmlStage, PmlTerm};
 pub use walls::{hold_tangential_zero, tangential_to, wall_entries, WallFaces, WallReport};

@@ -1,6 +1,6 @@
 //! The assembled leapfrog update operators.
 
-use crate::operator::SparseMatrix;
+use crate::operator::{RowEntries, SparseMatrix};
 use crate::particles::{Component, Polarization};
 use serde::{Deserialize, Serialize};
 
@@ -55,7 +55,59 @@ pub struct CurlOperators {
     pub dt: f64,
 }
 
+/// A curl pair as rows, whatever storage holds them (the CSR matrices of
+/// [`CurlOperators`], or the stepper's compressed storage): what the checks that read
+/// every row take.
+#[derive(Clone, Copy)]
+pub struct CurlRows<'a> {
+    /// Components carried.
+    pub polarization: Polarization,
+    /// E components in the E vector.
+    pub e_blocks: &'a [ComponentBlock],
+    /// H components in the H vector.
+    pub h_blocks: &'a [ComponentBlock],
+    /// `dt · (1/ε) · curl` from H to E.
+    pub c_eh: &'a dyn RowEntries,
+    /// `dt · (1/μ) · curl` from E to H.
+    pub c_he: &'a dyn RowEntries,
+    /// The time step folded into the values.
+    pub dt: f64,
+}
+
+impl CurlRows<'_> {
+    /// Length of the E vector.
+    pub fn e_len(&self) -> usize {
+        self.c_eh.rows()
+    }
+
+    /// Length of the H vector.
+    pub fn h_len(&self) -> usize {
+        self.c_he.rows()
+    }
+
+    /// The block of component `c`, if carried.
+    pub fn block(&self, c: Component) -> Option<ComponentBlock> {
+        self.e_blocks
+            .iter()
+            .chain(self.h_blocks)
+            .find(|b| b.component == c)
+            .copied()
+    }
+}
+
 impl CurlOperators {
+    /// The pair as rows ([`CurlRows`]).
+    pub fn as_rows(&self) -> CurlRows<'_> {
+        CurlRows {
+            polarization: self.polarization,
+            e_blocks: &self.e_blocks,
+            h_blocks: &self.h_blocks,
+            c_eh: &self.c_eh,
+            c_he: &self.c_he,
+            dt: self.dt,
+        }
+    }
+
     /// Length of the E vector.
     pub fn e_len(&self) -> usize {
         self.c_eh.rows()

@@ -19,7 +19,7 @@ mod term_blocks;
 pub use assembly::{assemble_curl, axis_name, AssemblyReport, Medium, TermConsistency};
 pub use correction::{correct_curl, Correction, CorrectionStats};
 pub use correction_objective::{CorrectionObjective, COMPACT_ALPHA, COMPACT_FLOOR, COMPACT_GAMMA};
-pub use curl_operators::{ComponentBlock, CurlOperators};
+pub use curl_operators::{ComponentBlock, CurlOperators, CurlRows};
 pub use curl_terms::{e_terms, h_terms, CurlTerm};
 pub use given_order::{given_vector_order, vector_in_given_order};
 pub use global_correction::{

@@ -99,6 +99,7 @@ pub fn term_residual_stats_periodic(
     let (lo, hi) = source.bounds().unwrap_or(([0.0; 3], [0.0; 3]));
     let mut g0 = ResidualAccumulator::default();
     let mut g1 = ResidualAccumulator::default();
+    let mut buffer = crate::operator::RowBuffer::default();
     for i in 0..rb.len {
         let p = target.position(i);
         let (s0, s1) = row_moments(
@@ -110,6 +111,7 @@ pub fn term_residual_stats_periodic(
             source,
             &periodicity,
             term.axis,
+            &mut buffer,
         );
         let inside = periodicity.ball_inside(p, radius, lo, hi, dim);
         g0.push_row(&[s0], inside);
@@ -125,7 +127,7 @@ pub fn term_residual_stats_periodic(
 /// along the periodic axes of `periodicity`.
 #[allow(clippy::too_many_arguments)]
 pub fn row_moments(
-    m: &SparseMatrix,
+    m: &dyn crate::operator::RowEntries,
     row: usize,
     p: [f64; 3],
     cb: super::ComponentBlock,
@@ -133,10 +135,11 @@ pub fn row_moments(
     source: &crate::particles::ParticleSet,
     periodicity: &crate::particles::Periodicity,
     axis: usize,
+    buffer: &mut crate::operator::RowBuffer,
 ) -> (f64, [f64; 3]) {
-    let entries = m.outer_view(row).expect("row in range");
+    let (cols, vals) = m.row(row, &mut 0, buffer);
     entry_moments(
-        entries.iter().map(|(j, &v)| (j, v)),
+        cols.iter().zip(vals).map(|(&j, &v)| (j as usize, v)),
         p,
         cb,
         scale,

@@ -1,31 +1,24 @@
 //! A stepper for a vacuum lattice built without the particle coordinates or the CSR
-//! matrices: the rows are streamed from the assembly
-//! ([`assemble_curl_streamed`]) straight into stencil storage ([`StencilBuilder`]),
-//! the energy weights are one run per component block, and the time step is the
-//! ∞-norm bound of [`super::safe_dt`] read from the stencils.
+//! matrices: the rows are streamed from the assembly straight into stencil storage
+//! ([`streamed_stencils`]), the energy weights are one run per component block, and
+//! the time step is the ∞-norm bound of [`super::safe_dt`] read from the stencils.
 //!
 //! The peak memory of the build is then the stepper's own arrays plus one block of
-//! rows, against the coordinates (24 B per particle in 2-D), the full CSR matrices
-//! (12 B per nonzero, 8 B per row) and a copy of the rows being assembled on the
-//! stored path.
+//! rows, against the coordinates (24 B per particle in 2-D) as well on the path of
+//! `sph-op step` ([`crate::simulation::StreamedModel`]).
 
 use crate::error::Result;
 use crate::kernel::SmoothingKernel;
-use crate::maxwell::{
-    assemble_curl_streamed, AssemblyReport, ComponentBlock, CurlOperators, Medium,
-};
+use crate::maxwell::{AssemblyReport, ComponentBlock, CurlOperators, Medium};
 use crate::operator::SparseMatrix;
 use crate::particles::LatticeArrangement;
-use crate::stepper::{RunLengthWeights, StencilBuilder, Stepper};
-
-/// Rows per block handed from the assembly to the stencil builder.
-pub const STREAM_BLOCK_ROWS: usize = 1 << 17;
+use crate::stepper::{streamed_stencils, RunLengthWeights, Stepper};
 
 /// A stepper on `lattice` in `medium` with kernel `kernel` at `b` (no dropping), at
 /// `courant` times the ∞-norm bound on dt_max, and the assembly report.
 ///
 /// # Errors
-/// As [`assemble_curl_streamed`].
+/// As [`streamed_stencils`].
 pub fn streamed_lattice_stepper(
     lattice: &LatticeArrangement,
     kernel: &dyn SmoothingKernel,
@@ -33,20 +26,7 @@ pub fn streamed_lattice_stepper(
     medium: Medium,
     courant: f64,
 ) -> Result<(Stepper, AssemblyReport)> {
-    let (e_len, h_len) = (lattice.field_len(true), lattice.field_len(false));
-    let mut eh = StencilBuilder::new(e_len, h_len);
-    let mut he = StencilBuilder::new(h_len, e_len);
-    let out = assemble_curl_streamed(
-        lattice,
-        kernel,
-        b,
-        medium,
-        0.0,
-        STREAM_BLOCK_ROWS,
-        &mut |r| eh.push_rows(r.ptr, r.indices, r.data),
-        &mut |r| he.push_rows(r.ptr, r.indices, r.data),
-    )?;
-    let (mut c_eh, mut c_he) = (eh.finish(), he.finish());
+    let (mut c_eh, mut c_he, out) = streamed_stencils(lattice, kernel, b, medium, 0.0)?;
     // `safe_dt` on the stored matrices, from the same row sums.
     let dt = courant * (2.0 / (c_eh.max_abs_row_sum() * c_he.max_abs_row_sum()).sqrt());
     c_eh.scale_values(dt);

@@ -3,7 +3,7 @@
 use super::plane_wave::IncidentWave;
 use crate::error::Result;
 use crate::io::{write_atomic, write_npy_c128};
-use crate::maxwell::CurlOperators;
+use crate::maxwell::CurlRows;
 use crate::particles::{Component, Polarization};
 use crate::scene::{component_of, Scene};
 use num_complex::Complex64;
@@ -59,7 +59,7 @@ impl DftAccumulator {
     /// The channels of the scene's `[[dft]]` tables.
     pub fn new(
         scene: &Scene,
-        ops: &CurlOperators,
+        ops: &CurlRows<'_>,
         incident: Option<IncidentWave>,
     ) -> Result<DftAccumulator> {
         let pol: Polarization = scene.domain.polarization;

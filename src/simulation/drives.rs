@@ -3,7 +3,7 @@
 use super::plane_wave::{plane_wave_drives, IncidentWave};
 use crate::error::Result;
 use crate::materials::MaterialMap;
-use crate::maxwell::{CurlOperators, Medium};
+use crate::maxwell::{CurlRows, Medium};
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene, SourceKind, SpatialLaw};
 use crate::source::Signal;
@@ -14,7 +14,7 @@ use std::sync::Arc;
 /// set, and its index in the E or H vector.
 pub fn nearest_entry(
     arr: &Arrangement,
-    ops: &CurlOperators,
+    ops: &CurlRows<'_>,
     c: Component,
     p: &[f64],
 ) -> (usize, usize) {
@@ -32,7 +32,7 @@ pub fn nearest_entry(
 pub fn build_drives(
     scene: &Scene,
     arr: &Arrangement,
-    ops: &CurlOperators,
+    ops: &CurlRows<'_>,
     eps: f64,
     mu: f64,
     materials: Option<&MaterialMap>,

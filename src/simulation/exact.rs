@@ -2,7 +2,7 @@
 
 use super::drives::nearest_entry;
 use crate::error::{Error, Result};
-use crate::maxwell::CurlOperators;
+use crate::maxwell::CurlRows;
 use crate::particles::{Arrangement, Component, Polarization};
 use crate::reference::{
     DipoleKind, HardSource1d, HertzianDipole, LineCurrent2d, MagneticLineCurrent2d,
@@ -57,7 +57,7 @@ impl ExactSolution {
     pub fn from_scene(
         scene: &Scene,
         arr: &Arrangement,
-        ops: &CurlOperators,
+        ops: &CurlRows<'_>,
     ) -> Result<Option<(ExactSolution, Vec<Component>)>> {
         let Some(r) = &scene.reference else {
             return Ok(None);

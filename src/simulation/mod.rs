@@ -20,6 +20,7 @@ mod run_options;
 mod scattering_error;
 mod setup;
 mod snapshots;
+mod streamed_build;
 mod summary;
 mod vtk_snapshots;
 
@@ -36,4 +37,5 @@ pub use run::Simulation;
 pub use run_folder::{RunFolder, LOCK_FILE, PLOTS_FOLDER};
 pub use run_options::{RunFinisher, RunOptions};
 pub use scattering_error::{mie_error, ScatteringError};
+pub use streamed_build::{streamed_build_refusal, StreamedModel};
 pub use summary::{FailedRun, ProbePhase, RunSummary};

@@ -2,7 +2,7 @@
 //! run loop; they never run inside the step.
 
 use crate::kernel::SmoothingKernel;
-use crate::maxwell::CurlOperators;
+use crate::maxwell::CurlRows;
 use crate::particles::{Arrangement, Component};
 
 /// A point probe: a weighted sum of entries of the E or H vector.
@@ -34,7 +34,7 @@ impl Probe {
     pub fn nearest(
         name: String,
         arr: &Arrangement,
-        ops: &CurlOperators,
+        ops: &CurlRows<'_>,
         c: Component,
         p: &[f64],
     ) -> Probe {
@@ -53,7 +53,7 @@ impl Probe {
     pub fn interpolated(
         name: String,
         arr: &Arrangement,
-        ops: &CurlOperators,
+        ops: &CurlRows<'_>,
         c: Component,
         p: &[f64],
         kernel: &dyn SmoothingKernel,

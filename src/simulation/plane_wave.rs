@@ -19,7 +19,7 @@
 //! front enter the box at t = 0 at its upstream corner, so the fields start at rest.
 
 use crate::error::{Error, Result};
-use crate::maxwell::{CurlOperators, Medium};
+use crate::maxwell::{CurlRows, Medium};
 use crate::particles::{Arrangement, Component, Polarization};
 use crate::scene::SourceSpec;
 use crate::source::Signal;
@@ -129,7 +129,7 @@ pub fn plane_wave_drives(
     s: &SourceSpec,
     n: usize,
     arr: &Arrangement,
-    ops: &CurlOperators,
+    ops: &CurlRows<'_>,
     medium: Medium,
 ) -> Result<(IncidentWave, Vec<Drive>)> {
     let pol = arr.polarization;
@@ -209,17 +209,19 @@ pub fn plane_wave_drives(
         }
         out
     };
-    let e_pos = positions(&ops.e_blocks);
-    let h_pos = positions(&ops.h_blocks);
+    let e_pos = positions(ops.e_blocks);
+    let h_pos = positions(ops.h_blocks);
     let mut max_delay: f64 = 0.0;
-    let mut side = |m: &crate::operator::SparseMatrix,
+    let mut side = |m: &dyn crate::operator::RowEntries,
                     rows: &[([f64; 3], Component)],
                     cols: &[([f64; 3], Component)]| {
         let mut entries = Vec::new();
-        for (i, row) in m.outer_iterator().enumerate() {
-            let in_i = inside(&rows[i].0[..dim], lo, hi);
-            for (j, &v) in row.iter() {
-                let (xj, cj) = &cols[j];
+        let (mut hint, mut buffer) = (0, crate::operator::RowBuffer::default());
+        for (i, row) in rows.iter().enumerate().take(m.rows()) {
+            let in_i = inside(&row.0[..dim], lo, hi);
+            let (idx, vals) = m.row(i, &mut hint, &mut buffer);
+            for (&j, &v) in idx.iter().zip(vals) {
+                let (xj, cj) = &cols[j as usize];
                 let in_j = inside(&xj[..dim], lo, hi);
                 if in_i == in_j || v == 0.0 {
                     continue;
@@ -235,8 +237,8 @@ pub fn plane_wave_drives(
         }
         entries
     };
-    let e_entries = side(&ops.c_eh, &e_pos, &h_pos);
-    let h_entries = side(&ops.c_he, &h_pos, &e_pos);
+    let e_entries = side(ops.c_eh, &e_pos, &h_pos);
+    let h_entries = side(ops.c_he, &h_pos, &e_pos);
     if e_entries.is_empty() && h_entries.is_empty() {
         return Err(Error::scene(
             key("total_field_box"),

@@ -58,6 +58,8 @@ pub struct Simulation {
     pub(super) exact: Option<(ExactSolution, Vec<Component>)>,
     pub(super) drives_end: f64,
     pub(super) build_seconds: f64,
+    /// How the operators were built (the summary's `assembly`).
+    pub(super) assembly: &'static str,
     /// Wall time of [`Simulation::from_model`] (s).
     pub(super) setup_seconds: f64,
 }

@@ -3,7 +3,7 @@
 use super::dft::DftAccumulator;
 use super::plane_wave::IncidentWave;
 use crate::error::{Error, Result};
-use crate::maxwell::CurlOperators;
+use crate::maxwell::CurlRows;
 use crate::particles::Arrangement;
 use crate::reference::{MieCylinder, MiePolarization};
 use crate::scene::{ReferenceKind, Scene};
@@ -36,7 +36,7 @@ pub struct ScatteringError {
 pub fn mie_error(
     scene: &Scene,
     arr: &Arrangement,
-    ops: &CurlOperators,
+    ops: &CurlRows<'_>,
     dft: &DftAccumulator,
     incident: Option<&IncidentWave>,
 ) -> Result<Option<ScatteringError>> {

@@ -47,6 +47,10 @@ pub struct RunSummary {
     pub wall_s: f64,
     /// Assembly and dt_max (s).
     pub build_s: f64,
+    /// How the operators were built: `"streamed"` (straight into stencil storage, on a
+    /// plain vacuum lattice, no CSR matrix held) or `"stored"` (as CSR matrices,
+    /// assembled or read from an operator file, then given their stepping storage).
+    pub assembly: String,
     /// Preparing the stepper on the built operators (s): sources, probes, PML, the
     /// stepping storage of the operators and the active set.
     pub setup_s: f64,
@@ -172,6 +176,7 @@ impl Simulation {
             consistency_grad1: self.report.as_ref().map(|r| r.worst_interior_grad1()),
             wall_s: self.build_seconds + self.setup_seconds + run.wall_s + error_s,
             build_s: self.build_seconds,
+            assembly: self.assembly.to_string(),
             setup_s: self.setup_seconds,
             step_s: run.step_s,
             energy_drift: run.energy_drift,
@@ -180,13 +185,11 @@ impl Simulation {
             probe_phase: run.probe_phase,
             output_dir: run.output_dir,
             global_correction: self.global_correction.clone(),
-            // Only a Mie reference reads the operators (which stencil storage would
-            // rebuild).
             scattering_error: match self.scene.reference.as_ref().map(|r| r.kind) {
                 Some(ReferenceKind::MieCylinder) => mie_error(
                     &self.scene,
                     &self.arrangement,
-                    self.stepper.operators(),
+                    &self.stepper.operator_rows(),
                     &self.dft,
                     self.incident.as_ref(),
                 )?,

@@ -46,8 +46,8 @@
 //! far above the rounding of the formula, so that dt_max from it is never above the
 //! exact value; the tests compare it with dense eigen-solves.
 
-use crate::maxwell::{ComponentBlock, CurlOperators};
-use crate::operator::SparseMatrix;
+use crate::maxwell::{ComponentBlock, CurlOperators, CurlRows};
+use crate::operator::{RowBuffer, RowEntries};
 use crate::particles::{Arrangement, SiteGrid};
 use rayon::prelude::*;
 
@@ -124,7 +124,7 @@ fn block_of(blocks: &[ComponentBlock], k: usize) -> usize {
 /// every row holds all of its neighbours in each of its blocks, and every row of a
 /// block the same blocks; `None` otherwise.
 fn difference_blocks(
-    m: &SparseMatrix,
+    m: &dyn RowEntries,
     rows: &[ComponentBlock],
     cols: &[ComponentBlock],
     lattice: &Lattice<'_>,
@@ -148,13 +148,15 @@ fn difference_blocks(
             || Survey::new(rows.len()),
             |mut survey, c| {
                 let (first, end) = (c * CHUNK, ((c + 1) * CHUNK).min(m.rows()));
-                let repeats = |r: usize| shifts && repeats_previous(m, r, rows, cols, lattice);
+                let mut reader = RowReader::default();
                 let mut repeated = false;
                 for r in first..end {
                     // A row inside a run of repeats is implied by the run's ends.
-                    let next = r + 1 < end && repeats(r + 1);
+                    let next = r + 1 < end
+                        && shifts
+                        && repeats_previous(m, r + 1, rows, cols, lattice, &mut reader);
                     if !(r > first && repeated && next) {
-                        row_survey(m, r, rows, cols, lattice, &mut survey)?;
+                        row_survey(m, r, rows, cols, lattice, &mut survey, &mut reader)?;
                     }
                     repeated = next;
                 }
@@ -189,47 +191,59 @@ fn difference_blocks(
 /// interval, so the two neighbours both ends have, every row between has, and one
 /// neighbour at both ends with the same offset is impossible.
 fn repeats_previous(
-    m: &SparseMatrix,
+    m: &dyn RowEntries,
     r: usize,
     rows: &[ComponentBlock],
     cols: &[ComponentBlock],
     lattice: &Lattice<'_>,
+    reader: &mut RowReader,
 ) -> bool {
     let t = block_of(rows, r);
     let local = r - rows[t].offset;
     if local == 0 || local.is_multiple_of(lattice.grids[rows[t].set].counts()[0]) {
         return false;
     }
-    let (ptr, idx, val) = (m.indptr(), m.indices(), m.data());
-    let (a, b) = (ptr.outer_inds_sz(r - 1), ptr.outer_inds_sz(r));
-    a.len() == b.len()
-        && idx[a.clone()]
+    let RowReader {
+        hint,
+        previous,
+        current,
+    } = reader;
+    let (pi, pv) = m.row(r - 1, hint, previous);
+    let (ci, cv) = m.row(r, hint, current);
+    pi.len() == ci.len()
+        && pi
             .iter()
-            .zip(&idx[b.clone()])
+            .zip(ci)
             .all(|(&p, &c)| p + 1 == c && cols.iter().all(|blk| blk.offset != c as usize))
-        && val[a]
-            .iter()
-            .zip(&val[b])
-            .all(|(p, c)| p.to_bits() == c.to_bits())
+        && pv.iter().zip(cv).all(|(p, c)| p.to_bits() == c.to_bits())
+}
+
+/// Buffers and the lookup hint for reading rows of an operator in order.
+#[derive(Default)]
+struct RowReader {
+    hint: usize,
+    previous: RowBuffer,
+    current: RowBuffer,
 }
 
 /// Adds row `r` of `m` to `survey` (see [`difference_blocks`]).
 fn row_survey(
-    m: &SparseMatrix,
+    m: &dyn RowEntries,
     r: usize,
     rows: &[ComponentBlock],
     cols: &[ComponentBlock],
     lattice: &Lattice<'_>,
     survey: &mut Survey,
+    reader: &mut RowReader,
 ) -> Option<()> {
     let t = block_of(rows, r);
     let x = lattice.site(rows[t].set, r - rows[t].offset);
-    let row = m.outer_view(r)?;
+    let (indices, data) = m.row(r, &mut reader.hint, &mut reader.current);
     // (source block, axis, coefficient, entries) of this row.
     let mut seen = [(0usize, 0usize, 0.0f64, 0usize); MAX_ROW_BLOCKS];
     let mut n_seen = 0;
     let mut previous: Option<u32> = None;
-    for (&c, &v) in row.indices().iter().zip(row.data()) {
+    for (&c, &v) in indices.iter().zip(data) {
         if previous.is_some_and(|p| p >= c) {
             return None;
         }
@@ -368,10 +382,15 @@ fn path_top(nodes: usize) -> f64 {
 /// the nearest-neighbour curl of the lattice the particles of `arr` lie on (in any
 /// order, see [`SiteGrid`]); `None` when it is not (see the module docs).
 pub fn lattice_lambda_max(ops: &CurlOperators, arr: &Arrangement) -> Option<f64> {
+    lattice_lambda_max_of_rows(ops.as_rows(), arr)
+}
+
+/// [`lattice_lambda_max`] of a pair held in any storage ([`CurlRows`]).
+pub fn lattice_lambda_max_of_rows(ops: CurlRows<'_>, arr: &Arrangement) -> Option<f64> {
     let blocks_fit = ops
         .e_blocks
         .iter()
-        .chain(&ops.h_blocks)
+        .chain(ops.h_blocks)
         .all(|b| arr.sets.get(b.set).is_some_and(|s| s.len() == b.len));
     if !blocks_fit || ops.e_blocks.is_empty() || ops.h_blocks.is_empty() {
         return None;
@@ -381,8 +400,8 @@ pub fn lattice_lambda_max(ops: &CurlOperators, arr: &Arrangement) -> Option<f64>
         grids: SiteGrid::of_arrangement(arr)?,
     };
     let sites = &lattice.grids;
-    let eh = difference_blocks(&ops.c_eh, &ops.e_blocks, &ops.h_blocks, &lattice)?;
-    let he = difference_blocks(&ops.c_he, &ops.h_blocks, &ops.e_blocks, &lattice)?;
+    let eh = difference_blocks(ops.c_eh, ops.e_blocks, ops.h_blocks, &lattice)?;
+    let he = difference_blocks(ops.c_he, ops.h_blocks, ops.e_blocks, &lattice)?;
     if eh.len() != he.len() {
         return None;
     }
@@ -404,7 +423,7 @@ pub fn lattice_lambda_max(ops: &CurlOperators, arr: &Arrangement) -> Option<f64>
     let lambda = if ops.e_blocks.len() == 1 || ops.h_blocks.len() == 1 {
         scalar_side_lambda(&terms)?
     } else {
-        yee_3d_lambda(ops, sites, &terms)?
+        yee_3d_lambda(&ops, sites, &terms)?
     };
     Some(lambda * (1.0 + MARGIN))
 }
@@ -425,15 +444,15 @@ fn scalar_side_lambda(terms: &[CurlTerm]) -> Option<f64> {
 }
 
 /// `P Q Σ_a τ(n_a)` for Yee's 3-D cell (see the module docs).
-fn yee_3d_lambda(ops: &CurlOperators, sites: &[SiteGrid], terms: &[CurlTerm]) -> Option<f64> {
+fn yee_3d_lambda(ops: &CurlRows<'_>, sites: &[SiteGrid], terms: &[CurlTerm]) -> Option<f64> {
     let components = |blocks: &[ComponentBlock]| {
         let mut axes: Vec<usize> = blocks.iter().map(|b| b.component.axis()).collect();
         axes.sort_unstable();
         axes == [0, 1, 2]
     };
     if ops.polarization.dim() != 3
-        || !components(&ops.e_blocks)
-        || !components(&ops.h_blocks)
+        || !components(ops.e_blocks)
+        || !components(ops.h_blocks)
         || terms.len() != 6
     {
         return None;
@@ -445,7 +464,7 @@ fn yee_3d_lambda(ops: &CurlOperators, sites: &[SiteGrid], terms: &[CurlTerm]) ->
             (0..3).all(|a| sites[b.set].is_half(a) == (a == c))
         })
     };
-    if !on_edges(&ops.e_blocks) && !on_edges(&ops.h_blocks) {
+    if !on_edges(ops.e_blocks) && !on_edges(ops.h_blocks) {
         return None;
     }
     let (mut pq, mut tops) = (None, [None; 3]);

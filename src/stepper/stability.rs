@@ -20,11 +20,11 @@
 //! and complex eigenvalues (which make leapfrog grow for every dt) are not detected by
 //! this estimate.
 
-use super::lattice_spectrum::lattice_lambda_max;
+use super::lattice_spectrum::lattice_lambda_max_of_rows;
 use super::patch_bound::PatchCompression;
 use super::{SpmvKernel, StencilOperator};
-use crate::maxwell::CurlOperators;
-use crate::operator::SparseMatrix;
+use crate::maxwell::{ComponentBlock, CurlOperators, CurlRows};
+use crate::operator::{RowBuffer, SparseMatrix};
 use crate::particles::Arrangement;
 use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
@@ -73,7 +73,7 @@ pub struct StabilityEstimate {
     pub lambda_max: f64,
     /// Iterations used.
     pub iterations: usize,
-    /// `"lattice"` (closed form, see [`lattice_lambda_max`]), `"lanczos"` or `"power"`.
+    /// `"lattice"` (closed form, see [`super::lattice_lambda_max`]), `"lanczos"` or `"power"`.
     pub method: &'static str,
     /// Skew-adjointness defect of the pair (see [`skew_defect`]).
     pub skew_defect: f64,
@@ -117,33 +117,61 @@ const SKEW_TOLERANCE: f64 = 1e-10;
 /// meets its mirror `C_EH[j, i]` (binary search in the sorted row j), and the entries
 /// of C_EH without a mirror in C_HE add their own square.
 pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> f64 {
-    let (he, eh) = (&ops.c_he, &ops.c_eh);
-    let entry = |m: &SparseMatrix, row: usize, col: usize| -> Option<f64> {
-        let r = m.outer_view(row)?;
-        let (idx, val) = (r.indices(), r.data());
-        idx.binary_search(&(col as u32)).ok().map(|k| val[k])
-    };
-    // Rows of C_HE: (a_ij + t_ij)² with t_ij = C_EH[j, i] ε V_j / (μ V_i), and ‖C_HE‖².
-    let [matched, norm2] = ordered_sums(he.rows().min(h_weights.len()), |i| {
-        let r = he.outer_view(i).expect("row");
-        let (mut d2, mut n2) = (0.0, 0.0);
-        for (&j, &a) in r.indices().iter().zip(r.data()) {
-            let j = j as usize;
-            let t = entry(eh, j, i).map_or(0.0, |v| v * e_weights[j] / h_weights[i]);
-            d2 += (a + t) * (a + t);
-            n2 += a * a;
+    skew_defect_of_rows(ops.as_rows(), e_weights, h_weights)
+}
+
+/// [`skew_defect`] of a pair held in any storage ([`CurlRows`]).
+pub fn skew_defect_of_rows(ops: CurlRows<'_>, e_weights: &[f64], h_weights: &[f64]) -> f64 {
+    let (he, eh) = (ops.c_he, ops.c_eh);
+    // Per block of rows: the row being read, the mirror row, and their lookup hints
+    // (one per component block of the mirror's rows, where consecutive lookups land
+    // near each other).
+    #[derive(Default)]
+    struct Reader {
+        row: RowBuffer,
+        mirror: RowBuffer,
+        row_hint: usize,
+        mirror_hints: Vec<usize>,
+    }
+    fn hint_of<'h>(
+        hints: &'h mut Vec<usize>,
+        blocks: &[ComponentBlock],
+        j: usize,
+    ) -> &'h mut usize {
+        let b = blocks.iter().position(|b| b.holds(j)).unwrap_or(0);
+        if hints.len() <= b {
+            hints.resize(b + 1, 0);
         }
-        [d2, n2]
-    });
+        &mut hints[b]
+    }
+    // Rows of C_HE: (a_ij + t_ij)² with t_ij = C_EH[j, i] ε V_j / (μ V_i), and ‖C_HE‖².
+    let [matched, norm2] =
+        ordered_sums_with(he.rows().min(h_weights.len()), Reader::default, |rd, i| {
+            let (idx, val) = he.row(i, &mut rd.row_hint, &mut rd.row);
+            let (mut d2, mut n2) = (0.0, 0.0);
+            for (&j, &a) in idx.iter().zip(val) {
+                let j = j as usize;
+                let hint = hint_of(&mut rd.mirror_hints, ops.e_blocks, j);
+                let t = eh
+                    .entry(j, i, hint, &mut rd.mirror)
+                    .map_or(0.0, |v| v * e_weights[j] / h_weights[i]);
+                d2 += (a + t) * (a + t);
+                n2 += a * a;
+            }
+            [d2, n2]
+        });
     // Rows of C_EH: entries whose mirror in C_HE is absent.
-    let [unmatched] = ordered_sums(eh.rows(), |j| {
-        let r = eh.outer_view(j).expect("row");
+    let [unmatched] = ordered_sums_with(eh.rows(), Reader::default, |rd, j| {
+        let (idx, val) = eh.row(j, &mut rd.row_hint, &mut rd.row);
         let mut d2 = 0.0;
-        for (&i, &v) in r.indices().iter().zip(r.data()) {
+        for (&i, &v) in idx.iter().zip(val) {
             let i = i as usize;
-            if i < h_weights.len() && entry(he, i, j).is_none() {
-                let t = v * e_weights[j] / h_weights[i];
-                d2 += t * t;
+            if i < h_weights.len() {
+                let hint = hint_of(&mut rd.mirror_hints, ops.h_blocks, i);
+                if he.entry(i, j, hint, &mut rd.mirror).is_none() {
+                    let t = v * e_weights[j] / h_weights[i];
+                    d2 += t * t;
+                }
             }
         }
         [d2]
@@ -160,7 +188,7 @@ pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) ->
 ///
 /// With the `arrangement` the operators were assembled on, a pair that is the
 /// nearest-neighbour curl of a lattice its particles lie on gets λ_max in closed form
-/// ([`lattice_lambda_max`], method `"lattice"`, no iterations); any other pair is
+/// ([`super::lattice_lambda_max`], method `"lattice"`, no iterations); any other pair is
 /// estimated as without it.
 pub fn stable_dt(
     ops: &CurlOperators,
@@ -169,11 +197,13 @@ pub fn stable_dt(
     arrangement: Option<&Arrangement>,
 ) -> StabilityEstimate {
     let start = std::time::Instant::now();
+    if let Some(estimate) =
+        arrangement.and_then(|arr| lattice_stable_dt(ops.as_rows(), e_weights, h_weights, arr))
+    {
+        return estimate;
+    }
     let defect = skew_defect(ops, e_weights, h_weights);
-    let closed_form = arrangement.and_then(|arr| lattice_lambda_max(ops, arr));
-    let (lambda, iterations, method) = if let Some(lambda) = closed_form {
-        (lambda, 0, "lattice")
-    } else if defect <= SKEW_TOLERANCE {
+    let (lambda, iterations, method) = if defect <= SKEW_TOLERANCE {
         let b = lambda_bounds(ops, e_weights, h_weights);
         (b.upper, b.iterations, "lanczos")
     } else {
@@ -192,6 +222,28 @@ pub fn stable_dt(
         skew_defect: defect,
         seconds: start.elapsed().as_secs_f64(),
     }
+}
+
+/// The estimate of [`stable_dt`] when the pair `ops`, in any storage, has λ_max in
+/// closed form on the lattice of `arrangement` ([`lattice_lambda_max_of_rows`],
+/// method `"lattice"`); `None` otherwise, and the caller estimates it on the CSR
+/// matrices.
+pub fn lattice_stable_dt(
+    ops: CurlRows<'_>,
+    e_weights: &[f64],
+    h_weights: &[f64],
+    arrangement: &Arrangement,
+) -> Option<StabilityEstimate> {
+    let start = std::time::Instant::now();
+    let lambda = lattice_lambda_max_of_rows(ops, arrangement)?;
+    Some(StabilityEstimate {
+        dt_max: dt_from_lambda(ops.dt, lambda),
+        lambda_max: lambda,
+        iterations: 0,
+        method: "lattice",
+        skew_defect: skew_defect_of_rows(ops, e_weights, h_weights),
+        seconds: start.elapsed().as_secs_f64(),
+    })
 }
 
 /// `2 dt / √λ` (infinite for λ ≤ 0).
@@ -505,9 +557,28 @@ const SUM_BLOCK: usize = 4096;
 /// follows the work stealing, and the Lanczos stopping rule can then end one iteration
 /// earlier or later).
 fn ordered_sums<const K: usize>(n: usize, f: impl Fn(usize) -> [f64; K] + Sync) -> [f64; K] {
+    ordered_sums_with(n, || (), |_, i| f(i))
+}
+
+/// [`ordered_sums`] with a scratch state `S` made by `init` once per block and handed
+/// to every term of it.
+fn ordered_sums_with<const K: usize, S>(
+    n: usize,
+    init: impl Fn() -> S + Sync,
+    f: impl Fn(&mut S, usize) -> [f64; K] + Sync,
+) -> [f64; K] {
     let partial: Vec<[f64; K]> = (0..n.div_ceil(SUM_BLOCK))
         .into_par_iter()
-        .map(|block| block_sum(block, n, &f))
+        .map(|block| {
+            let mut state = init();
+            let mut acc = [0.0; K];
+            for i in block * SUM_BLOCK..((block + 1) * SUM_BLOCK).min(n) {
+                for (a, t) in acc.iter_mut().zip(f(&mut state, i)) {
+                    *a += t;
+                }
+            }
+            acc
+        })
         .collect();
     block_sums(partial.into_iter())
 }

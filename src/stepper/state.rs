@@ -10,8 +10,8 @@ use super::{csr_bytes, OperatorStorage, ValueStore};
 use super::{SpmvKernel, StencilOperator};
 use crate::boundary::PmlStage;
 use crate::error::{Error, Result};
-use crate::maxwell::{ComponentBlock, CurlOperators};
-use crate::operator::SparseMatrix;
+use crate::maxwell::{ComponentBlock, CurlOperators, CurlRows};
+use crate::operator::{RowEntries, SparseMatrix};
 use crate::particles::Component;
 use std::borrow::Cow;
 use std::sync::{Arc, OnceLock};
@@ -618,6 +618,29 @@ impl Stepper {
             });
         }
         &self.ops
+    }
+
+    /// The operators as rows ([`CurlRows`]), read from the storage the stepper steps
+    /// from: no matrix is rebuilt (unlike [`Stepper::operators`]).
+    pub fn operator_rows(&self) -> CurlRows<'_> {
+        let rows = |k: usize| -> &dyn RowEntries {
+            let (store, csr) = match k {
+                0 => (&self.values.0, &self.ops.c_eh),
+                _ => (&self.values.1, &self.ops.c_he),
+            };
+            match store {
+                ValueStore::Stencil(op) => &**op,
+                ValueStore::F64 => csr,
+            }
+        };
+        CurlRows {
+            polarization: self.ops.polarization,
+            e_blocks: &self.ops.e_blocks,
+            h_blocks: &self.ops.h_blocks,
+            c_eh: rows(0),
+            c_he: rows(1),
+            dt: self.ops.dt,
+        }
     }
 
     /// E components in the E vector.

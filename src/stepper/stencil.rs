@@ -31,7 +31,7 @@
 use super::spmv::{listed, row_dot, rows_add, split, Gather};
 use super::uniform_block::{uniform_block_add, BLOCK};
 use super::{SpmvKernel, StencilBuilder};
-use crate::operator::SparseMatrix;
+use crate::operator::{RowBuffer, RowEntries, SparseMatrix};
 use std::mem::size_of;
 
 /// Shortest run of rows stored by stencil; shorter ones stay CSR.
@@ -634,6 +634,63 @@ impl StencilOperator {
             }
             sum
         })
+    }
+}
+
+impl RowEntries for StencilOperator {
+    fn rows(&self) -> usize {
+        self.rows
+    }
+
+    fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// A row of the CSR remainder is borrowed; a run row's columns `i + o_k` and its
+    /// value row are written into `buffer` (`hint`: as in
+    /// [`StencilOperator::for_each_column_of_row`]).
+    fn row<'a>(
+        &'a self,
+        i: usize,
+        hint: &mut usize,
+        buffer: &'a mut RowBuffer,
+    ) -> (&'a [u32], &'a [f64]) {
+        let p = self.pieces[self.piece_near(i, hint)];
+        if p.stencil == CSR_PIECE {
+            let r = p.first as usize + i - p.start as usize;
+            let range = self.rem_ptr[r]..self.rem_ptr[r + 1];
+            return (&self.rem_idx[range.clone()], &self.rem_val[range]);
+        }
+        let k = p.stencil as usize;
+        let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
+        let v = self.value_row(&p, i);
+        buffer.cols.clear();
+        buffer
+            .cols
+            .extend(offs.iter().map(|&o| (i as isize + o) as u32));
+        buffer.vals.clear();
+        buffer
+            .vals
+            .extend_from_slice(&self.values[v..v + offs.len()]);
+        (&buffer.cols, &buffer.vals)
+    }
+
+    /// Read in place: the offset `j − i` is looked up in the row's pattern (or `j` in
+    /// the remainder row's columns), no row is written into `buffer`.
+    fn entry(&self, i: usize, j: usize, hint: &mut usize, _buffer: &mut RowBuffer) -> Option<f64> {
+        let p = self.pieces[self.piece_near(i, hint)];
+        if p.stencil == CSR_PIECE {
+            let r = p.first as usize + i - p.start as usize;
+            let range = self.rem_ptr[r]..self.rem_ptr[r + 1];
+            let k = self.rem_idx[range.clone()]
+                .binary_search(&(j as u32))
+                .ok()?;
+            return Some(self.rem_val[range.start + k]);
+        }
+        let k = p.stencil as usize;
+        let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
+        let k = offs.binary_search(&(j as isize - i as isize)).ok()?;
+        Some(self.values[self.value_row(&p, i) + k])
     }
 }
 
