@@ -106,6 +106,21 @@ pub fn weights(arr: &Arrangement, blocks: &[ComponentBlock], material: f64) -> V
     w
 }
 
+/// b/Δx of `scene` with `kernel`: `kernel.b` as given, or the automatic choice of
+/// [`SmoothingLength::Auto`] (from the layout alone, no particles).
+///
+/// # Errors
+/// `kernel.b` when the automatic choice finds no admissible b.
+pub fn b_over_dx(scene: &Scene, kernel: KernelKind) -> Result<f64> {
+    let choice = match scene.kernel.b {
+        SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
+        SmoothingSpec::Auto(_) => SmoothingLength::Auto,
+    };
+    choice
+        .ratio(kernel, scene.layout(), scene.dim())
+        .map_err(|e| Error::scene("kernel.b", e.to_string()))
+}
+
 impl Model {
     /// Builds the particles and operators of `scene`.
     pub fn build(scene: &Scene) -> Result<Model> {
@@ -126,13 +141,7 @@ impl Model {
         let layout = scene.layout();
         let dim = scene.dim();
         // b first: the memory estimate needs it, and it needs no particles.
-        let choice = match scene.kernel.b {
-            SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
-            SmoothingSpec::Auto(_) => SmoothingLength::Auto,
-        };
-        let b_over_dx = choice
-            .ratio(kernel, layout, dim)
-            .map_err(|e| Error::scene("kernel.b", e.to_string()))?;
+        let b_over_dx = b_over_dx(scene, kernel)?;
         let mut arrangement = match &scene.domain.particles {
             Some(_) => {
                 let arrangement = crate::scene::read_particle_sets(scene)?;

@@ -25,11 +25,10 @@ use crate::kernel::KernelKind;
 use crate::maxwell::{
     AssemblyReport, Correction, CorrectionObjective, CurlOperators, CurlRows, Medium, Pairing,
 };
-use crate::model::weights;
+use crate::model::{b_over_dx, weights};
 use crate::operator::SparseMatrix;
 use crate::particles::{Arrangement, LatticeArrangement, VolumeRule};
-use crate::scan::SmoothingLength;
-use crate::scene::{Scene, SmoothingSpec, ValuePrecision};
+use crate::scene::{Scene, ValuePrecision};
 use crate::stepper::{
     csr_bytes, lattice_stable_dt, stable_dt, streamed_stencils, StabilityEstimate, StencilOperator,
 };
@@ -130,14 +129,7 @@ impl StreamedModel {
         }
         let kernel = scene.kernel_kind()?;
         let layout = scene.layout();
-        let dim = scene.dim();
-        let choice = match scene.kernel.b {
-            SmoothingSpec::Ratio(r) => SmoothingLength::Ratio(r),
-            SmoothingSpec::Auto(_) => SmoothingLength::Auto,
-        };
-        let b_over_dx = choice
-            .ratio(kernel, layout, dim)
-            .map_err(|e| Error::scene("kernel.b", e.to_string()))?;
+        let b_over_dx = b_over_dx(scene, kernel)?;
         crate::scene::estimate(scene, kernel, b_over_dx, None).check(false)?;
         let lattice = LatticeArrangement::new(
             layout,
