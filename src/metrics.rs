@@ -21,20 +21,12 @@ pub fn rel_l2(computed: &[f64], exact: &[f64]) -> f64 {
         computed.len(),
         exact.len()
     );
-    let (mut diff, mut norm) = (0.0_f64, 0.0_f64);
-    for (&c, &e) in computed.iter().zip(exact) {
-        diff += (c - e) * (c - e);
-        norm += e * e;
-    }
-    if norm == 0.0 {
-        if diff == 0.0 {
-            0.0
-        } else {
-            f64::INFINITY
-        }
-    } else {
-        (diff / norm).sqrt()
-    }
+    let mut sums = ErrorSums::default();
+    computed
+        .iter()
+        .zip(exact)
+        .for_each(|(&c, &e)| sums.add(c, e));
+    sums.rel_l2()
 }
 
 /// Largest pointwise error `max_i |c_i − e_i|` (0 for empty slices).
@@ -71,6 +63,54 @@ impl ErrorReport {
         ErrorReport {
             rel_l2: rel_l2(computed, exact),
             max_abs: max_abs(computed, exact),
+        }
+    }
+}
+
+/// The running sums behind [`ErrorReport`], for pairs that are not held as slices:
+/// `Σ (c − e)²`, `Σ e²` and `max |c − e|`, added in order, so that the report of the
+/// pairs added one by one is bitwise [`ErrorReport::new`] of the same pairs as slices.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ErrorSums {
+    diff: f64,
+    norm: f64,
+    max: f64,
+    count: usize,
+}
+
+impl ErrorSums {
+    /// Adds the pair `(computed, exact)`.
+    #[inline]
+    pub fn add(&mut self, c: f64, e: f64) {
+        self.diff += (c - e) * (c - e);
+        self.norm += e * e;
+        self.max = self.max.max((c - e).abs());
+        self.count += 1;
+    }
+
+    /// Number of pairs added.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// [`rel_l2`] of the pairs added.
+    pub fn rel_l2(&self) -> f64 {
+        if self.norm == 0.0 {
+            if self.diff == 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        } else {
+            (self.diff / self.norm).sqrt()
+        }
+    }
+
+    /// Both metrics of the pairs added.
+    pub fn report(&self) -> ErrorReport {
+        ErrorReport {
+            rel_l2: self.rel_l2(),
+            max_abs: self.max,
         }
     }
 }
@@ -195,6 +235,19 @@ pub fn phase_error(t: &[f64], probe: &[f64], exact: &[f64], frequency: f64) -> R
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn sums_added_one_by_one_are_the_report_of_the_slices_bitwise() {
+        let c: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.37).sin()).collect();
+        let e: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.37 + 0.01).sin()).collect();
+        let mut sums = ErrorSums::default();
+        c.iter().zip(&e).for_each(|(&a, &b)| sums.add(a, b));
+        let (r, s) = (ErrorReport::new(&c, &e), sums.report());
+        assert_eq!(r.rel_l2.to_bits(), s.rel_l2.to_bits());
+        assert_eq!(r.max_abs.to_bits(), s.max_abs.to_bits());
+        assert_eq!(sums.count(), 1000);
+        assert!(s.rel_l2 > 0.0 && s.max_abs > 0.0);
+    }
 
     #[test]
     fn rel_l2_and_max_abs_by_hand() {

@@ -20,7 +20,7 @@ use crate::particles::{
 };
 use crate::scan::SmoothingLength;
 use crate::scene::{ObjectSpec, ParticleCounts, Scene, SmoothingSpec};
-use crate::stepper::{stable_dt, StabilityEstimate};
+use crate::stepper::{stable_dt, RunLengthWeights, StabilityEstimate};
 use std::time::Instant;
 
 /// Everything that is built once per scene geometry: particles, operators (time step
@@ -104,6 +104,21 @@ pub fn weights(arr: &Arrangement, blocks: &[ComponentBlock], material: f64) -> V
         w.extend(arr.sets[b.set].volumes().iter().map(|v| v * material));
     }
     w
+}
+
+/// [`weights`] as runs of equal values ([`RunLengthWeights`]), bitwise the same
+/// entries, without the vector ever being formed.
+pub fn run_weights(
+    arr: &Arrangement,
+    blocks: &[ComponentBlock],
+    material: f64,
+) -> RunLengthWeights {
+    RunLengthWeights::from_runs(blocks.iter().flat_map(|b| {
+        arr.sets[b.set]
+            .volumes()
+            .iter()
+            .map(move |v| (1, v * material))
+    }))
 }
 
 /// b/Δx of `scene` with `kernel`: `kernel.b` as given, or the automatic choice of

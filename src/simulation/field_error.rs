@@ -3,7 +3,7 @@
 //! the reference components inside the annulus `min_radius ≤ |x − centre| ≤ max_radius`.
 
 use super::run::Simulation;
-use crate::metrics::ErrorReport;
+use crate::metrics::{ErrorReport, ErrorSums};
 use rayon::prelude::*;
 
 impl Simulation {
@@ -16,8 +16,10 @@ impl Simulation {
         let r = self.scene.reference.as_ref()?;
         let center = exact.center();
         let rmax = r.max_radius.unwrap_or(f64::INFINITY);
-        let mut num = Vec::new();
-        let mut ex = Vec::new();
+        // Chunks of particles evaluated in parallel, their pairs added in order: the
+        // report of the pairs as slices, bitwise, without holding them all.
+        const CHUNK: usize = 1 << 16;
+        let mut sums = ErrorSums::default();
         for c in comps {
             let blk = self.stepper.block(*c)?;
             let set = &self.arrangement.sets[blk.set];
@@ -27,26 +29,25 @@ impl Simulation {
                 (self.stepper.time_h(), self.stepper.h())
             };
             let dim = set.dim();
-            let pairs: Vec<(f64, f64)> = (0..set.len())
-                .into_par_iter()
-                .filter_map(|i| {
-                    let p = set.position(i);
-                    let rad = (0..dim)
-                        .map(|a| (p[a] - center[a]).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
-                    if rad < r.min_radius || rad > rmax {
-                        return None;
-                    }
-                    Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
-                })
-                .collect();
-            for (a, b) in pairs {
-                num.push(a);
-                ex.push(b);
+            for first in (0..set.len()).step_by(CHUNK) {
+                let pairs: Vec<(f64, f64)> = (first..(first + CHUNK).min(set.len()))
+                    .into_par_iter()
+                    .filter_map(|i| {
+                        let p = set.position(i);
+                        let rad = (0..dim)
+                            .map(|a| (p[a] - center[a]).powi(2))
+                            .sum::<f64>()
+                            .sqrt();
+                        if rad < r.min_radius || rad > rmax {
+                            return None;
+                        }
+                        Some((field[blk.offset + i], exact.value(*c, &p[..dim], t)))
+                    })
+                    .collect();
+                pairs.iter().for_each(|&(a, b)| sums.add(a, b));
             }
         }
-        if num.is_empty() {
+        if sums.count() == 0 {
             // No particle to compare: no score rather than a perfect one.
             return None;
         }
@@ -58,6 +59,6 @@ impl Simulation {
         } else {
             comps.iter().map(|c| c.name()).collect::<Vec<_>>().join("+")
         };
-        Some((ErrorReport::new(&num, &ex), name))
+        Some((sums.report(), name))
     }
 }

@@ -14,12 +14,10 @@ use crate::materials::MaterialMap;
 use crate::maxwell::{
     AssemblyReport, ComponentBlock, CurlOperators, CurlRows, GlobalCorrectionReport, Medium,
 };
-use crate::model::{weights, Model};
+use crate::model::{run_weights, weights, Model};
 use crate::particles::{Arrangement, Component};
 use crate::scene::{component_of, Scene, ValuePrecision};
-use crate::stepper::{
-    LossRows, OperatorStorage, RunLengthWeights, StabilityEstimate, StencilOperator, Stepper,
-};
+use crate::stepper::{LossRows, OperatorStorage, StabilityEstimate, StencilOperator, Stepper};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -249,11 +247,8 @@ fn stepper_of(
             c_eh.scale_values(s);
             c_he.scale_values(s);
             blocks.dt = dt;
-            let runs = |b: &[ComponentBlock], material: f64| {
-                RunLengthWeights::from_slice(&weights(&parts.arrangement, b, material))
-            };
-            let ew = runs(&blocks.e_blocks, medium.eps);
-            let hw = runs(&blocks.h_blocks, medium.mu);
+            let ew = run_weights(&parts.arrangement, &blocks.e_blocks, medium.eps);
+            let hw = run_weights(&parts.arrangement, &blocks.h_blocks, medium.mu);
             (Stepper::from_stencil(blocks, c_eh, c_he, ew, hw), None)
         }
     }

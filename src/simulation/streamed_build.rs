@@ -25,7 +25,7 @@ use crate::kernel::KernelKind;
 use crate::maxwell::{
     AssemblyReport, Correction, CorrectionObjective, CurlOperators, CurlRows, Medium, Pairing,
 };
-use crate::model::{b_over_dx, weights};
+use crate::model::{b_over_dx, run_weights};
 use crate::operator::SparseMatrix;
 use crate::particles::{Arrangement, LatticeArrangement, VolumeRule};
 use crate::scene::{Scene, ValuePrecision};
@@ -157,8 +157,8 @@ impl StreamedModel {
             c_he: SparseMatrix::zero((0, 0)),
             dt: 1.0,
         };
-        let ew = weights(&arrangement, &blocks.e_blocks, medium.eps);
-        let hw = weights(&arrangement, &blocks.h_blocks, medium.mu);
+        let ew = run_weights(&arrangement, &blocks.e_blocks, medium.eps);
+        let hw = run_weights(&arrangement, &blocks.h_blocks, medium.mu);
         let rows = CurlRows {
             polarization: blocks.polarization,
             e_blocks: &blocks.e_blocks,
@@ -176,7 +176,7 @@ impl StreamedModel {
                     c_he: c_he.to_csr(),
                     ..blocks.clone()
                 };
-                stable_dt(&ops, &ew, &hw, None)
+                stable_dt(&ops, &ew.to_vec(), &hw.to_vec(), None)
             }
         };
         drop((ew, hw));

@@ -23,7 +23,7 @@ pub use fused_schedule::{FusedSchedule, TILE_NNZ};
 pub use lattice_spectrum::{lattice_lambda_max, lattice_lambda_max_of_rows};
 pub use loss::LossRows;
 pub use operator_rows::{pattern_within_transpose, OperatorRows, StoredRows};
-pub use run_length::RunLengthWeights;
+pub use run_length::{EntryWeights, RunLengthWeights};
 pub use spmv::{RowPartition, SpmvKernel};
 pub use stability::{
     lambda_bounds, lattice_stable_dt, patch_lambda_lower, skew_defect, skew_defect_of_rows,

@@ -85,9 +85,48 @@ impl RunLengthWeights {
         self.iter().collect()
     }
 
+    /// Entry `i`.
+    ///
+    /// # Panics
+    /// If `i` is not below the length.
+    #[inline]
+    pub fn at(&self, i: usize) -> f64 {
+        self.values[self.ends.partition_point(|&end| end <= i)]
+    }
+
     /// Bytes held by the runs.
     pub fn bytes(&self) -> usize {
         self.ends.len() * std::mem::size_of::<usize>() + self.values.len() * 8
+    }
+}
+
+/// Energy weights read one entry at a time, from a plain vector or from runs.
+pub trait EntryWeights: Sync {
+    /// Number of entries.
+    fn entries(&self) -> usize;
+    /// Entry `i`.
+    fn at(&self, i: usize) -> f64;
+}
+
+impl EntryWeights for &[f64] {
+    fn entries(&self) -> usize {
+        self.len()
+    }
+
+    #[inline]
+    fn at(&self, i: usize) -> f64 {
+        self[i]
+    }
+}
+
+impl EntryWeights for RunLengthWeights {
+    fn entries(&self) -> usize {
+        self.len()
+    }
+
+    #[inline]
+    fn at(&self, i: usize) -> f64 {
+        RunLengthWeights::at(self, i)
     }
 }
 
@@ -121,6 +160,11 @@ mod tests {
         // 0.1 + 0.2 and 0.3 differ in the last bit, −0 and +0 in the sign.
         assert_eq!(r.runs(), 7);
         assert_eq!(r.len(), 10);
+        for (i, b) in w.iter().enumerate() {
+            assert_eq!(r.at(i).to_bits(), b.to_bits(), "entry {i}");
+            let plain: &[f64] = &w;
+            assert_eq!(EntryWeights::at(&r, i).to_bits(), plain.at(i).to_bits());
+        }
     }
 
     #[test]

@@ -22,7 +22,7 @@
 
 use super::lattice_spectrum::lattice_lambda_max_of_rows;
 use super::patch_bound::PatchCompression;
-use super::{SpmvKernel, StencilOperator};
+use super::{EntryWeights, SpmvKernel, StencilOperator};
 use crate::maxwell::{ComponentBlock, CurlOperators, CurlRows};
 use crate::operator::{RowBuffer, SparseMatrix};
 use crate::particles::Arrangement;
@@ -117,11 +117,15 @@ const SKEW_TOLERANCE: f64 = 1e-10;
 /// meets its mirror `C_EH[j, i]` (binary search in the sorted row j), and the entries
 /// of C_EH without a mirror in C_HE add their own square.
 pub fn skew_defect(ops: &CurlOperators, e_weights: &[f64], h_weights: &[f64]) -> f64 {
-    skew_defect_of_rows(ops.as_rows(), e_weights, h_weights)
+    skew_defect_of_rows(ops.as_rows(), &e_weights, &h_weights)
 }
 
 /// [`skew_defect`] of a pair held in any storage ([`CurlRows`]).
-pub fn skew_defect_of_rows(ops: CurlRows<'_>, e_weights: &[f64], h_weights: &[f64]) -> f64 {
+pub fn skew_defect_of_rows(
+    ops: CurlRows<'_>,
+    e_weights: &dyn EntryWeights,
+    h_weights: &dyn EntryWeights,
+) -> f64 {
     let (he, eh) = (ops.c_he, ops.c_eh);
     // Per block of rows: the row being read, the mirror row, and their lookup hints
     // (one per component block of the mirror's rows, where consecutive lookups land
@@ -145,8 +149,10 @@ pub fn skew_defect_of_rows(ops: CurlRows<'_>, e_weights: &[f64], h_weights: &[f6
         &mut hints[b]
     }
     // Rows of C_HE: (a_ij + t_ij)² with t_ij = C_EH[j, i] ε V_j / (μ V_i), and ‖C_HE‖².
-    let [matched, norm2] =
-        ordered_sums_with(he.rows().min(h_weights.len()), Reader::default, |rd, i| {
+    let [matched, norm2] = ordered_sums_with(
+        he.rows().min(h_weights.entries()),
+        Reader::default,
+        |rd, i| {
             let (idx, val) = he.row(i, &mut rd.row_hint, &mut rd.row);
             let (mut d2, mut n2) = (0.0, 0.0);
             for (&j, &a) in idx.iter().zip(val) {
@@ -154,22 +160,23 @@ pub fn skew_defect_of_rows(ops: CurlRows<'_>, e_weights: &[f64], h_weights: &[f6
                 let hint = hint_of(&mut rd.mirror_hints, ops.e_blocks, j);
                 let t = eh
                     .entry(j, i, hint, &mut rd.mirror)
-                    .map_or(0.0, |v| v * e_weights[j] / h_weights[i]);
+                    .map_or(0.0, |v| v * e_weights.at(j) / h_weights.at(i));
                 d2 += (a + t) * (a + t);
                 n2 += a * a;
             }
             [d2, n2]
-        });
+        },
+    );
     // Rows of C_EH: entries whose mirror in C_HE is absent.
     let [unmatched] = ordered_sums_with(eh.rows(), Reader::default, |rd, j| {
         let (idx, val) = eh.row(j, &mut rd.row_hint, &mut rd.row);
         let mut d2 = 0.0;
         for (&i, &v) in idx.iter().zip(val) {
             let i = i as usize;
-            if i < h_weights.len() {
+            if i < h_weights.entries() {
                 let hint = hint_of(&mut rd.mirror_hints, ops.h_blocks, i);
                 if he.entry(i, j, hint, &mut rd.mirror).is_none() {
-                    let t = v * e_weights[j] / h_weights[i];
+                    let t = v * e_weights.at(j) / h_weights.at(i);
                     d2 += t * t;
                 }
             }
@@ -198,7 +205,7 @@ pub fn stable_dt(
 ) -> StabilityEstimate {
     let start = std::time::Instant::now();
     if let Some(estimate) =
-        arrangement.and_then(|arr| lattice_stable_dt(ops.as_rows(), e_weights, h_weights, arr))
+        arrangement.and_then(|arr| lattice_stable_dt(ops.as_rows(), &e_weights, &h_weights, arr))
     {
         return estimate;
     }
@@ -230,8 +237,8 @@ pub fn stable_dt(
 /// matrices.
 pub fn lattice_stable_dt(
     ops: CurlRows<'_>,
-    e_weights: &[f64],
-    h_weights: &[f64],
+    e_weights: &dyn EntryWeights,
+    h_weights: &dyn EntryWeights,
     arrangement: &Arrangement,
 ) -> Option<StabilityEstimate> {
     let start = std::time::Instant::now();
