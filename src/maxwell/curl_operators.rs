@@ -23,6 +23,13 @@ impl ComponentBlock {
     pub fn holds(&self, i: usize) -> bool {
         i >= self.offset && i < self.offset + self.len
     }
+
+    /// The index in `blocks` (contiguous, offsets increasing, as a vector's blocks
+    /// are) of the block holding entry `k`; `blocks.len()` when `k` is past them all.
+    #[inline]
+    pub fn index_of(blocks: &[ComponentBlock], k: usize) -> usize {
+        blocks.partition_point(|b| b.offset + b.len <= k)
+    }
 }
 
 /// The two update operators of the leapfrog scheme

@@ -113,12 +113,6 @@ impl Survey {
     }
 }
 
-/// The block of `blocks` (contiguous, increasing offsets) holding vector entry `k`.
-#[inline]
-fn block_of(blocks: &[ComponentBlock], k: usize) -> usize {
-    blocks.partition_point(|b| b.offset + b.len <= k)
-}
-
 /// The difference blocks of `m` (rows in `rows`, columns in `cols`) when every entry
 /// couples half-spacing neighbours along one axis as described in the module docs and
 /// every row holds all of its neighbours in each of its blocks, and every row of a
@@ -198,7 +192,7 @@ fn repeats_previous(
     lattice: &Lattice<'_>,
     reader: &mut RowReader,
 ) -> bool {
-    let t = block_of(rows, r);
+    let t = ComponentBlock::index_of(rows, r);
     let local = r - rows[t].offset;
     if local == 0 || local.is_multiple_of(lattice.grids[rows[t].set].counts()[0]) {
         return false;
@@ -236,7 +230,7 @@ fn row_survey(
     survey: &mut Survey,
     reader: &mut RowReader,
 ) -> Option<()> {
-    let t = block_of(rows, r);
+    let t = ComponentBlock::index_of(rows, r);
     let x = lattice.site(rows[t].set, r - rows[t].offset);
     let (indices, data) = m.row(r, &mut reader.hint, &mut reader.current);
     // (source block, axis, coefficient, entries) of this row.
@@ -249,7 +243,7 @@ fn row_survey(
         }
         previous = Some(c);
         let c = c as usize;
-        let s = block_of(cols, c);
+        let s = ComponentBlock::index_of(cols, c);
         let y = lattice.site(cols[s].set, c - cols[s].offset);
         let d = lattice.grids[cols[s].set].offset(x, y);
         let axis = (0..3).find(|&a| d[a] != 0)?;

@@ -142,7 +142,7 @@ pub fn skew_defect_of_rows(
         blocks: &[ComponentBlock],
         j: usize,
     ) -> &'h mut usize {
-        let b = blocks.iter().position(|b| b.holds(j)).unwrap_or(0);
+        let b = ComponentBlock::index_of(blocks, j);
         if hints.len() <= b {
             hints.resize(b + 1, 0);
         }

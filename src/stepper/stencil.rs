@@ -419,22 +419,12 @@ impl StencilOperator {
         let mut idx = Vec::with_capacity(self.nnz);
         let mut val = Vec::with_capacity(self.nnz);
         ptr.push(0);
-        for p in &self.pieces {
-            for i in p.start as usize..p.end() {
-                if p.stencil == CSR_PIECE {
-                    let r = p.first as usize + i - p.start as usize;
-                    let (s, e) = (self.rem_ptr[r], self.rem_ptr[r + 1]);
-                    idx.extend_from_slice(&self.rem_idx[s..e]);
-                    val.extend_from_slice(&self.rem_val[s..e]);
-                } else {
-                    let k = p.stencil as usize;
-                    let offs = &self.offsets[self.stencil_start[k]..self.stencil_start[k + 1]];
-                    let v = self.value_row(p, i);
-                    idx.extend(offs.iter().map(|&o| (i as isize + o) as u32));
-                    val.extend_from_slice(&self.values[v..v + offs.len()]);
-                }
-                ptr.push(idx.len());
-            }
+        let (mut hint, mut buffer) = (0, RowBuffer::default());
+        for i in 0..self.rows {
+            let (cols, vals) = self.row(i, &mut hint, &mut buffer);
+            idx.extend_from_slice(cols);
+            val.extend_from_slice(vals);
+            ptr.push(idx.len());
         }
         SparseMatrix::try_new((self.rows, self.cols), ptr, idx, val)
             .map_err(|e| e.3)
