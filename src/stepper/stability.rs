@@ -23,7 +23,7 @@
 use super::lattice_spectrum::lattice_lambda_max_of_rows;
 use super::patch_bound::PatchCompression;
 use super::{EntryWeights, SpmvKernel, StencilOperator};
-use crate::maxwell::{ComponentBlock, CurlOperators, CurlRows};
+use crate::maxwell::{CurlOperators, CurlRows};
 use crate::operator::{RowBuffer, SparseMatrix};
 use crate::particles::Arrangement;
 use rand::{RngExt, SeedableRng};
@@ -127,9 +127,10 @@ pub fn skew_defect_of_rows(
     h_weights: &dyn EntryWeights,
 ) -> f64 {
     let (he, eh) = (ops.c_he, ops.c_eh);
-    // Per block of rows: the row being read, the mirror row, and their lookup hints
-    // (one per component block of the mirror's rows, where consecutive lookups land
-    // near each other).
+    // Per block of rows: the row being read, the mirror row, and their lookup hints,
+    // one per place in the row: the k-th entries of consecutive rows of a run have
+    // mirror rows one apart, where the storage's hint finds them at once (one hint per
+    // component block would alternate between the lines and planes a row reaches).
     #[derive(Default)]
     struct Reader {
         row: RowBuffer,
@@ -137,16 +138,11 @@ pub fn skew_defect_of_rows(
         row_hint: usize,
         mirror_hints: Vec<usize>,
     }
-    fn hint_of<'h>(
-        hints: &'h mut Vec<usize>,
-        blocks: &[ComponentBlock],
-        j: usize,
-    ) -> &'h mut usize {
-        let b = ComponentBlock::index_of(blocks, j);
-        if hints.len() <= b {
-            hints.resize(b + 1, 0);
+    fn hint_of(hints: &mut Vec<usize>, k: usize) -> &mut usize {
+        if hints.len() <= k {
+            hints.resize(k + 1, 0);
         }
-        &mut hints[b]
+        &mut hints[k]
     }
     // Rows of C_HE: (a_ij + t_ij)² with t_ij = C_EH[j, i] ε V_j / (μ V_i), and ‖C_HE‖².
     let [matched, norm2] = ordered_sums_with(
@@ -155,9 +151,9 @@ pub fn skew_defect_of_rows(
         |rd, i| {
             let (idx, val) = he.row(i, &mut rd.row_hint, &mut rd.row);
             let (mut d2, mut n2) = (0.0, 0.0);
-            for (&j, &a) in idx.iter().zip(val) {
+            for (k, (&j, &a)) in idx.iter().zip(val).enumerate() {
                 let j = j as usize;
-                let hint = hint_of(&mut rd.mirror_hints, ops.e_blocks, j);
+                let hint = hint_of(&mut rd.mirror_hints, k);
                 let t = eh
                     .entry(j, i, hint, &mut rd.mirror)
                     .map_or(0.0, |v| v * e_weights.at(j) / h_weights.at(i));
@@ -171,10 +167,10 @@ pub fn skew_defect_of_rows(
     let [unmatched] = ordered_sums_with(eh.rows(), Reader::default, |rd, j| {
         let (idx, val) = eh.row(j, &mut rd.row_hint, &mut rd.row);
         let mut d2 = 0.0;
-        for (&i, &v) in idx.iter().zip(val) {
+        for (k, (&i, &v)) in idx.iter().zip(val).enumerate() {
             let i = i as usize;
             if i < h_weights.entries() {
-                let hint = hint_of(&mut rd.mirror_hints, ops.h_blocks, i);
+                let hint = hint_of(&mut rd.mirror_hints, k);
                 if he.entry(i, j, hint, &mut rd.mirror).is_none() {
                     let t = v * e_weights.at(j) / h_weights.at(i);
                     d2 += t * t;
