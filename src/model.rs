@@ -293,10 +293,7 @@ impl Model {
             // reordering changes nothing but the order (outputs come back in it).
             arrangement = arrangement.into_scanline_order();
         }
-        let medium = Medium {
-            eps: crate::units::EPS0 * scene.medium.eps_r,
-            mu: crate::units::MU0 * scene.medium.mu_r,
-        };
+        let medium = Medium::relative(scene.medium.eps_r, scene.medium.mu_r);
         Self::assemble_with_objects(
             arrangement,
             kernel,

@@ -31,6 +31,15 @@ impl Medium {
         }
     }
 
+    /// The medium of relative permittivity `eps_r` and permeability `mu_r`:
+    /// ε = ε₀ ε_r, μ = μ₀ μ_r.
+    pub fn relative(eps_r: f64, mu_r: f64) -> Self {
+        Medium {
+            eps: crate::units::EPS0 * eps_r,
+            mu: crate::units::MU0 * mu_r,
+        }
+    }
+
     /// Speed of light in the medium, 1/√(εμ).
     pub fn c(&self) -> f64 {
         1.0 / (self.eps * self.mu).sqrt()

@@ -105,12 +105,22 @@ impl CurlRows<'_> {
 impl CurlOperators {
     /// The pair as rows ([`CurlRows`]).
     pub fn as_rows(&self) -> CurlRows<'_> {
+        self.rows_with(&self.c_eh, &self.c_he)
+    }
+
+    /// The blocks and time step of this pair with the rows of `c_eh` and `c_he`
+    /// (another storage of the same operators, where these matrices are empty).
+    pub fn rows_with<'a>(
+        &'a self,
+        c_eh: &'a dyn RowEntries,
+        c_he: &'a dyn RowEntries,
+    ) -> CurlRows<'a> {
         CurlRows {
             polarization: self.polarization,
             e_blocks: &self.e_blocks,
             h_blocks: &self.h_blocks,
-            c_eh: &self.c_eh,
-            c_he: &self.c_he,
+            c_eh,
+            c_he,
             dt: self.dt,
         }
     }

@@ -14,11 +14,13 @@
 
 use super::assembly::{component_blocks, row_plan, ChunkEntries, Context, RowPlan, CHUNK_ROWS};
 use super::chunk_consistency::{merge_accumulators, TermAccumulators, TermCheck};
-use super::{e_terms, h_terms, AssemblyReport, ComponentBlock, Medium, TermConsistency};
+use super::{
+    e_terms, h_terms, AssemblyReport, ComponentBlock, CurlOperators, Medium, TermConsistency,
+};
 use crate::error::{Error, Result};
 use crate::kernel::{with_concrete_kernel, KernelTask, SmoothingKernel};
 use crate::neighbours::{LatticeNeighbours, NeighbourSource};
-use crate::operator::AssemblyStats;
+use crate::operator::{AssemblyStats, SparseMatrix};
 use crate::particles::{LatticeArrangement, Polarization};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -50,6 +52,22 @@ pub struct StreamedCurl {
     pub h_blocks: Vec<ComponentBlock>,
     /// Per-term consistency and totals, as [`super::assemble_curl`] reports them.
     pub report: AssemblyReport,
+}
+
+impl StreamedCurl {
+    /// The blocks as a [`CurlOperators`] whose matrices are empty (the rows live in
+    /// the storage they were handed to), at time step `dt`, and the report.
+    pub fn into_blocks(self, dt: f64) -> (CurlOperators, AssemblyReport) {
+        let blocks = CurlOperators {
+            polarization: self.polarization,
+            e_blocks: self.e_blocks,
+            h_blocks: self.h_blocks,
+            c_eh: SparseMatrix::zero((0, 0)),
+            c_he: SparseMatrix::zero((0, 0)),
+            dt,
+        };
+        (blocks, self.report)
+    }
 }
 
 /// Assembles `C_EH = (1/ε) curl` and `C_HE = (1/μ) curl` (time step 1) of `lattice`

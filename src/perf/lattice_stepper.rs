@@ -9,8 +9,7 @@
 
 use crate::error::Result;
 use crate::kernel::SmoothingKernel;
-use crate::maxwell::{AssemblyReport, ComponentBlock, CurlOperators, Medium};
-use crate::operator::SparseMatrix;
+use crate::maxwell::{AssemblyReport, ComponentBlock, Medium};
 use crate::particles::LatticeArrangement;
 use crate::stepper::{streamed_stencils, RunLengthWeights, Stepper};
 
@@ -38,17 +37,10 @@ pub fn streamed_lattice_stepper(
                 .map(|b| (b.len, lattice.sets[b.set].volume() * material)),
         )
     };
+    let (shell, report) = out.into_blocks(dt);
     let (ew, hw) = (
-        runs(&out.e_blocks, medium.eps),
-        runs(&out.h_blocks, medium.mu),
+        runs(&shell.e_blocks, medium.eps),
+        runs(&shell.h_blocks, medium.mu),
     );
-    let shell = CurlOperators {
-        polarization: out.polarization,
-        e_blocks: out.e_blocks,
-        h_blocks: out.h_blocks,
-        c_eh: SparseMatrix::zero((0, 0)),
-        c_he: SparseMatrix::zero((0, 0)),
-        dt,
-    };
-    Ok((Stepper::from_stencil(shell, c_eh, c_he, ew, hw), out.report))
+    Ok((Stepper::from_stencil(shell, c_eh, c_he, ew, hw), report))
 }

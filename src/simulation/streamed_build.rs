@@ -26,7 +26,6 @@ use crate::maxwell::{
     AssemblyReport, Correction, CorrectionObjective, CurlOperators, CurlRows, Medium, Pairing,
 };
 use crate::model::{b_over_dx, run_weights};
-use crate::operator::SparseMatrix;
 use crate::particles::{Arrangement, LatticeArrangement, VolumeRule};
 use crate::scene::{Scene, ValuePrecision};
 use crate::stepper::{
@@ -103,14 +102,7 @@ pub struct StreamedModel {
 impl StreamedModel {
     /// The rows of the operators ([`CurlRows`]) at time step 1.
     pub fn rows(&self) -> CurlRows<'_> {
-        CurlRows {
-            polarization: self.blocks.polarization,
-            e_blocks: &self.blocks.e_blocks,
-            h_blocks: &self.blocks.h_blocks,
-            c_eh: &self.c_eh,
-            c_he: &self.c_he,
-            dt: self.blocks.dt,
-        }
+        self.blocks.rows_with(&self.c_eh, &self.c_he)
     }
 
     /// Builds the particles and operators of `scene`, which must take the streamed
@@ -140,33 +132,16 @@ impl StreamedModel {
             &scene.periodic_axes(),
         )
         .map_err(|e| Error::scene("domain", e.to_string()))?;
-        let medium = Medium {
-            eps: crate::units::EPS0 * scene.medium.eps_r,
-            mu: crate::units::MU0 * scene.medium.mu_r,
-        };
+        let medium = Medium::relative(scene.medium.eps_r, scene.medium.mu_r);
         let k = kernel.kernel();
         let b = b_over_dx * lattice.dx;
         let (c_eh, c_he, out) =
             streamed_stencils(&lattice, k.as_ref(), b, medium, scene.kernel.drop_tolerance)?;
         let arrangement = lattice.into_arrangement();
-        let blocks = CurlOperators {
-            polarization: out.polarization,
-            e_blocks: out.e_blocks,
-            h_blocks: out.h_blocks,
-            c_eh: SparseMatrix::zero((0, 0)),
-            c_he: SparseMatrix::zero((0, 0)),
-            dt: 1.0,
-        };
+        let (blocks, report) = out.into_blocks(1.0);
         let ew = run_weights(&arrangement, &blocks.e_blocks, medium.eps);
         let hw = run_weights(&arrangement, &blocks.h_blocks, medium.mu);
-        let rows = CurlRows {
-            polarization: blocks.polarization,
-            e_blocks: &blocks.e_blocks,
-            h_blocks: &blocks.h_blocks,
-            c_eh: &c_eh,
-            c_he: &c_he,
-            dt: blocks.dt,
-        };
+        let rows = blocks.rows_with(&c_eh, &c_he);
         let stability = match lattice_stable_dt(rows, &ew, &hw, &arrangement) {
             Some(s) => s,
             None => {
@@ -198,7 +173,7 @@ impl StreamedModel {
             blocks,
             c_eh,
             c_he,
-            report: out.report,
+            report,
             stability,
             walls,
             build_seconds: 0.0,

@@ -633,14 +633,7 @@ impl Stepper {
                 ValueStore::F64 => csr,
             }
         };
-        CurlRows {
-            polarization: self.ops.polarization,
-            e_blocks: &self.ops.e_blocks,
-            h_blocks: &self.ops.h_blocks,
-            c_eh: rows(0),
-            c_he: rows(1),
-            dt: self.ops.dt,
-        }
+        self.ops.rows_with(rows(0), rows(1))
     }
 
     /// E components in the E vector.
